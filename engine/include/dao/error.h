@@ -1,0 +1,23 @@
+// dao: error types shared by the whole engine.
+//
+// Every failure the user can cause (a bad file, a bad value) is reported by throwing InputError;
+// problems with the Vulkan device throw DeviceError. Tools catch both at the top of main and print
+// one line "error: <what>" on stderr, then exit with the contract's code (1 input, 3 device).
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace dao {
+
+/// Bad input: unreadable or invalid model, out-of-range value. Exit code 1.
+struct InputError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+/// No usable Vulkan device, a missing feature, or a device limit exceeded. Exit code 3.
+struct DeviceError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+}  // namespace dao

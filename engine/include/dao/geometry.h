@@ -1,0 +1,87 @@
+// dao: the scene-wide control cage (welded, skinnable) and its OpenSubdiv refinement.
+//
+// The cage concatenates every (instance, primitive) of the scene. Each part is welded: vertices
+// with bit-identical positions become one cage vertex, so UV and normal seams do not crack the
+// subdivided surface. Static meshes are "skinned" by a single palette matrix (their node's world
+// matrix), so one skin dispatch poses the whole scene.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "dao/scene.h"
+#include "shared.h"
+
+namespace dao {
+
+/// One welded primitive of one instance.
+struct CagePart {
+    int instance = -1;
+    int mesh = -1;
+    int primitive = -1;
+    uint32_t firstVertex = 0, vertexCount = 0;  ///< range in Cage::vertices
+    uint32_t firstFace = 0, faceCount = 0;      ///< range in Cage::faceVertexCounts
+    uint32_t firstFaceIndex = 0;                ///< start in Cage::faceVertexIndices
+    glm::vec4 baseColor{1.0f};
+};
+
+struct Cage {
+    std::vector<shader::CageVertex> vertices;  ///< joints already offset into the scene palette
+    std::vector<uint32_t> faceVertexCounts;
+    std::vector<uint32_t> faceVertexIndices;   ///< local to the part (0 .. part.vertexCount)
+    std::vector<CagePart> parts;
+    std::vector<Instance> instances;
+    std::vector<uint32_t> paletteBase;         ///< per instance: first matrix in the palette
+    uint32_t paletteSize = 0;
+};
+
+/// Welds and concatenates every primitive of every instance. Degenerate faces (a vertex repeated
+/// after welding) are dropped and unreferenced vertices removed. Throws InputError when nothing
+/// is left to draw.
+Cage buildCage(const Scene& scene);
+
+/// The scene-wide joint palette at a pose: instancePalette() of each instance, concatenated.
+std::vector<glm::mat4> scenePalette(const Scene& scene, const Cage& cage, const std::vector<glm::mat4>& world);
+
+/// CPU linear blend skinning of the whole cage (reference for tests, and bounds for the camera).
+std::vector<glm::vec3> skinCage(const Cage& cage, const std::vector<glm::mat4>& palette);
+
+enum class Scheme { Loop, CatmullClark };
+
+struct RefinedPart {
+    uint32_t firstVertex = 0, vertexCount = 0;
+    uint32_t firstFace = 0, faceCount = 0;
+    Scheme scheme = Scheme::Loop;
+};
+
+/// The refined surface of the whole cage at one level: stencils (refined vertex = weighted sum of
+/// cage vertices, from Far::StencilTableFactory), refined faces, and the vertex-to-face adjacency
+/// the disks pass gathers over. Built once at load; only positions change per frame.
+struct Refinement {
+    int level = 0;
+    std::vector<shader::StencilRange> stencilRanges;  ///< one per refined vertex
+    std::vector<uint32_t> stencilSources;             ///< global cage vertex indices
+    std::vector<float> stencilWeights;
+    std::vector<glm::uvec4> faces;                    ///< triangles have w = DAO_NO_VERTEX
+    std::vector<uint32_t> triangles;                  ///< faces split into triangles for raster
+    std::vector<shader::AdjacencyRange> adjacencyRanges;  ///< one per refined vertex
+    std::vector<uint32_t> adjacentFaces;              ///< indices into faces, ascending per vertex
+    std::vector<glm::vec4> colors;                    ///< base colour per refined vertex
+    std::vector<RefinedPart> parts;                   ///< one per cage part
+
+    uint32_t vertexCount() const { return static_cast<uint32_t>(stencilRanges.size()); }
+};
+
+/// Loop for parts made only of triangles, Catmull-Clark otherwise; boundaries interpolate edges
+/// and corners. Level 0 is the cage itself (identity stencils). Throws InputError when OpenSubdiv
+/// refuses a part's topology, or when level is outside [0, 6].
+Refinement buildRefinement(const Cage& cage, int level);
+
+/// Independent CPU refinement of posed cage positions with Far::PrimvarRefiner (no stencil
+/// tables): the reference the GPU stencil pass is tested against. Same vertex order as
+/// buildRefinement.
+std::vector<glm::vec3> refineOnCpu(const Cage& cage, int level, const std::vector<glm::vec3>& cagePositions);
+
+}  // namespace dao

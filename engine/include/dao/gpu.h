@@ -1,0 +1,183 @@
+// dao: the thin Vulkan layer. Instance and device selection (CPU devices such as lavapipe are
+// accepted; no surface is needed), the validation messenger, buffers, pipelines, command submission
+// and GPU timestamp scopes. Error checks throw and stay in release builds.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+namespace dao::gpu {
+
+/// Throws DeviceError "what failed: VK_ERROR_..." when result is not VK_SUCCESS.
+void check(VkResult result, const char* what);
+#define DAO_VK(call) ::dao::gpu::check((call), #call)
+
+const char* resultName(VkResult result);
+
+struct ContextOptions {
+    /// Empty: prefer a discrete GPU, then integrated, virtual, CPU. A decimal index into the
+    /// device list, or a case-insensitive substring of the device name.
+    std::string device;
+    /// Khronos validation layer with synchronization validation; every message is counted.
+    bool validate = false;
+    /// Extra instance extensions (the viewer's surface extensions).
+    std::vector<const char*> instanceExtensions;
+    /// Extra device extensions (VK_KHR_swapchain for the viewer).
+    std::vector<const char*> deviceExtensions;
+    /// Print validation messages on stderr as they arrive.
+    bool printMessages = true;
+};
+
+/// Names of the physical devices in enumeration order (what --device INDEX refers to).
+std::vector<std::string> listDevices();
+
+/// The instance, one device and its universal queue, a command pool and a descriptor pool.
+class Context {
+public:
+    explicit Context(const ContextOptions& options);
+    ~Context();
+    Context(const Context&) = delete;
+    Context& operator=(const Context&) = delete;
+
+    VkInstance instance = VK_NULL_HANDLE;
+    VkPhysicalDevice physicalDevice = VK_NULL_HANDLE;
+    VkDevice device = VK_NULL_HANDLE;
+    VkQueue queue = VK_NULL_HANDLE;
+    uint32_t queueFamily = 0;
+    VkCommandPool commandPool = VK_NULL_HANDLE;
+    VkDescriptorPool descriptorPool = VK_NULL_HANDLE;
+    VkPhysicalDeviceProperties properties{};
+    VkPhysicalDeviceMemoryProperties memoryProperties{};
+
+    std::string deviceName() const { return properties.deviceName; }
+    /// Validation messages (warnings and errors) reported so far; 0 when validation is off.
+    uint32_t validationMessageCount() const { return messageCount_; }
+
+    /// Memory type index with the required bits and flags; -1 when none.
+    int findMemoryType(uint32_t typeBits, VkMemoryPropertyFlags flags) const;
+
+    /// Records commands into a fresh command buffer, submits it and waits for completion.
+    void submitAndWait(const std::function<void(VkCommandBuffer)>& record);
+
+    /// Allocates a descriptor set of `layout` from the context's pool.
+    VkDescriptorSet allocateDescriptorSet(VkDescriptorSetLayout layout);
+
+private:
+    void destroy();
+    VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+    uint32_t messageCount_ = 0;
+    bool printMessages_ = true;
+    static VkBool32 VKAPI_PTR onMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                        VkDebugUtilsMessageTypeFlagsEXT types,
+                                        const VkDebugUtilsMessengerCallbackDataEXT* data, void* user);
+};
+
+enum class MemoryUse {
+    Device,    ///< device-local; filled with upload() through a staging buffer when not mappable
+    Upload,    ///< host-visible, coherent, persistently mapped (per-frame CPU data)
+    Readback,  ///< host-visible, cached if possible, persistently mapped
+};
+
+/// A buffer with its own memory allocation. Move-only; frees itself.
+class Buffer {
+public:
+    Buffer() = default;
+    Buffer(Context& context, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use);
+    ~Buffer();
+    Buffer(Buffer&& other) noexcept;
+    Buffer& operator=(Buffer&& other) noexcept;
+    Buffer(const Buffer&) = delete;
+    Buffer& operator=(const Buffer&) = delete;
+
+    VkBuffer handle() const { return buffer_; }
+    VkDeviceSize size() const { return size_; }
+    void* mapped() const { return mapped_; }
+
+    /// Copies bytes to the start of the buffer (directly when mapped, else through staging).
+    void upload(const void* data, VkDeviceSize bytes);
+    template <class T>
+    void upload(const std::vector<T>& v) { upload(v.data(), v.size() * sizeof(T)); }
+    /// Copies the buffer's first bytes back to the host (directly when mapped, else via staging).
+    void download(void* data, VkDeviceSize bytes);
+
+private:
+    void release();
+    Context* context_ = nullptr;
+    VkBuffer buffer_ = VK_NULL_HANDLE;
+    VkDeviceMemory memory_ = VK_NULL_HANDLE;
+    VkDeviceSize size_ = 0;
+    void* mapped_ = nullptr;
+};
+
+/// Storage buffer usable by compute and graphics passes and as a transfer source/destination.
+/// Zero-sized requests get 16 bytes, so empty scenes parts still bind something valid.
+Buffer storageBuffer(Context& context, VkDeviceSize bytes, MemoryUse use = MemoryUse::Device);
+
+/// A compute pipeline whose set 0 is `bindings` storage buffers and which takes `pushBytes` of
+/// push constants.
+class ComputePipeline {
+public:
+    ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes, uint32_t bindings,
+                    uint32_t pushBytes);
+    ~ComputePipeline();
+    ComputePipeline(const ComputePipeline&) = delete;
+    ComputePipeline& operator=(const ComputePipeline&) = delete;
+
+    /// A descriptor set with buffers[i] at binding i.
+    VkDescriptorSet makeSet(const std::vector<const Buffer*>& buffers);
+    /// Binds, pushes constants and dispatches ceil(count / DAO_GROUP_SIZE) groups.
+    void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t count);
+
+    VkPipeline pipeline = VK_NULL_HANDLE;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkDescriptorSetLayout setLayout = VK_NULL_HANDLE;
+    uint32_t pushBytes = 0;
+
+private:
+    Context& context_;
+};
+
+VkShaderModule createShaderModule(Context& context, const uint32_t* spirv, size_t bytes);
+VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings,
+                                             VkShaderStageFlags stages);
+void writeStorageSet(Context& context, VkDescriptorSet set,
+                     const std::vector<const Buffer*>& buffers);
+
+/// Makes writes of `src` stages visible to reads of `dst` stages (a global memory barrier).
+void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                   VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
+
+/// Named GPU timestamp scopes. begin()/end() around each pass inside one command buffer; after the
+/// submission completed, read() returns the milliseconds of each scope in recording order.
+class Timestamps {
+public:
+    Timestamps(Context& context, uint32_t maxScopes);
+    ~Timestamps();
+    Timestamps(const Timestamps&) = delete;
+    Timestamps& operator=(const Timestamps&) = delete;
+
+    void reset(VkCommandBuffer cmd);
+    void begin(VkCommandBuffer cmd, const char* name);
+    void end(VkCommandBuffer cmd);
+    struct Scope {
+        std::string name;
+        double milliseconds;
+    };
+    std::vector<Scope> read();
+    bool supported() const { return supported_; }
+
+private:
+    Context& context_;
+    VkQueryPool pool_ = VK_NULL_HANDLE;
+    uint32_t maxScopes_;
+    std::vector<std::string> names_;
+    bool supported_ = false;
+    double periodNs_ = 1.0;
+};
+
+}  // namespace dao::gpu

@@ -1,0 +1,77 @@
+// dao: the raster side: camera, offscreen colour+depth target with readback, and the shade pass.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "dao/gpu.h"
+#include "shared.h"
+
+namespace dao {
+
+struct Camera {
+    glm::mat4 view{1.0f};
+    glm::mat4 projection{1.0f};  ///< Vulkan clip space: y down, depth 0..1
+    glm::vec3 position{0.0f};
+    glm::mat4 viewProjection() const { return projection * view; }
+};
+
+/// A camera looking at the box [lo, hi] from the front-right and slightly above (+z towards the
+/// viewer, y up), far enough that the whole box fits the vertical field of view.
+Camera frameBounds(glm::vec3 lo, glm::vec3 hi, float aspect);
+
+/// An offscreen colour (R8G8B8A8_SRGB) and depth (D32) image pair, plus a readback buffer.
+class OffscreenTarget {
+public:
+    static constexpr VkFormat colorFormat = VK_FORMAT_R8G8B8A8_SRGB;
+    static constexpr VkFormat depthFormat = VK_FORMAT_D32_SFLOAT;
+
+    OffscreenTarget(gpu::Context& context, uint32_t width, uint32_t height);
+    ~OffscreenTarget();
+    OffscreenTarget(const OffscreenTarget&) = delete;
+    OffscreenTarget& operator=(const OffscreenTarget&) = delete;
+
+    /// Transitions the images and begins dynamic rendering with a clear.
+    void beginRendering(VkCommandBuffer cmd, glm::vec4 clearColor);
+    /// Ends rendering and copies the colour image into the readback buffer.
+    void endRenderingAndCopy(VkCommandBuffer cmd);
+    /// RGBA8 pixels of the last completed frame, rows top to bottom.
+    std::vector<uint8_t> pixels();
+
+    uint32_t width() const { return width_; }
+    uint32_t height() const { return height_; }
+
+private:
+    gpu::Context& context_;
+    uint32_t width_, height_;
+    VkImage images_[2] = {};
+    VkDeviceMemory memory_[2] = {};
+    VkImageView views_[2] = {};
+    gpu::Buffer readback_;
+};
+
+/// Shade (raster): draws the refined mesh from the storage buffers, index buffer = triangles.
+class ShadePass {
+public:
+    ShadePass(gpu::Context& context, const gpu::Buffer& positions, const gpu::Buffer& disks,
+              const gpu::Buffer& colors, const gpu::Buffer& triangles, uint32_t indexCount);
+    ~ShadePass();
+    ShadePass(const ShadePass&) = delete;
+    ShadePass& operator=(const ShadePass&) = delete;
+
+    /// Draws inside target.beginRendering()/endRenderingAndCopy().
+    void record(VkCommandBuffer cmd, const shader::ShadePush& push);
+
+private:
+    gpu::Context& context_;
+    VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
+    VkPipelineLayout layout_ = VK_NULL_HANDLE;
+    VkPipeline pipeline_ = VK_NULL_HANDLE;
+    VkDescriptorSet set_ = VK_NULL_HANDLE;
+    VkBuffer indexBuffer_;
+    uint32_t indexCount_;
+};
+
+}  // namespace dao

@@ -1,0 +1,136 @@
+// dao: the scene as the engine sees it: glTF 2.0 nodes, meshes, skins and animations.
+//
+// A Scene is plain data, the same whether it came from a .gltf/.glb file (loadGltf) or from the
+// built-in procedural sample (builtinScene). Everything here runs on the CPU; the GPU passes take
+// cages and joint palettes derived from it (see geometry.h).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+#include <glm/gtc/quaternion.hpp>
+
+namespace dao {
+
+/// One surface of a mesh, in the mesh's local space (the bind space when skinned).
+/// Faces are polygons given as counts + flat indices: glTF triangles give counts of 3; the built-in
+/// scene uses quads (4) and triangles. Every index is < positions.size() (checked at load).
+struct Primitive {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec3> normals;   ///< same size as positions; computed when the file has none
+    std::vector<glm::uvec4> joints;   ///< JOINTS_0, indices into the skin's joint list; empty if none
+    std::vector<glm::vec4> weights;   ///< WEIGHTS_0, same size as joints, each summing to 1
+    std::vector<uint32_t> faceVertexCounts;
+    std::vector<uint32_t> faceVertexIndices;
+    glm::vec4 baseColor{1.0f};        ///< material's baseColorFactor (linear), white when none
+};
+
+struct Mesh {
+    std::string name;
+    std::vector<Primitive> primitives;
+};
+
+struct Node {
+    std::string name;
+    int parent = -1;
+    std::vector<int> children;
+    glm::vec3 translation{0.0f};
+    glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};  ///< glm order: w, x, y, z
+    glm::vec3 scale{1.0f};
+    bool hasMatrix = false;   ///< node gave "matrix" instead of TRS (such nodes are not animated)
+    glm::mat4 matrix{1.0f};
+    int mesh = -1;
+    int skin = -1;
+
+    /// T * R * S, or the matrix when hasMatrix.
+    glm::mat4 localMatrix() const;
+};
+
+struct Skin {
+    std::string name;
+    std::vector<int> joints;                    ///< node indices
+    std::vector<glm::mat4> inverseBindMatrices; ///< one per joint; identity when the file has none
+};
+
+enum class Interpolation { Step, Linear, CubicSpline };
+enum class AnimationPath { Translation, Rotation, Scale };
+
+/// Keyframes of one channel. values hold vec3 (xyz, w = 0) for translation/scale and quaternions as
+/// (x, y, z, w) for rotation. For CubicSpline there are three values per key: in-tangent, value,
+/// out-tangent, as in the glTF specification.
+struct AnimationSampler {
+    Interpolation interpolation = Interpolation::Linear;
+    std::vector<float> times;
+    std::vector<glm::vec4> values;
+};
+
+struct AnimationChannel {
+    int node = -1;
+    AnimationPath path = AnimationPath::Translation;
+    int sampler = -1;
+};
+
+struct Animation {
+    std::string name;
+    std::vector<AnimationSampler> samplers;
+    std::vector<AnimationChannel> channels;
+    float start = 0.0f;  ///< smallest key time over all samplers
+    float end = 0.0f;    ///< largest key time over all samplers
+};
+
+struct Scene {
+    std::string name;
+    std::vector<Node> nodes;
+    std::vector<Mesh> meshes;
+    std::vector<Skin> skins;
+    std::vector<Animation> animations;
+    std::vector<int> roots;  ///< root nodes of the displayed glTF scene
+};
+
+/// Loads a .gltf or .glb file. Throws InputError with a one-line message saying what is wrong and
+/// where (e.g. "Fox.glb: accessor 3 reads past the end of buffer view 1") on any invalid input.
+/// Repairs (documented): weights are renormalised to sum 1; a vertex with all-zero weights is bound
+/// rigidly to the skin's first joint; missing normals are computed (area-weighted face normals);
+/// non-indexed primitives get 0..n-1; triangle strips and fans become triangles; point and line
+/// primitives are skipped. A scene without a single triangle is an error.
+Scene loadGltf(const std::string& path);
+
+/// The built-in animated sample: a skinned capsule-shaped tube of quads, bending over joints in a
+/// chain so that it folds over itself, above a static ground plane of quads. Needs no file.
+Scene builtinScene();
+
+/// Resolves --anim: a name or a decimal index. Returns -1 when the scene has no animations and
+/// spec is empty; 0 when spec is empty and there are animations. Throws InputError when not found.
+int findAnimation(const Scene& scene, const std::string& spec);
+
+/// Samples one channel's sampler at time t (clamped to the sampler's key range). Rotations are
+/// slerped (Linear), cubic-spline rotations are normalised, as the glTF specification says.
+glm::vec4 sampleAnimation(const AnimationSampler& sampler, AnimationPath path, float t);
+
+/// World matrix of every node at time t of the animation (-1 = rest pose). t is clamped to
+/// [start, end] of the animation.
+std::vector<glm::mat4> poseNodes(const Scene& scene, int animation, float t);
+
+/// A node with a mesh, reachable from the scene roots: one drawn copy of the mesh.
+struct Instance {
+    int node = -1;
+    int mesh = -1;
+    int skin = -1;  ///< -1 for a static mesh
+};
+
+/// Every instance in depth-first order from the roots.
+std::vector<Instance> sceneInstances(const Scene& scene);
+
+/// The matrices a vertex of this instance blends. Skinned: world(joint_j) * inverseBind_j for each
+/// joint of the skin (the instance node's own transform is ignored, as glTF specifies). Static: one
+/// matrix, the node's world matrix (vertices then use joint 0 with weight 1).
+std::vector<glm::mat4> instancePalette(const Scene& scene, const Instance& instance,
+                                       const std::vector<glm::mat4>& world);
+
+/// Linear blend skinning of one point: sum_i weights[i] * palette[joints[i]] * (p, 1).
+glm::vec3 skinPoint(const std::vector<glm::mat4>& palette, glm::uvec4 joints, glm::vec4 weights,
+                    glm::vec3 p);
+
+}  // namespace dao

@@ -1,0 +1,33 @@
+// dao: what every command-line tool shares: the exit codes of the contract, error reporting as
+// one "error: ..." line, scene loading with the built-in default, and bounds over an animation.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "dao/geometry.h"
+#include "dao/scene.h"
+
+namespace dao::tool {
+
+enum ExitCode { kOk = 0, kBadInput = 1, kUsage = 2, kNoDevice = 3, kValidation = 4 };
+
+/// Runs body() and maps exceptions to exit codes: InputError -> 1, DeviceError -> 3, anything else
+/// -> 1, each printed as one line "error: <what>" on stderr. `cleanup` runs on every failure (it
+/// removes partial outputs).
+int run(const std::function<int()>& body, const std::function<void()>& cleanup = {});
+
+/// The model at `path`, or the built-in animated sample when path is empty.
+Scene loadScene(const std::string& path);
+
+/// Axis-aligned bounds of the posed cage over `samples` times spread across the animation (the
+/// rest pose when animation < 0), so a fixed camera frames the whole clip.
+void animationBounds(const Scene& scene, const Cage& cage, int animation, int samples, glm::vec3& lo, glm::vec3& hi);
+
+/// Parses "WxH" (e.g. 640x480). Throws InputError on anything else or sizes outside 1..16384.
+void parseSize(const std::string& text, uint32_t& width, uint32_t& height);
+
+}  // namespace dao::tool

@@ -1,0 +1,126 @@
+// Buffers with their own allocations, and staging copies for device-local memory.
+#include <cstring>
+#include <utility>
+
+#include "dao/error.h"
+#include "dao/gpu.h"
+
+namespace dao::gpu {
+
+Buffer::Buffer(Context& context, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use)
+    : context_(&context), size_(size) {
+    VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+    info.size = size;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    check(vkCreateBuffer(context.device, &info, nullptr, &buffer_), "vkCreateBuffer");
+
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(context.device, buffer_, &req);
+    int type = -1;
+    const VkMemoryPropertyFlags hostVisible =
+        VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    switch (use) {
+        case MemoryUse::Device:
+            type = context.findMemoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+            break;
+        case MemoryUse::Upload:
+            type = context.findMemoryType(req.memoryTypeBits, hostVisible | VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+            break;
+        case MemoryUse::Readback:
+            type = context.findMemoryType(req.memoryTypeBits, hostVisible | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
+            break;
+    }
+    if (type < 0) type = context.findMemoryType(req.memoryTypeBits, use == MemoryUse::Device ? 0 : hostVisible);
+    if (type < 0) {
+        release();
+        throw DeviceError("no Vulkan memory type for a buffer of " + std::to_string(size) + " bytes");
+    }
+    VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex = static_cast<uint32_t>(type);
+    VkResult r = vkAllocateMemory(context.device, &alloc, nullptr, &memory_);
+    if (r != VK_SUCCESS) {
+        release();
+        throw DeviceError("cannot allocate " + std::to_string(req.size) + " bytes of device memory (" +
+                          resultName(r) + ")");
+    }
+    check(vkBindBufferMemory(context.device, buffer_, memory_, 0), "vkBindBufferMemory");
+    const VkMemoryPropertyFlags flags = context.memoryProperties.memoryTypes[type].propertyFlags;
+    if ((flags & hostVisible) == hostVisible)
+        check(vkMapMemory(context.device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+}
+
+Buffer::~Buffer() { release(); }
+
+Buffer::Buffer(Buffer&& o) noexcept { *this = std::move(o); }
+
+Buffer& Buffer::operator=(Buffer&& o) noexcept {
+    if (this != &o) {
+        release();
+        context_ = std::exchange(o.context_, nullptr);
+        buffer_ = std::exchange(o.buffer_, VK_NULL_HANDLE);
+        memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
+        size_ = std::exchange(o.size_, 0);
+        mapped_ = std::exchange(o.mapped_, nullptr);
+    }
+    return *this;
+}
+
+void Buffer::release() {
+    if (!context_) return;
+    if (buffer_) vkDestroyBuffer(context_->device, buffer_, nullptr);
+    if (memory_) vkFreeMemory(context_->device, memory_, nullptr);
+    buffer_ = VK_NULL_HANDLE;
+    memory_ = VK_NULL_HANDLE;
+    mapped_ = nullptr;
+    context_ = nullptr;
+}
+
+void Buffer::upload(const void* data, VkDeviceSize bytes) {
+    if (bytes == 0) return;
+    if (bytes > size_) throw DeviceError("upload of " + std::to_string(bytes) + " bytes into a smaller buffer");
+    if (mapped_) {
+        std::memcpy(mapped_, data, bytes);
+        return;
+    }
+    Buffer staging(*context_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
+    std::memcpy(staging.mapped(), data, bytes);
+    context_->submitAndWait([&](VkCommandBuffer cmd) {
+        VkBufferCopy region{0, 0, bytes};
+        vkCmdCopyBuffer(cmd, staging.handle(), buffer_, 1, &region);
+    });
+}
+
+void Buffer::download(void* data, VkDeviceSize bytes) {
+    if (bytes == 0) return;
+    if (bytes > size_) throw DeviceError("download of more bytes than the buffer holds");
+    if (mapped_) {
+        VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE};
+        range.memory = memory_;
+        range.size = VK_WHOLE_SIZE;
+        vkInvalidateMappedMemoryRanges(context_->device, 1, &range);
+        std::memcpy(data, mapped_, bytes);
+        return;
+    }
+    Buffer staging(*context_, bytes, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUse::Readback);
+    context_->submitAndWait([&](VkCommandBuffer cmd) {
+        VkBufferCopy region{0, 0, bytes};
+        vkCmdCopyBuffer(cmd, buffer_, staging.handle(), 1, &region);
+    });
+    staging.download(data, bytes);
+}
+
+Buffer storageBuffer(Context& context, VkDeviceSize bytes, MemoryUse use) {
+    if (bytes == 0) bytes = 16;
+    const VkDeviceSize limit = context.properties.limits.maxStorageBufferRange;
+    if (bytes > limit)
+        throw DeviceError("a buffer of " + std::to_string(bytes) + " bytes exceeds the device's storage buffer range (" +
+                          std::to_string(limit) + " bytes)");
+    return Buffer(context, bytes,
+                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
+                      VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT,
+                  use);
+}
+
+}  // namespace dao::gpu

@@ -1,0 +1,105 @@
+// Shader modules, storage-buffer descriptor sets, compute pipelines and barriers.
+#include "dao/gpu.h"
+
+#include "shared.h"
+
+namespace dao::gpu {
+
+VkShaderModule createShaderModule(Context& context, const uint32_t* spirv, size_t bytes) {
+    VkShaderModuleCreateInfo info{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+    info.codeSize = bytes;
+    info.pCode = spirv;
+    VkShaderModule module = VK_NULL_HANDLE;
+    check(vkCreateShaderModule(context.device, &info, nullptr, &module), "vkCreateShaderModule");
+    return module;
+}
+
+VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings, VkShaderStageFlags stages) {
+    std::vector<VkDescriptorSetLayoutBinding> b(bindings);
+    for (uint32_t i = 0; i < bindings; ++i) {
+        b[i].binding = i;
+        b[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        b[i].descriptorCount = 1;
+        b[i].stageFlags = stages;
+    }
+    VkDescriptorSetLayoutCreateInfo info{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+    info.bindingCount = bindings;
+    info.pBindings = b.data();
+    VkDescriptorSetLayout layout = VK_NULL_HANDLE;
+    check(vkCreateDescriptorSetLayout(context.device, &info, nullptr, &layout), "vkCreateDescriptorSetLayout");
+    return layout;
+}
+
+void writeStorageSet(Context& context, VkDescriptorSet set, const std::vector<const Buffer*>& buffers) {
+    std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+    std::vector<VkWriteDescriptorSet> writes(buffers.size());
+    for (size_t i = 0; i < buffers.size(); ++i) {
+        infos[i] = {buffers[i]->handle(), 0, VK_WHOLE_SIZE};
+        writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+        writes[i].dstSet = set;
+        writes[i].dstBinding = static_cast<uint32_t>(i);
+        writes[i].descriptorCount = 1;
+        writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        writes[i].pBufferInfo = &infos[i];
+    }
+    vkUpdateDescriptorSets(context.device, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
+}
+
+ComputePipeline::ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes,
+                                 uint32_t bindings, uint32_t pushBytes_)
+    : pushBytes(pushBytes_), context_(context) {
+    setLayout = createStorageSetLayout(context, bindings, VK_SHADER_STAGE_COMPUTE_BIT);
+    VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes};
+    VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+    layoutInfo.setLayoutCount = 1;
+    layoutInfo.pSetLayouts = &setLayout;
+    layoutInfo.pushConstantRangeCount = pushBytes ? 1 : 0;
+    layoutInfo.pPushConstantRanges = &range;
+    check(vkCreatePipelineLayout(context.device, &layoutInfo, nullptr, &layout), "vkCreatePipelineLayout");
+
+    VkShaderModule module = createShaderModule(context, spirv, spirvBytes);
+    VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+    info.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+    info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+    info.stage.module = module;
+    info.stage.pName = "main";
+    info.layout = layout;
+    VkResult r = vkCreateComputePipelines(context.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
+    vkDestroyShaderModule(context.device, module, nullptr);
+    check(r, "vkCreateComputePipelines");
+}
+
+ComputePipeline::~ComputePipeline() {
+    vkDestroyPipeline(context_.device, pipeline, nullptr);
+    vkDestroyPipelineLayout(context_.device, layout, nullptr);
+    vkDestroyDescriptorSetLayout(context_.device, setLayout, nullptr);
+}
+
+VkDescriptorSet ComputePipeline::makeSet(const std::vector<const Buffer*>& buffers) {
+    VkDescriptorSet set = context_.allocateDescriptorSet(setLayout);
+    writeStorageSet(context_, set, buffers);
+    return set;
+}
+
+void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t count) {
+    if (count == 0) return;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
+    vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &set, 0, nullptr);
+    if (pushBytes) vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes, push);
+    vkCmdDispatch(cmd, (count + DAO_GROUP_SIZE - 1) / DAO_GROUP_SIZE, 1, 1);
+}
+
+void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
+                   VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess) {
+    VkMemoryBarrier2 barrier{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    barrier.srcStageMask = srcStage;
+    barrier.srcAccessMask = srcAccess;
+    barrier.dstStageMask = dstStage;
+    barrier.dstAccessMask = dstAccess;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &barrier;
+    vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+}  // namespace dao::gpu

@@ -1,0 +1,44 @@
+// PNG output through stb_image_write (Debian's libstb).
+#include <algorithm>
+#include <cstdio>
+
+#include <stb_image_write.h>
+
+#include "dao/error.h"
+#include "dao/io.h"
+
+namespace dao {
+
+void removeFile(const std::string& path) { std::remove(path.c_str()); }
+
+void writePng(const std::string& path, uint32_t width, uint32_t height, const std::vector<uint8_t>& rgba) {
+    if (rgba.size() != size_t(width) * height * 4) throw InputError(path + ": image size does not match its pixels");
+    const std::string partial = path + ".partial";
+    if (!stbi_write_png(partial.c_str(), int(width), int(height), 4, rgba.data(), int(width * 4))) {
+        removeFile(partial);
+        throw InputError(path + ": cannot write the PNG file");
+    }
+    if (std::rename(partial.c_str(), path.c_str()) != 0) {
+        removeFile(partial);
+        throw InputError(path + ": cannot move the PNG file into place");
+    }
+}
+
+std::vector<uint8_t> tileImages(const std::vector<std::vector<uint8_t>>& frames, uint32_t width, uint32_t height,
+                                uint32_t columns, uint32_t& sheetWidth, uint32_t& sheetHeight) {
+    const uint32_t n = static_cast<uint32_t>(frames.size());
+    columns = std::max(1u, std::min(columns, n));
+    const uint32_t rows = (n + columns - 1) / columns;
+    sheetWidth = columns * width;
+    sheetHeight = rows * height;
+    std::vector<uint8_t> sheet(size_t(sheetWidth) * sheetHeight * 4, 255);
+    for (uint32_t i = 0; i < n; ++i) {
+        const uint32_t ox = (i % columns) * width, oy = (i / columns) * height;
+        for (uint32_t y = 0; y < height; ++y)
+            std::copy_n(frames[i].data() + size_t(y) * width * 4, size_t(width) * 4,
+                        sheet.data() + (size_t(oy + y) * sheetWidth + ox) * 4);
+    }
+    return sheet;
+}
+
+}  // namespace dao

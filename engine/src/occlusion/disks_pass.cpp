@@ -1,0 +1,17 @@
+// Disks pass: shaders/disks.comp.
+#include "dao/passes.h"
+#include "disks_comp.h"
+
+namespace dao {
+
+DisksPass::DisksPass(gpu::Context& context, const gpu::Buffer& refined, const gpu::Buffer& faces,
+                     const gpu::Buffer& ranges, const gpu::Buffer& adjacentFaces, const gpu::Buffer& disks,
+                     uint32_t vertexCount)
+    : pipeline_(context, disks_comp_spv, sizeof(disks_comp_spv), 5, sizeof(shader::DisksPush)),
+      set_(pipeline_.makeSet({&refined, &faces, &ranges, &adjacentFaces, &disks})) {
+    push_.vertexCount = vertexCount;
+}
+
+void DisksPass::record(VkCommandBuffer cmd) { pipeline_.dispatch(cmd, set_, &push_, push_.vertexCount); }
+
+}  // namespace dao

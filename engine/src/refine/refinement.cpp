@@ -1,0 +1,189 @@
+// OpenSubdiv refinement of the cage: topology refiner + stencil tables per distinct primitive,
+// refined faces, vertex-to-face adjacency, and the PrimvarRefiner reference.
+#include <map>
+#include <memory>
+#include <string>
+
+#include <opensubdiv/far/error.h>
+#include <opensubdiv/far/primvarRefiner.h>
+#include <opensubdiv/far/stencilTableFactory.h>
+#include <opensubdiv/far/topologyDescriptor.h>
+#include <opensubdiv/far/topologyRefinerFactory.h>
+
+#include "dao/error.h"
+#include "dao/geometry.h"
+
+namespace dao {
+
+using namespace OpenSubdiv;
+
+namespace {
+
+thread_local std::string osdMessage;
+
+void onOsdError(Far::ErrorType, const char* message) { osdMessage = message ? message : "unknown error"; }
+
+Scheme schemeOf(const Cage& cage, const CagePart& part) {
+    for (uint32_t f = 0; f < part.faceCount; ++f)
+        if (cage.faceVertexCounts[part.firstFace + f] != 3) return Scheme::CatmullClark;
+    return Scheme::Loop;
+}
+
+std::unique_ptr<Far::TopologyRefiner> makeRefiner(const Cage& cage, const CagePart& part, int level) {
+    Far::TopologyDescriptor desc;
+    desc.numVertices = static_cast<int>(part.vertexCount);
+    desc.numFaces = static_cast<int>(part.faceCount);
+    desc.numVertsPerFace = reinterpret_cast<const int*>(cage.faceVertexCounts.data() + part.firstFace);
+    desc.vertIndicesPerFace = reinterpret_cast<const Far::Index*>(cage.faceVertexIndices.data() + part.firstFaceIndex);
+
+    Sdc::Options options;
+    options.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
+    const Sdc::SchemeType type = schemeOf(cage, part) == Scheme::Loop ? Sdc::SCHEME_LOOP : Sdc::SCHEME_CATMARK;
+    using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
+    Far::SetErrorCallback(onOsdError);
+    osdMessage.clear();
+    std::unique_ptr<Far::TopologyRefiner> refiner(Factory::Create(desc, Factory::Options(type, options)));
+    if (!refiner)
+        throw InputError("mesh " + std::to_string(part.mesh) + " primitive " + std::to_string(part.primitive) +
+                         ": OpenSubdiv refuses its topology (" + osdMessage + ")");
+    if (level > 0) refiner->RefineUniform(Far::TopologyRefiner::UniformOptions(level));
+    return refiner;
+}
+
+// Stencils of one part, with sources local to the part.
+struct PartStencils {
+    std::vector<shader::StencilRange> ranges;
+    std::vector<uint32_t> sources;
+    std::vector<float> weights;
+    std::vector<std::vector<uint32_t>> faces;  // refined faces, local indices
+};
+
+PartStencils partStencils(const Cage& cage, const CagePart& part, int level) {
+    std::unique_ptr<Far::TopologyRefiner> refiner = makeRefiner(cage, part, level);
+    PartStencils out;
+    if (level == 0) {
+        for (uint32_t v = 0; v < part.vertexCount; ++v) {
+            out.ranges.push_back({v, 1});
+            out.sources.push_back(v);
+            out.weights.push_back(1.0f);
+        }
+    } else {
+        Far::StencilTableFactory::Options so;
+        so.generateOffsets = true;
+        so.generateIntermediateLevels = false;
+        so.generateControlVerts = false;
+        so.maxLevel = static_cast<unsigned>(level);
+        std::unique_ptr<const Far::StencilTable> table(Far::StencilTableFactory::Create(*refiner, so));
+        const auto& sizes = table->GetSizes();
+        const auto& offsets = table->GetOffsets();
+        const auto& indices = table->GetControlIndices();
+        const auto& weights = table->GetWeights();
+        for (int s = 0; s < table->GetNumStencils(); ++s)
+            out.ranges.push_back({static_cast<uint32_t>(offsets[s]), static_cast<uint32_t>(sizes[s])});
+        // The factory may leave spare capacity at the end of its weight array: copy exactly the
+        // entries the stencils use, so sources and weights stay aligned when parts concatenate.
+        const size_t used = sizes.empty() ? 0 : size_t(offsets.back()) + size_t(sizes.back());
+        if (indices.size() < used || weights.size() < used)
+            throw InputError("mesh " + std::to_string(part.mesh) + ": OpenSubdiv returned an inconsistent stencil table");
+        out.sources.assign(indices.begin(), indices.begin() + std::ptrdiff_t(used));
+        out.weights.assign(weights.begin(), weights.begin() + std::ptrdiff_t(used));
+    }
+    const Far::TopologyLevel& last = refiner->GetLevel(level);
+    if (static_cast<int>(out.ranges.size()) != last.GetNumVertices())
+        throw InputError("mesh " + std::to_string(part.mesh) + ": OpenSubdiv stencil count does not match the refined level");
+    for (int f = 0; f < last.GetNumFaces(); ++f) {
+        Far::ConstIndexArray fv = last.GetFaceVertices(f);
+        out.faces.emplace_back(fv.begin(), fv.end());
+    }
+    return out;
+}
+
+}  // namespace
+
+Refinement buildRefinement(const Cage& cage, int level) {
+    if (level < 0 || level > 6) throw InputError("--subdiv " + std::to_string(level) + " is outside 0..6");
+    Refinement r;
+    r.level = level;
+    // Instances of the same primitive share topology: compute stencils once per (mesh, primitive).
+    std::map<std::pair<int, int>, PartStencils> cache;
+    for (const CagePart& part : cage.parts) {
+        auto key = std::make_pair(part.mesh, part.primitive);
+        auto it = cache.find(key);
+        if (it == cache.end()) it = cache.emplace(key, partStencils(cage, part, level)).first;
+        const PartStencils& ps = it->second;
+
+        RefinedPart rp;
+        rp.scheme = schemeOf(cage, part);
+        rp.firstVertex = r.vertexCount();
+        rp.vertexCount = static_cast<uint32_t>(ps.ranges.size());
+        rp.firstFace = static_cast<uint32_t>(r.faces.size());
+        const uint32_t sourceBase = static_cast<uint32_t>(r.stencilSources.size());
+        for (const shader::StencilRange& range : ps.ranges) r.stencilRanges.push_back({range.begin + sourceBase, range.count});
+        for (uint32_t s : ps.sources) r.stencilSources.push_back(s + part.firstVertex);
+        r.stencilWeights.insert(r.stencilWeights.end(), ps.weights.begin(), ps.weights.end());
+        r.colors.insert(r.colors.end(), rp.vertexCount, part.baseColor);
+        for (const std::vector<uint32_t>& f : ps.faces) {
+            const uint32_t b = rp.firstVertex;
+            if (f.size() == 3 || f.size() == 4) {
+                r.faces.push_back({f[0] + b, f[1] + b, f[2] + b, f.size() == 4 ? f[3] + b : DAO_NO_VERTEX});
+            } else {  // n-gons (level 0 of a Catmull-Clark cage only): fan of triangles
+                for (size_t k = 1; k + 1 < f.size(); ++k)
+                    r.faces.push_back({f[0] + b, f[k] + b, f[k + 1] + b, DAO_NO_VERTEX});
+            }
+        }
+        rp.faceCount = static_cast<uint32_t>(r.faces.size()) - rp.firstFace;
+        r.parts.push_back(rp);
+    }
+    // Triangles for the raster pass, and the vertex -> face adjacency (CSR, faces ascending).
+    std::vector<uint32_t> counts(r.vertexCount(), 0);
+    for (const glm::uvec4& f : r.faces) {
+        r.triangles.insert(r.triangles.end(), {f.x, f.y, f.z});
+        if (f.w != DAO_NO_VERTEX) r.triangles.insert(r.triangles.end(), {f.x, f.z, f.w});
+        for (int k = 0; k < 4; ++k)
+            if (f[k] != DAO_NO_VERTEX) counts[f[k]]++;
+    }
+    r.adjacencyRanges.resize(r.vertexCount());
+    uint32_t offset = 0;
+    for (uint32_t v = 0; v < r.vertexCount(); ++v) {
+        r.adjacencyRanges[v] = {offset, 0};
+        offset += counts[v];
+    }
+    r.adjacentFaces.resize(offset);
+    for (uint32_t fi = 0; fi < r.faces.size(); ++fi)
+        for (int k = 0; k < 4; ++k) {
+            uint32_t v = r.faces[fi][k];
+            if (v == DAO_NO_VERTEX) continue;
+            shader::AdjacencyRange& a = r.adjacencyRanges[v];
+            r.adjacentFaces[a.begin + a.count++] = fi;
+        }
+    return r;
+}
+
+namespace {
+
+struct Point {
+    glm::vec3 p{0.0f};
+    void Clear(void* = nullptr) { p = glm::vec3(0.0f); }
+    void AddWithWeight(const Point& src, float w) { p += w * src.p; }
+};
+
+}  // namespace
+
+std::vector<glm::vec3> refineOnCpu(const Cage& cage, int level, const std::vector<glm::vec3>& cagePositions) {
+    std::vector<glm::vec3> out;
+    for (const CagePart& part : cage.parts) {
+        std::unique_ptr<Far::TopologyRefiner> refiner = makeRefiner(cage, part, level);
+        std::vector<Point> current(part.vertexCount);
+        for (uint32_t v = 0; v < part.vertexCount; ++v) current[v].p = cagePositions[part.firstVertex + v];
+        Far::PrimvarRefiner primvar(*refiner);
+        for (int l = 1; l <= level; ++l) {
+            std::vector<Point> next(refiner->GetLevel(l).GetNumVertices());
+            primvar.Interpolate(l, current, next);
+            current.swap(next);
+        }
+        for (const Point& q : current) out.push_back(q.p);
+    }
+    return out;
+}
+
+}  // namespace dao

@@ -1,0 +1,16 @@
+// Skin pass: shaders/skin.comp.
+#include "dao/passes.h"
+#include "skin_comp.h"
+
+namespace dao {
+
+SkinPass::SkinPass(gpu::Context& context, const gpu::Buffer& cage, const gpu::Buffer& palette,
+                   const gpu::Buffer& skinned, uint32_t vertexCount)
+    : pipeline_(context, skin_comp_spv, sizeof(skin_comp_spv), 3, sizeof(shader::SkinPush)),
+      set_(pipeline_.makeSet({&cage, &palette, &skinned})) {
+    push_.vertexCount = vertexCount;
+}
+
+void SkinPass::record(VkCommandBuffer cmd) { pipeline_.dispatch(cmd, set_, &push_, push_.vertexCount); }
+
+}  // namespace dao

@@ -1,0 +1,310 @@
+// dao: checked reading of glTF accessors. See gltf_accessors.h.
+#include "gltf_accessors.h"
+
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "dao/error.h"
+
+// glTF stores little-endian data and the decoders below memcpy it straight into host integers.
+#if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
+#error "the glTF accessor reader assumes a little-endian host"
+#endif
+
+namespace dao::gltf {
+
+void fail(const std::string& file, const std::string& what) {
+    throw InputError(file + ": " + what);
+}
+
+namespace {
+
+// An accessor without a buffer view reads as zeros (then sparse substitution); nothing in the
+// file's data bounds its count, so this limit keeps a forged count from allocating gigabytes.
+constexpr uint64_t kMaxUnbackedElements = uint64_t(1) << 24;
+// Any accessor: keeps element indices far inside uint32_t (data-backed counts are also bounded by
+// the bytes actually present, which the range check enforces before anything is allocated).
+constexpr uint64_t kMaxElements = uint64_t(1) << 28;
+
+std::string str(uint64_t v) { return std::to_string(v); }
+
+unsigned componentBit(int componentType) {
+    switch (componentType) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: return kFloat;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return kUnsignedByte;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return kUnsignedShort;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return kUnsignedInt;
+        case TINYGLTF_COMPONENT_TYPE_BYTE: return kByte;
+        case TINYGLTF_COMPONENT_TYPE_SHORT: return kShort;
+        default: return 0;
+    }
+}
+
+size_t componentSize(int componentType) {
+    switch (componentType) {
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+        case TINYGLTF_COMPONENT_TYPE_BYTE: return 1;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+        case TINYGLTF_COMPONENT_TYPE_SHORT: return 2;
+        default: return 4;  // float, unsigned int (others never get past componentBit)
+    }
+}
+
+const char* componentName(int componentType) {
+    switch (componentType) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: return "FLOAT";
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "UNSIGNED_BYTE";
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "UNSIGNED_SHORT";
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "UNSIGNED_INT";
+        case TINYGLTF_COMPONENT_TYPE_BYTE: return "BYTE";
+        case TINYGLTF_COMPONENT_TYPE_SHORT: return "SHORT";
+        default: return "an unknown component type";
+    }
+}
+
+// Components per element. Only the types that AccessorRule can ask for need to be exact: MAT2 and
+// MAT3 of 1- and 2-byte components have column padding, and no rule accepts them.
+int componentCount(int type) {
+    switch (type) {
+        case TINYGLTF_TYPE_SCALAR: return 1;
+        case TINYGLTF_TYPE_VEC2: return 2;
+        case TINYGLTF_TYPE_VEC3: return 3;
+        case TINYGLTF_TYPE_VEC4: return 4;
+        case TINYGLTF_TYPE_MAT2: return 4;
+        case TINYGLTF_TYPE_MAT3: return 9;
+        case TINYGLTF_TYPE_MAT4: return 16;
+        default: return 0;
+    }
+}
+
+const char* typeName(int type) {
+    switch (type) {
+        case TINYGLTF_TYPE_SCALAR: return "SCALAR";
+        case TINYGLTF_TYPE_VEC2: return "VEC2";
+        case TINYGLTF_TYPE_VEC3: return "VEC3";
+        case TINYGLTF_TYPE_VEC4: return "VEC4";
+        case TINYGLTF_TYPE_MAT2: return "MAT2";
+        case TINYGLTF_TYPE_MAT3: return "MAT3";
+        case TINYGLTF_TYPE_MAT4: return "MAT4";
+        default: return "an unknown type";
+    }
+}
+
+// Checks that `count` (>= 1) elements of `elementSize` bytes, `stride` bytes apart, starting
+// `offset` bytes into buffer view `view`, lie inside the view, and the view inside its buffer.
+// Returns a pointer to the first element. `who` names the reader in messages.
+const uint8_t* checkedRange(const tinygltf::Model& model, int view, uint64_t offset,
+                            uint64_t stride, uint64_t elementSize, uint64_t count,
+                            const std::string& who, const std::string& file) {
+    if (view < 0 || size_t(view) >= model.bufferViews.size())
+        fail(file, who + " refers to buffer view " + std::to_string(view) + ", but there are " +
+                       str(model.bufferViews.size()));
+    const tinygltf::BufferView& bv = model.bufferViews[size_t(view)];
+    const std::string viewName = "buffer view " + std::to_string(view);
+    if (bv.buffer < 0 || size_t(bv.buffer) >= model.buffers.size())
+        fail(file, viewName + " refers to buffer " + std::to_string(bv.buffer) + ", but there are " +
+                       str(model.buffers.size()));
+    const std::vector<unsigned char>& data = model.buffers[size_t(bv.buffer)].data;
+    const uint64_t size = data.size();
+    if (uint64_t(bv.byteLength) > size || uint64_t(bv.byteOffset) > size - bv.byteLength)
+        fail(file, viewName + " (offset " + str(bv.byteOffset) + ", length " + str(bv.byteLength) +
+                       ") lies outside buffer " + std::to_string(bv.buffer) + " (" + str(size) +
+                       " bytes)");
+    // offset + stride * (count - 1) + elementSize <= length, written so that nothing can overflow.
+    const uint64_t length = bv.byteLength;
+    if (elementSize > length || offset > length - elementSize ||
+        (count > 1 && count - 1 > (length - elementSize - offset) / stride))
+        fail(file, who + " reads past the end of " + viewName);
+    return data.data() + bv.byteOffset + offset;
+}
+
+// Where the elements of a checked accessor are.
+struct Layout {
+    const tinygltf::Accessor* accessor = nullptr;
+    std::string who;                // "accessor 3 (POSITION)"
+    const uint8_t* data = nullptr;  // null: no buffer view, elements are zero before sparse
+    uint64_t stride = 0;
+    uint64_t count = 0;
+    int components = 0;
+    size_t componentBytes = 0;
+};
+
+Layout checkAccessor(const tinygltf::Model& model, int index, const AccessorRule& rule,
+                     const std::string& file) {
+    if (index < 0 || size_t(index) >= model.accessors.size())
+        fail(file, std::string(rule.usage) + " refers to accessor " + std::to_string(index) +
+                       ", but there are " + str(model.accessors.size()));
+    const tinygltf::Accessor& a = model.accessors[size_t(index)];
+    Layout l;
+    l.accessor = &a;
+    l.who = "accessor " + std::to_string(index) + " (" + rule.usage + ")";
+    if (a.type != rule.type)
+        fail(file, l.who + " has type " + typeName(a.type) + ", expected " + typeName(rule.type));
+    if ((componentBit(a.componentType) & rule.components) == 0)
+        fail(file, l.who + " has component type " + componentName(a.componentType) +
+                       ", which " + rule.usage + " does not allow");
+    if (a.count == 0) fail(file, l.who + " has no elements");
+    if (uint64_t(a.count) > kMaxElements)
+        fail(file, l.who + " claims an absurd count of " + str(a.count) + " elements");
+    l.count = a.count;
+    l.components = componentCount(a.type);
+    l.componentBytes = componentSize(a.componentType);
+    const uint64_t elementSize = uint64_t(l.components) * l.componentBytes;
+    if (a.bufferView >= 0) {
+        if (size_t(a.bufferView) >= model.bufferViews.size())
+            fail(file, l.who + " refers to buffer view " + std::to_string(a.bufferView) +
+                           ", but there are " + str(model.bufferViews.size()));
+        const uint64_t viewStride = model.bufferViews[size_t(a.bufferView)].byteStride;
+        l.stride = viewStride == 0 ? elementSize : viewStride;
+        if (l.stride < elementSize || l.stride > 252)
+            fail(file, l.who + " has byte stride " + str(l.stride) + " for " + str(elementSize) +
+                           "-byte elements");
+        l.data = checkedRange(model, a.bufferView, a.byteOffset, l.stride, elementSize, l.count,
+                              l.who, file);
+    } else if (a.bufferView != -1) {
+        fail(file, l.who + " refers to buffer view " + std::to_string(a.bufferView));
+    } else if (l.count > kMaxUnbackedElements) {
+        fail(file, l.who + " has no buffer view and an absurd count of " + str(l.count));
+    }
+    return l;
+}
+
+float decodeFloat(const uint8_t* p, int componentType, bool normalized) {
+    switch (componentType) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+            float v;
+            std::memcpy(&v, p, 4);
+            return v;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+            return normalized ? float(p[0]) / 255.0f : float(p[0]);
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            uint16_t v;
+            std::memcpy(&v, p, 2);
+            return normalized ? float(v) / 65535.0f : float(v);
+        }
+        // Signed normalized values: c / max, and the most negative code also maps to -1 (glTF 2.0
+        // "Animations", the same rule as Vulkan's SNORM).
+        case TINYGLTF_COMPONENT_TYPE_BYTE: {
+            int8_t v;
+            std::memcpy(&v, p, 1);
+            return normalized ? std::max(float(v) / 127.0f, -1.0f) : float(v);
+        }
+        case TINYGLTF_COMPONENT_TYPE_SHORT: {
+            int16_t v;
+            std::memcpy(&v, p, 2);
+            return normalized ? std::max(float(v) / 32767.0f, -1.0f) : float(v);
+        }
+        default: {  // UNSIGNED_INT
+            uint32_t v;
+            std::memcpy(&v, p, 4);
+            return normalized ? float(double(v) / 4294967295.0) : float(v);
+        }
+    }
+}
+
+uint32_t decodeUint(const uint8_t* p, int componentType, bool /*normalized*/) {
+    switch (componentType) {
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return p[0];
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            uint16_t v;
+            std::memcpy(&v, p, 2);
+            return v;
+        }
+        default: {  // UNSIGNED_INT; the rules admit no signed or float types for integer reads
+            uint32_t v;
+            std::memcpy(&v, p, 4);
+            return v;
+        }
+    }
+}
+
+template <typename T>
+std::vector<T> readAccessor(const tinygltf::Model& model, int index, const AccessorRule& rule,
+                            const std::string& file, T (*decode)(const uint8_t*, int, bool)) {
+    const Layout l = checkAccessor(model, index, rule, file);
+    const tinygltf::Accessor& a = *l.accessor;
+    const size_t n = size_t(l.count) * size_t(l.components);
+    std::vector<T> out(n, T(0));
+    if (l.data) {
+        for (uint64_t i = 0; i < l.count; ++i) {
+            const uint8_t* element = l.data + i * l.stride;
+            for (int c = 0; c < l.components; ++c)
+                out[size_t(i) * size_t(l.components) + size_t(c)] =
+                    decode(element + size_t(c) * l.componentBytes, a.componentType, a.normalized);
+        }
+    }
+    if (!a.sparse.isSparse) return out;
+
+    // Sparse substitution: `count` (index, value) pairs, indices strictly increasing, both arrays
+    // tightly packed in their own buffer views.
+    const auto& s = a.sparse;
+    if (s.count < 1 || uint64_t(s.count) > l.count)
+        fail(file, l.who + " has a sparse count of " + std::to_string(s.count) + " for " +
+                       str(l.count) + " elements");
+    const unsigned indexBit = componentBit(s.indices.componentType);
+    if ((indexBit & (kUnsignedByte | kUnsignedShort | kUnsignedInt)) == 0)
+        fail(file, l.who + " has sparse indices of component type " +
+                       componentName(s.indices.componentType));
+    if (s.indices.byteOffset < 0 || s.values.byteOffset < 0)
+        fail(file, l.who + " has a negative sparse byte offset");
+    const size_t indexBytes = componentSize(s.indices.componentType);
+    const uint64_t elementSize = uint64_t(l.components) * l.componentBytes;
+    const uint8_t* indices =
+        checkedRange(model, s.indices.bufferView, uint64_t(s.indices.byteOffset), indexBytes,
+                     indexBytes, uint64_t(s.count), l.who + " sparse indices", file);
+    const uint8_t* values =
+        checkedRange(model, s.values.bufferView, uint64_t(s.values.byteOffset), elementSize,
+                     elementSize, uint64_t(s.count), l.who + " sparse values", file);
+    int64_t previous = -1;
+    for (size_t k = 0; k < size_t(s.count); ++k) {
+        const uint32_t target = decodeUint(indices + k * indexBytes, s.indices.componentType, false);
+        if (int64_t(target) <= previous)
+            fail(file, l.who + " has sparse indices that are not strictly increasing");
+        if (target >= l.count)
+            fail(file, l.who + " has sparse index " + str(target) + " >= its count " +
+                           str(l.count));
+        previous = target;
+        for (int c = 0; c < l.components; ++c)
+            out[size_t(target) * size_t(l.components) + size_t(c)] =
+                decode(values + k * elementSize + size_t(c) * l.componentBytes, a.componentType,
+                       a.normalized);
+    }
+    return out;
+}
+
+}  // namespace
+
+size_t accessorCount(const tinygltf::Model& model, int index, const AccessorRule& rule,
+                     const std::string& file) {
+    return size_t(checkAccessor(model, index, rule, file).count);
+}
+
+std::vector<float> readFloats(const tinygltf::Model& model, int index, const AccessorRule& rule,
+                              const std::string& file) {
+    const Layout l = checkAccessor(model, index, rule, file);
+    if (l.accessor->componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && rule.normalizedIntegers &&
+        !l.accessor->normalized)
+        fail(file, l.who + " holds integers that are not marked normalized");
+    std::vector<float> values = readAccessor<float>(model, index, rule, file, decodeFloat);
+    for (size_t i = 0; i < values.size(); ++i)
+        if (!std::isfinite(values[i]))
+            fail(file, l.who + " holds a non-finite value in element " +
+                           str(i / size_t(l.components)));
+    return values;
+}
+
+std::vector<uint32_t> readUints(const tinygltf::Model& model, int index, const AccessorRule& rule,
+                                const std::string& file) {
+    // decodeUint knows only the unsigned types; a rule admitting others is a bug in the caller.
+    if ((rule.components & ~unsigned(kUnsignedByte | kUnsignedShort | kUnsignedInt)) != 0)
+        throw std::logic_error("readUints: rule for " + std::string(rule.usage) +
+                               " admits non-integer components");
+    return readAccessor<uint32_t>(model, index, rule, file, decodeUint);
+}
+
+}  // namespace dao::gltf

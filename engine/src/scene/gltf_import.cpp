@@ -1,0 +1,493 @@
+// dao: glTF 2.0 import (dao::loadGltf).
+//
+// tinygltf parses the file (JSON, GLB container, base64 and external buffers); everything after
+// that is checked here before it is used: every index into another array, every byte range (see
+// gltf_accessors.cpp), the node graph (one parent per node, no cycles), value types and finiteness.
+// Any problem becomes one InputError "<file>: <what>".
+//
+// Decisions beyond the glTF specification (the repairs are also listed in scene.h):
+// - JOINTS_1/WEIGHTS_1 and morph targets are ignored; the first four influences are renormalised.
+// - A weight slightly below zero (> -1e-4, rounding in exporters) is clamped to 0; a more negative
+//   one is an error. A joint index whose weight is 0 is set to 0, so garbage in unused slots
+//   (which exporters do write) neither fails the joint range check nor reaches the GPU.
+// - A primitive drawn by a skinned node but lacking JOINTS_0/WEIGHTS_0 is bound rigidly to the
+//   skin's first joint (joints 0, weights (1,0,0,0)), the same rule as for all-zero weights.
+// - Given normals are renormalised; a zero one is replaced by the computed (area-weighted) normal.
+// - Primitives left without a single triangle (all degenerate) are dropped like point primitives.
+// - Channels targeting a node that gives "matrix" are kept, but poseNodes does not apply them
+//   (the specification forbids animating such nodes).
+// - A sampler's key times must be finite and non-decreasing (the specification says increasing;
+//   equal neighbours are accepted and sampled as a jump).
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "dao/error.h"
+#include "dao/scene.h"
+#include "gltf_accessors.h"
+
+namespace dao {
+namespace {
+
+using gltf::AccessorRule;
+using gltf::fail;
+
+constexpr unsigned kUnsignedIndex = gltf::kUnsignedByte | gltf::kUnsignedShort | gltf::kUnsignedInt;
+constexpr unsigned kAnyInt16 = gltf::kByte | gltf::kUnsignedByte | gltf::kShort | gltf::kUnsignedShort;
+
+const AccessorRule kPositionRule{"POSITION", TINYGLTF_TYPE_VEC3, gltf::kFloat};
+// KHR_mesh_quantization admits integer positions, normalized or not, and normalized signed normals.
+const AccessorRule kQuantizedPositionRule{"POSITION", TINYGLTF_TYPE_VEC3, gltf::kFloat | kAnyInt16,
+                                          false};
+const AccessorRule kNormalRule{"NORMAL", TINYGLTF_TYPE_VEC3, gltf::kFloat};
+const AccessorRule kQuantizedNormalRule{"NORMAL", TINYGLTF_TYPE_VEC3,
+                                        gltf::kFloat | gltf::kByte | gltf::kShort};
+const AccessorRule kJointsRule{"JOINTS_0", TINYGLTF_TYPE_VEC4,
+                               gltf::kUnsignedByte | gltf::kUnsignedShort};
+const AccessorRule kWeightsRule{"WEIGHTS_0", TINYGLTF_TYPE_VEC4,
+                                gltf::kFloat | gltf::kUnsignedByte | gltf::kUnsignedShort};
+const AccessorRule kIndicesRule{"indices", TINYGLTF_TYPE_SCALAR, kUnsignedIndex};
+const AccessorRule kTimesRule{"animation input", TINYGLTF_TYPE_SCALAR, gltf::kFloat};
+const AccessorRule kVec3OutputRule{"animation output", TINYGLTF_TYPE_VEC3, gltf::kFloat};
+// Rotation outputs may also be normalized integers (glTF 2.0, "Animations").
+const AccessorRule kRotationOutputRule{"animation output", TINYGLTF_TYPE_VEC4,
+                                      gltf::kFloat | kAnyInt16};
+const AccessorRule kInverseBindRule{"inverseBindMatrices", TINYGLTF_TYPE_MAT4, gltf::kFloat};
+
+constexpr float kWeightTolerance = 1e-4f;
+
+std::string str(size_t v) { return std::to_string(v); }
+
+bool endsWithNoCase(const std::string& s, const std::string& suffix) {
+    if (s.size() < suffix.size()) return false;
+    return std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(), [](char a, char b) {
+        return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+    });
+}
+
+// Images are never decoded: the renderer uses only baseColorFactor. Accepting every image also
+// keeps a broken or missing texture from failing a model whose geometry is fine.
+bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int,
+               const unsigned char*, int, void*) {
+    return true;
+}
+
+tinygltf::Model parseFile(const std::string& path) {
+    const bool binary = endsWithNoCase(path, ".glb");
+    if (!binary && !endsWithNoCase(path, ".gltf"))
+        fail(path, "not a glTF file (expected the extension .gltf or .glb)");
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(skipImage, nullptr);
+    tinygltf::Model model;
+    std::string err, warn;
+    bool ok = false;
+    try {
+        ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                    : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    } catch (const std::exception& e) {
+        fail(path, std::string("the glTF parser failed: ") + e.what());
+    }
+    if (!ok) {
+        std::string line = err.substr(0, err.find('\n'));
+        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+        fail(path, line.empty() ? std::string("not a valid glTF file") : line);
+    }
+    return model;
+}
+
+bool finite(const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+}
+
+class Importer {
+public:
+    Importer(const tinygltf::Model& model, const std::string& file) : m_(model), file_(file) {}
+
+    Scene run() {
+        checkExtensions();
+        importNodes();
+        importSkins();
+        importMeshes();
+        importAnimations();
+        chooseRoots();
+        size_t faces = 0;
+        for (const Instance& inst : sceneInstances(s_))
+            for (const Primitive& p : s_.meshes[size_t(inst.mesh)].primitives) faces += p.faceVertexCounts.size();
+        if (faces == 0) error("the scene contains no triangles");
+        return std::move(s_);
+    }
+
+private:
+    [[noreturn]] void error(const std::string& what) const { fail(file_, what); }
+
+    void checkRange(int index, size_t size, const std::string& who, const char* what) const {
+        if (index < 0 || size_t(index) >= size)
+            error(who + " refers to " + what + " " + std::to_string(index) + ", but there are " + str(size));
+    }
+
+    void checkExtensions() {
+        for (const std::string& ext : m_.extensionsRequired) {
+            // Appearance-only extensions can be ignored; anything that changes geometry cannot.
+            const bool ignorable = ext.rfind("KHR_materials_", 0) == 0 || ext == "KHR_texture_transform" ||
+                                   ext == "KHR_texture_basisu" || ext == "EXT_texture_webp" ||
+                                   ext == "KHR_mesh_quantization";
+            if (!ignorable) error("requires the extension " + ext + ", which dao does not support");
+        }
+        quantized_ = std::find(m_.extensionsUsed.begin(), m_.extensionsUsed.end(), "KHR_mesh_quantization") !=
+                     m_.extensionsUsed.end();
+    }
+
+    void importNodes() {
+        const size_t n = m_.nodes.size();
+        s_.nodes.resize(n);
+        for (size_t i = 0; i < n; ++i) {
+            const tinygltf::Node& src = m_.nodes[i];
+            Node& dst = s_.nodes[i];
+            const std::string who = "node " + str(i);
+            dst.name = src.name;
+            if (src.mesh != -1) checkRange(src.mesh, m_.meshes.size(), who, "mesh");
+            if (src.skin != -1) checkRange(src.skin, m_.skins.size(), who, "skin");
+            dst.mesh = src.mesh;
+            dst.skin = src.skin;
+            if (!src.matrix.empty()) {
+                if (src.matrix.size() != 16 || !finite(src.matrix)) error(who + " has an invalid matrix");
+                dst.hasMatrix = true;
+                for (int k = 0; k < 16; ++k) dst.matrix[k / 4][k % 4] = float(src.matrix[size_t(k)]);  // column-major
+            }
+            if ((!src.translation.empty() && src.translation.size() != 3) || !finite(src.translation) ||
+                (!src.rotation.empty() && src.rotation.size() != 4) || !finite(src.rotation) ||
+                (!src.scale.empty() && src.scale.size() != 3) || !finite(src.scale))
+                error(who + " has an invalid translation, rotation or scale");
+            if (!src.translation.empty())
+                dst.translation = glm::vec3(src.translation[0], src.translation[1], src.translation[2]);
+            if (!src.scale.empty()) dst.scale = glm::vec3(src.scale[0], src.scale[1], src.scale[2]);
+            if (!src.rotation.empty()) {
+                const glm::quat q(float(src.rotation[3]), float(src.rotation[0]), float(src.rotation[1]),
+                                  float(src.rotation[2]));
+                const float len = glm::length(q);
+                if (!(len > 1e-6f)) error(who + " has a zero rotation quaternion");
+                dst.rotation = q / len;
+            }
+            for (int c : src.children) {
+                checkRange(c, n, who, "child node");
+                if (size_t(c) == i) error(who + " is its own child");
+                if (s_.nodes[size_t(c)].parent != -1)
+                    error("node " + std::to_string(c) + " has two parents (nodes " +
+                          std::to_string(s_.nodes[size_t(c)].parent) + " and " + str(i) + ")");
+                s_.nodes[size_t(c)].parent = int(i);
+                dst.children.push_back(c);
+            }
+        }
+        // With at most one parent per node, a cycle is a parent chain that comes back onto itself.
+        // state: 0 unseen, 1 on the chain being walked, 2 known to reach a root.
+        std::vector<uint8_t> state(n, 0);
+        std::vector<int> chain;
+        for (size_t i = 0; i < n; ++i) {
+            chain.clear();
+            int cur = int(i);
+            while (cur != -1 && state[size_t(cur)] == 0) {
+                state[size_t(cur)] = 1;
+                chain.push_back(cur);
+                cur = s_.nodes[size_t(cur)].parent;
+            }
+            if (cur != -1 && state[size_t(cur)] == 1) error("node " + std::to_string(cur) + " is part of a cycle");
+            for (int c : chain) state[size_t(c)] = 2;
+        }
+    }
+
+    void importSkins() {
+        for (size_t k = 0; k < m_.skins.size(); ++k) {
+            const tinygltf::Skin& src = m_.skins[k];
+            const std::string who = "skin " + str(k);
+            Skin dst;
+            dst.name = src.name;
+            if (src.joints.empty()) error(who + " has no joints");
+            for (int j : src.joints) checkRange(j, m_.nodes.size(), who, "joint node");
+            if (src.skeleton != -1) checkRange(src.skeleton, m_.nodes.size(), who, "skeleton node");
+            dst.joints = src.joints;
+            const size_t count = dst.joints.size();
+            if (src.inverseBindMatrices == -1) {
+                dst.inverseBindMatrices.assign(count, glm::mat4(1.0f));
+            } else {
+                if (gltf::accessorCount(m_, src.inverseBindMatrices, kInverseBindRule, file_) < count)
+                    error(who + " has fewer inverse bind matrices than its " + str(count) + " joints");
+                const std::vector<float> f = gltf::readFloats(m_, src.inverseBindMatrices, kInverseBindRule, file_);
+                dst.inverseBindMatrices.resize(count);
+                for (size_t j = 0; j < count; ++j)
+                    for (int e = 0; e < 16; ++e) dst.inverseBindMatrices[j][e / 4][e % 4] = f[j * 16 + size_t(e)];
+            }
+            s_.skins.push_back(std::move(dst));
+        }
+    }
+
+    void importMeshes() {
+        // Joint indices are checked against every skin a mesh is drawn with.
+        std::vector<int> smallestSkin(m_.meshes.size(), std::numeric_limits<int>::max());
+        for (const Node& node : s_.nodes)
+            if (node.mesh >= 0 && node.skin >= 0)
+                smallestSkin[size_t(node.mesh)] =
+                    std::min(smallestSkin[size_t(node.mesh)], int(s_.skins[size_t(node.skin)].joints.size()));
+        for (size_t mi = 0; mi < m_.meshes.size(); ++mi) {
+            Mesh mesh;
+            mesh.name = m_.meshes[mi].name;
+            const bool skinned = smallestSkin[mi] != std::numeric_limits<int>::max();
+            for (size_t pi = 0; pi < m_.meshes[mi].primitives.size(); ++pi) {
+                Primitive p;
+                const std::string who = "mesh " + str(mi) + " primitive " + str(pi);
+                if (importPrimitive(m_.meshes[mi].primitives[pi], who, skinned, p)) {
+                    for (const glm::uvec4& j : p.joints)
+                        for (int c = 0; c < 4; ++c)
+                            if (j[c] >= uint32_t(smallestSkin[mi]))
+                                error(who + " uses joint " + std::to_string(j[c]) + ", but it is drawn with a skin of " +
+                                      std::to_string(smallestSkin[mi]) + " joints");
+                    mesh.primitives.push_back(std::move(p));
+                }
+            }
+            s_.meshes.push_back(std::move(mesh));
+        }
+    }
+
+    // Fills `out`; returns false when the primitive has no triangles to draw.
+    bool importPrimitive(const tinygltf::Primitive& src, const std::string& who, bool skinned, Primitive& out) {
+        const auto attribute = [&](const char* name) {
+            const auto it = src.attributes.find(name);
+            return it == src.attributes.end() ? -1 : it->second;
+        };
+        const int position = attribute("POSITION");
+        if (position < 0) error(who + " has no POSITION");
+        if (src.extensions.count("KHR_draco_mesh_compression"))
+            error(who + " is Draco-compressed (KHR_draco_mesh_compression), which dao does not support");
+        if (src.mode < TINYGLTF_MODE_POINTS || src.mode > TINYGLTF_MODE_TRIANGLE_FAN)
+            error(who + " has unknown mode " + std::to_string(src.mode));
+        if (src.mode < TINYGLTF_MODE_TRIANGLES) return false;  // points and lines
+
+        const std::vector<float> pos = gltf::readFloats(m_, position, quantized_ ? kQuantizedPositionRule : kPositionRule, file_);
+        const size_t n = pos.size() / 3;
+        out.positions.resize(n);
+        for (size_t v = 0; v < n; ++v) out.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+        const auto sameCount = [&](int accessor, const AccessorRule& rule) {
+            if (gltf::accessorCount(m_, accessor, rule, file_) != n)
+                error(who + ": " + rule.usage + " has a different count than POSITION (" + str(n) + ")");
+        };
+
+        readTriangles(src, who, n, out);
+        if (out.faceVertexCounts.empty()) return false;
+
+        // Normals: given ones renormalised; missing or zero ones area-weighted from the faces.
+        const int normal = attribute("NORMAL");
+        std::vector<bool> needed(n, normal < 0);
+        out.normals.assign(n, glm::vec3(0.0f));
+        if (normal >= 0) {
+            const AccessorRule& rule = quantized_ ? kQuantizedNormalRule : kNormalRule;
+            sameCount(normal, rule);
+            const std::vector<float> f = gltf::readFloats(m_, normal, rule, file_);
+            for (size_t v = 0; v < n; ++v) {
+                const glm::vec3 d(f[3 * v], f[3 * v + 1], f[3 * v + 2]);
+                const float len = glm::length(d);
+                if (len > 1e-12f) out.normals[v] = d / len;
+                else needed[v] = true;
+            }
+        }
+        if (std::find(needed.begin(), needed.end(), true) != needed.end()) computeNormals(out, needed);
+
+        const int joints = attribute("JOINTS_0"), weights = attribute("WEIGHTS_0");
+        if ((joints < 0) != (weights < 0)) error(who + " has only one of JOINTS_0 and WEIGHTS_0");
+        if (joints >= 0) {
+            sameCount(joints, kJointsRule);
+            sameCount(weights, kWeightsRule);
+            const std::vector<uint32_t> j = gltf::readUints(m_, joints, kJointsRule, file_);
+            const std::vector<float> w = gltf::readFloats(m_, weights, kWeightsRule, file_);
+            out.joints.resize(n);
+            out.weights.resize(n);
+            for (size_t v = 0; v < n; ++v) {
+                glm::uvec4 jv(j[4 * v], j[4 * v + 1], j[4 * v + 2], j[4 * v + 3]);
+                glm::vec4 wv(w[4 * v], w[4 * v + 1], w[4 * v + 2], w[4 * v + 3]);
+                for (int c = 0; c < 4; ++c) {
+                    if (wv[c] < -kWeightTolerance) error(who + ": vertex " + str(v) + " has a negative weight");
+                    wv[c] = std::max(wv[c], 0.0f);
+                }
+                const float sum = wv.x + wv.y + wv.z + wv.w;
+                if (sum > 0.0f) {
+                    wv /= sum;
+                    for (int c = 0; c < 4; ++c)
+                        if (wv[c] == 0.0f) jv[c] = 0;
+                } else {
+                    jv = glm::uvec4(0);
+                    wv = glm::vec4(1, 0, 0, 0);
+                }
+                out.joints[v] = jv;
+                out.weights[v] = wv;
+            }
+        } else if (skinned) {
+            out.joints.assign(n, glm::uvec4(0));
+            out.weights.assign(n, glm::vec4(1, 0, 0, 0));
+        }
+
+        if (src.material != -1) {
+            checkRange(src.material, m_.materials.size(), who, "material");
+            const std::vector<double>& c = m_.materials[size_t(src.material)].pbrMetallicRoughness.baseColorFactor;
+            if (c.size() != 4 || !finite(c)) error("material " + std::to_string(src.material) + " has an invalid baseColorFactor");
+            out.baseColor = glm::vec4(c[0], c[1], c[2], c[3]);
+        }
+        return true;
+    }
+
+    void readTriangles(const tinygltf::Primitive& src, const std::string& who, size_t n, Primitive& out) {
+        std::vector<uint32_t> idx;
+        if (src.indices == -1) {
+            idx.resize(n);
+            std::iota(idx.begin(), idx.end(), 0u);
+        } else {
+            idx = gltf::readUints(m_, src.indices, kIndicesRule, file_);
+            for (size_t i = 0; i < idx.size(); ++i)
+                if (idx[i] >= n)
+                    error(who + ": index " + std::to_string(idx[i]) + " (at " + str(i) + ") is not below the vertex count " + str(n));
+        }
+        const auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
+            if (a == b || b == c || a == c) return;  // degenerate: no area, no orientation
+            out.faceVertexCounts.push_back(3);
+            out.faceVertexIndices.insert(out.faceVertexIndices.end(), {a, b, c});
+        };
+        const size_t count = idx.size();
+        if (src.mode == TINYGLTF_MODE_TRIANGLES) {
+            if (count % 3 != 0) error(who + " has " + str(count) + " triangle indices, not a multiple of 3");
+            for (size_t i = 0; i + 2 < count; i += 3) emit(idx[i], idx[i + 1], idx[i + 2]);
+        } else if (src.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+            // glTF 2.0 "Meshes": triangle i is (p_i, p_{i+1+i%2}, p_{i+2-i%2}), keeping one winding.
+            for (size_t i = 0; i + 2 < count; ++i) emit(idx[i], idx[i + 1 + i % 2], idx[i + 2 - i % 2]);
+        } else {  // TRIANGLE_FAN: triangle i is (p_{i+1}, p_{i+2}, p_0)
+            for (size_t i = 0; i + 2 < count; ++i) emit(idx[i + 1], idx[i + 2], idx[0]);
+        }
+    }
+
+    // Area-weighted face normals (the unnormalised cross product is twice the area times the unit
+    // normal) for the vertices flagged in `needed`. A vertex touching only zero-area faces, or none,
+    // gets +Y, glTF's up axis.
+    static void computeNormals(Primitive& p, const std::vector<bool>& needed) {
+        std::vector<glm::vec3> sum(p.positions.size(), glm::vec3(0.0f));
+        for (size_t f = 0; f < p.faceVertexCounts.size(); ++f) {
+            const uint32_t* t = &p.faceVertexIndices[3 * f];
+            const glm::vec3 c = glm::cross(p.positions[t[1]] - p.positions[t[0]], p.positions[t[2]] - p.positions[t[0]]);
+            for (int k = 0; k < 3; ++k) sum[t[k]] += c;
+        }
+        for (size_t v = 0; v < p.positions.size(); ++v) {
+            if (!needed[v]) continue;
+            const float len = glm::length(sum[v]);
+            p.normals[v] = len > 0.0f && std::isfinite(len) ? sum[v] / len : glm::vec3(0, 1, 0);
+        }
+    }
+
+    void importAnimations() {
+        for (size_t ai = 0; ai < m_.animations.size(); ++ai) {
+            const tinygltf::Animation& src = m_.animations[ai];
+            Animation dst;
+            dst.name = src.name;
+            // File sampler -> index in dst.samplers; samplers no kept channel uses are not imported.
+            std::vector<int> remap(src.samplers.size(), -1);
+            std::vector<int> components(src.samplers.size(), 0);
+            for (size_t ci = 0; ci < src.channels.size(); ++ci) {
+                const tinygltf::AnimationChannel& ch = src.channels[ci];
+                const std::string who = "animation " + str(ai) + " channel " + str(ci);
+                if (ch.target_path == "weights") continue;  // morph targets are not supported
+                AnimationChannel out;
+                if (ch.target_path == "translation") out.path = AnimationPath::Translation;
+                else if (ch.target_path == "rotation") out.path = AnimationPath::Rotation;
+                else if (ch.target_path == "scale") out.path = AnimationPath::Scale;
+                else error(who + " has unknown target path '" + ch.target_path + "'");
+                checkRange(ch.target_node, m_.nodes.size(), who, "node");
+                checkRange(ch.sampler, src.samplers.size(), who, "sampler");
+                const size_t si = size_t(ch.sampler);
+                const int comps = out.path == AnimationPath::Rotation ? 4 : 3;
+                if (remap[si] < 0) {
+                    remap[si] = int(dst.samplers.size());
+                    components[si] = comps;
+                    dst.samplers.push_back(importSampler(src.samplers[si], "animation " + str(ai) + " sampler " + str(si), comps));
+                } else if (components[si] != comps) {
+                    error(who + " uses sampler " + str(si) + " for both rotation and translation or scale");
+                }
+                out.node = ch.target_node;
+                out.sampler = remap[si];
+                dst.channels.push_back(out);
+            }
+            for (size_t k = 0; k < dst.samplers.size(); ++k) {
+                const AnimationSampler& s = dst.samplers[k];
+                dst.start = k == 0 ? s.times.front() : std::min(dst.start, s.times.front());
+                dst.end = k == 0 ? s.times.back() : std::max(dst.end, s.times.back());
+            }
+            s_.animations.push_back(std::move(dst));
+        }
+    }
+
+    AnimationSampler importSampler(const tinygltf::AnimationSampler& src, const std::string& who, int comps) {
+        AnimationSampler out;
+        if (src.interpolation == "LINEAR") out.interpolation = Interpolation::Linear;
+        else if (src.interpolation == "STEP") out.interpolation = Interpolation::Step;
+        else if (src.interpolation == "CUBICSPLINE") out.interpolation = Interpolation::CubicSpline;
+        else error(who + " has unknown interpolation '" + src.interpolation + "'");
+        out.times = gltf::readFloats(m_, src.input, kTimesRule, file_);
+        for (size_t k = 1; k < out.times.size(); ++k)
+            if (out.times[k] < out.times[k - 1]) error(who + " has decreasing key times at key " + str(k));
+        const bool cubic = out.interpolation == Interpolation::CubicSpline;
+        const std::vector<float> f = gltf::readFloats(m_, src.output, comps == 4 ? kRotationOutputRule : kVec3OutputRule, file_);
+        const size_t expected = out.times.size() * (cubic ? 3 : 1);
+        if (f.size() != expected * size_t(comps))
+            error(who + " has " + str(f.size() / size_t(comps)) + " output values for " + str(out.times.size()) + " keys");
+        out.values.resize(expected);
+        for (size_t k = 0; k < expected; ++k) {
+            glm::vec4 v(f[k * size_t(comps)], f[k * size_t(comps) + 1], f[k * size_t(comps) + 2], comps == 4 ? f[k * 4 + 3] : 0.0f);
+            // Rotation keys are unit quaternions (normalized integer keys only approximately so);
+            // cubic-spline tangents are not, and the sampled result is normalised instead.
+            if (comps == 4 && !cubic) {
+                const float len = glm::length(v);
+                if (!(len > 1e-6f)) error(who + " has a zero rotation at key " + str(k));
+                v /= len;
+            }
+            out.values[k] = v;
+        }
+        return out;
+    }
+
+    void chooseRoots() {
+        int scene = -1;
+        if (m_.defaultScene != -1) {
+            checkRange(m_.defaultScene, m_.scenes.size(), "the default scene", "scene");
+            scene = m_.defaultScene;
+        } else if (!m_.scenes.empty()) {
+            scene = 0;
+        }
+        if (scene < 0) {  // no scene given: show every root node
+            for (size_t i = 0; i < s_.nodes.size(); ++i)
+                if (s_.nodes[i].parent < 0) s_.roots.push_back(int(i));
+            return;
+        }
+        const tinygltf::Scene& src = m_.scenes[size_t(scene)];
+        const std::string who = "scene " + std::to_string(scene);
+        s_.name = src.name;
+        std::vector<bool> listed(s_.nodes.size(), false);
+        for (int node : src.nodes) {
+            checkRange(node, s_.nodes.size(), who, "node");
+            if (s_.nodes[size_t(node)].parent >= 0) error(who + " lists node " + std::to_string(node) + ", which has a parent");
+            if (listed[size_t(node)]) error(who + " lists node " + std::to_string(node) + " twice");
+            listed[size_t(node)] = true;
+            s_.roots.push_back(node);
+        }
+    }
+
+    const tinygltf::Model& m_;
+    const std::string& file_;
+    bool quantized_ = false;
+    Scene s_;
+};
+
+}  // namespace
+
+Scene loadGltf(const std::string& path) {
+    const tinygltf::Model model = parseFile(path);
+    return Importer(model, path).run();
+}
+
+}  // namespace dao

@@ -1,0 +1,62 @@
+// Shared plumbing of the command-line tools.
+#include "dao/tool.h"
+
+#include <cmath>
+#include <cstdio>
+#include <exception>
+
+#include "dao/error.h"
+
+namespace dao::tool {
+
+int run(const std::function<int()>& body, const std::function<void()>& cleanup) {
+    auto fail = [&](const char* what, int code) {
+        if (cleanup) cleanup();
+        std::fprintf(stderr, "error: %s\n", what);
+        return code;
+    };
+    try {
+        return body();
+    } catch (const InputError& e) {
+        return fail(e.what(), kBadInput);
+    } catch (const DeviceError& e) {
+        return fail(e.what(), kNoDevice);
+    } catch (const std::bad_alloc&) {
+        return fail("out of memory", kBadInput);
+    } catch (const std::exception& e) {
+        return fail(e.what(), kBadInput);
+    }
+}
+
+Scene loadScene(const std::string& path) { return path.empty() ? builtinScene() : loadGltf(path); }
+
+void animationBounds(const Scene& scene, const Cage& cage, int animation, int samples, glm::vec3& lo,
+                     glm::vec3& hi) {
+    lo = glm::vec3(INFINITY);
+    hi = glm::vec3(-INFINITY);
+    const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
+    const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
+    const int n = animation >= 0 ? std::max(samples, 1) : 1;
+    for (int s = 0; s < n; ++s) {
+        const float t = n == 1 ? start : start + (end - start) * float(s) / float(n - 1);
+        const std::vector<glm::mat4> world = poseNodes(scene, animation, t);
+        for (const glm::vec3& p : skinCage(cage, scenePalette(scene, cage, world))) {
+            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+    }
+    if (!(lo.x <= hi.x)) throw InputError("the posed scene has no finite vertex");
+}
+
+void parseSize(const std::string& text, uint32_t& width, uint32_t& height) {
+    unsigned w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(text.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 1 ||
+        h < 1 || w > 16384 || h > 16384)
+        throw InputError("--size " + text + ": expected WxH with 1 <= W, H <= 16384, e.g. 640x480");
+    width = w;
+    height = h;
+}
+
+}  // namespace dao::tool

@@ -1,0 +1,24 @@
+# Compiles every shader to SPIR-V at build time and wraps it as a C header (uint32_t array named
+# <stem>_<stage>_spv, e.g. skin_comp_spv), so the tools carry their shaders and run from anywhere.
+set(DAO_SHADERS skin.comp stencil.comp disks.comp shade.vert shade.frag)
+set(DAO_SHADER_OUT ${CMAKE_BINARY_DIR}/shaders)
+file(MAKE_DIRECTORY ${DAO_SHADER_OUT})
+
+set(headers)
+foreach(src ${DAO_SHADERS})
+  string(REPLACE "." "_" var ${src})
+  set(out ${DAO_SHADER_OUT}/${var}.h)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 --vn ${var}_spv
+            -I${CMAKE_CURRENT_SOURCE_DIR} -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${src}
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${src} ${CMAKE_CURRENT_SOURCE_DIR}/shared.h
+    COMMENT "glslangValidator ${src}"
+    VERBATIM)
+  list(APPEND headers ${out})
+endforeach()
+
+add_custom_target(dao_shaders DEPENDS ${headers})
+add_library(dao_shader_headers INTERFACE)
+add_dependencies(dao_shader_headers dao_shaders)
+target_include_directories(dao_shader_headers INTERFACE ${DAO_SHADER_OUT} ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,0 +1,159 @@
+// Cage welding and OpenSubdiv refinement on the CPU: counts follow the schemes' rules.
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "dao/error.h"
+#include "dao/geometry.h"
+#include "test_support.h"
+
+using namespace dao;
+
+namespace {
+
+// A static scene with one primitive: the given polygons, no skin.
+Scene polygonScene(std::vector<glm::vec3> positions, std::vector<uint32_t> counts, std::vector<uint32_t> indices) {
+    Scene s;
+    Primitive p;
+    p.positions = std::move(positions);
+    p.normals.assign(p.positions.size(), glm::vec3(0, 0, 1));
+    p.faceVertexCounts = std::move(counts);
+    p.faceVertexIndices = std::move(indices);
+    s.meshes.push_back({"m", {p}});
+    Node n;
+    n.mesh = 0;
+    s.nodes.push_back(n);
+    s.roots = {0};
+    return s;
+}
+
+// An octahedron given as 8 separate triangles (24 vertices, like a glTF with flat normals), so
+// welding must join it back into 6 vertices.
+Scene splitOctahedron() {
+    const glm::vec3 v[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    const uint32_t f[8][3] = {{0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}};
+    std::vector<glm::vec3> pos;
+    std::vector<uint32_t> counts, idx;
+    for (const auto& t : f) {
+        for (uint32_t k : t) {
+            idx.push_back(static_cast<uint32_t>(pos.size()));
+            pos.push_back(v[k]);
+        }
+        counts.push_back(3);
+    }
+    return polygonScene(pos, counts, idx);
+}
+
+size_t edgeCount(const Refinement& r, uint32_t firstFace, uint32_t faceCount) {
+    std::set<std::pair<uint32_t, uint32_t>> edges;
+    for (uint32_t i = firstFace; i < firstFace + faceCount; ++i) {
+        const glm::uvec4 f = r.faces[i];
+        const int n = f.w == DAO_NO_VERTEX ? 3 : 4;
+        for (int k = 0; k < n; ++k) {
+            uint32_t a = f[k], b = f[(k + 1) % n];
+            edges.insert({std::min(a, b), std::max(a, b)});
+        }
+    }
+    return edges.size();
+}
+
+}  // namespace
+
+TEST(Cage, WeldsBitIdenticalPositions) {
+    const Cage cage = buildCage(splitOctahedron());
+    ASSERT_EQ(cage.parts.size(), 1u);
+    EXPECT_EQ(cage.vertices.size(), 6u);
+    EXPECT_EQ(cage.parts[0].faceCount, 8u);
+}
+
+TEST(Cage, DropsFacesDegenerateAfterWelding) {
+    // Second triangle repeats a position (vertices 3 and 4 coincide).
+    Scene s = polygonScene({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {1, 1, 0}}, {3, 3}, {0, 1, 2, 1, 3, 4});
+    const Cage cage = buildCage(s);
+    EXPECT_EQ(cage.parts[0].faceCount, 1u);
+    EXPECT_EQ(cage.vertices.size(), 3u);  // the unreferenced vertex is gone
+}
+
+TEST(Cage, NothingDrawableIsAnInputError) {
+    Scene s = polygonScene({{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, {3}, {0, 1, 2});
+    EXPECT_THROW(buildCage(s), InputError);
+}
+
+TEST(Refinement, LoopCountsFollowTheScheme) {
+    const Cage cage = buildCage(splitOctahedron());
+    Refinement prev = buildRefinement(cage, 0);
+    EXPECT_EQ(prev.vertexCount(), 6u);
+    EXPECT_EQ(prev.faces.size(), 8u);
+    for (int level = 1; level <= 3; ++level) {
+        Refinement r = buildRefinement(cage, level);
+        EXPECT_EQ(r.parts[0].scheme, Scheme::Loop);
+        const size_t e = edgeCount(prev, 0, static_cast<uint32_t>(prev.faces.size()));
+        EXPECT_EQ(r.vertexCount(), prev.vertexCount() + e) << "Loop: V' = V + E at level " << level;
+        EXPECT_EQ(r.faces.size(), 4 * prev.faces.size()) << "Loop: F' = 4F at level " << level;
+        prev = std::move(r);
+    }
+}
+
+TEST(Refinement, CatmullClarkCountsForQuads) {
+    // A 2x1 grid of quads: V = 6, E = 7, F = 2 -> V' = V + E + F = 15, F' = 4F = 8 quads.
+    Scene s = polygonScene({{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 1, 0}}, {4, 4},
+                           {0, 1, 4, 3, 1, 2, 5, 4});
+    const Cage cage = buildCage(s);
+    const Refinement r = buildRefinement(cage, 1);
+    EXPECT_EQ(r.parts[0].scheme, Scheme::CatmullClark);
+    EXPECT_EQ(r.vertexCount(), 15u);
+    EXPECT_EQ(r.faces.size(), 8u);
+    for (const glm::uvec4& f : r.faces) EXPECT_NE(f.w, DAO_NO_VERTEX);
+    // Boundary corners are interpolated (edge-and-corner): the refined surface keeps (0,0,0).
+    std::vector<glm::vec3> cagePos;
+    for (const auto& v : cage.vertices) cagePos.emplace_back(v.restPosition);
+    const std::vector<glm::vec3> refined = refineOnCpu(cage, 1, cagePos);
+    bool corner = false;
+    for (const glm::vec3& p : refined) corner |= glm::length(p) < 1e-6f;
+    EXPECT_TRUE(corner);
+}
+
+TEST(Refinement, StencilsReproducePrimvarRefiner) {
+    const Cage cage = buildCage(builtinScene());
+    std::vector<glm::vec3> cagePos;
+    for (const auto& v : cage.vertices) cagePos.emplace_back(v.restPosition);
+    for (int level = 0; level <= 2; ++level) {
+        const Refinement r = buildRefinement(cage, level);
+        const std::vector<glm::vec3> reference = refineOnCpu(cage, level, cagePos);
+        ASSERT_EQ(reference.size(), r.vertexCount());
+        float worst = 0.0f;
+        for (uint32_t i = 0; i < r.vertexCount(); ++i) {
+            glm::vec3 p(0.0f);
+            const auto range = r.stencilRanges[i];
+            for (uint32_t k = range.begin; k < range.begin + range.count; ++k)
+                p += r.stencilWeights[k] * cagePos[r.stencilSources[k]];
+            worst = std::max(worst, glm::length(p - reference[i]));
+        }
+        EXPECT_LE(worst, 1e-5f * test::diagonal(reference)) << "level " << level;
+    }
+}
+
+TEST(Refinement, AdjacencyListsEveryFaceOfEveryVertex) {
+    const Cage cage = buildCage(builtinScene());
+    const Refinement r = buildRefinement(cage, 1);
+    size_t incidences = 0;
+    for (const glm::uvec4& f : r.faces) incidences += f.w == DAO_NO_VERTEX ? 3 : 4;
+    EXPECT_EQ(r.adjacentFaces.size(), incidences);
+    for (uint32_t v = 0; v < r.vertexCount(); ++v) {
+        const auto a = r.adjacencyRanges[v];
+        ASSERT_GT(a.count, 0u) << "vertex " << v << " has no face";
+        for (uint32_t k = a.begin; k < a.begin + a.count; ++k) {
+            const glm::uvec4 f = r.faces[r.adjacentFaces[k]];
+            EXPECT_TRUE(f.x == v || f.y == v || f.z == v || f.w == v);
+            if (k > a.begin) {
+                EXPECT_LT(r.adjacentFaces[k - 1], r.adjacentFaces[k]);
+            }
+        }
+    }
+}
+
+TEST(Refinement, RejectsOutOfRangeLevels) {
+    const Cage cage = buildCage(splitOctahedron());
+    EXPECT_THROW(buildRefinement(cage, -1), InputError);
+    EXPECT_THROW(buildRefinement(cage, 7), InputError);
+}
