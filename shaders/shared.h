@@ -13,7 +13,14 @@ namespace dao::shader {
 using uint = uint32_t;
 using vec4 = glm::vec4;
 using uvec4 = glm::uvec4;
+using vec3 = glm::vec3;
 using mat4 = glm::mat4;
+using glm::clamp;
+using glm::dot;
+using glm::inversesqrt;
+#define DAO_FN inline
+#else
+#define DAO_FN
 #endif
 
 // Workgroup size of every 1-D compute pass.
@@ -25,6 +32,17 @@ using mat4 = glm::mat4;
 // Shading modes of the raster pass (dao-render --mode).
 #define DAO_MODE_SHADED 0u
 #define DAO_MODE_NORMALS 1u
+#define DAO_MODE_AO 2u
+#define DAO_MODE_BENT 3u
+#define DAO_MODE_CLUSTERS 4u
+
+// Emitter kernels (DESIGN.md section 2) and which face of an emitter casts shadow.
+#define DAO_KERNEL_FORMFACTOR 0u
+#define DAO_KERNEL_BUNNELL 1u
+#define DAO_FACING_FRONT 0u  // the emitter's front faces the receiver (Hoberock): cos_e = -n_e . v
+#define DAO_FACING_BACK 1u   // the receiver sees the emitter's back (Bunnell): cos_e = n_e . v
+
+#define DAO_PI 3.14159265358979f
 
 // One control-cage vertex in the bind pose. joints index the scene-wide joint palette (each
 // instance's joints are offset by its palette base), weights sum to 1.
@@ -53,6 +71,21 @@ struct Disk {
     vec4 normal;        // xyz unit normal (area-weighted face normals), w unused
 };
 
+// A node of the disk hierarchy: leaves (one per disk) first, then each level of clusters. The
+// children of a cluster are contiguous. links = (firstChild or DAO_NO_VERTEX for a leaf, next
+// node of a stackless walk (the next sibling, else the parent's next; DAO_NO_VERTEX ends the walk),
+// child count, refined vertex of a leaf or DAO_NO_VERTEX).
+struct DiskNode {
+    vec4 positionArea;         // xyz area-weighted position, w area
+    vec4 normalAccessibility;  // xyz area-weighted unit normal, w pass-1 accessibility (for pass 2)
+    uvec4 links;
+};
+
+// Per receiver (refined vertex): xyz bent normal, w accessibility.
+struct Occlusion {
+    vec4 bentAccessibility;
+};
+
 struct SkinPush {
     uint vertexCount;
 };
@@ -65,11 +98,54 @@ struct DisksPush {
     uint vertexCount;
 };
 
+// Refit of one level of the hierarchy (nodes first .. first + count). mode 0: geometry (level 0
+// copies the disks into the leaves); mode 1: pass-1 accessibility (level 0 copies it from the
+// receivers).
+struct RefitPush {
+    uint first;
+    uint count;
+    uint level;
+    uint mode;
+};
+
+struct OcclusionPush {
+    uint receiverCount;
+    uint root;        // first node of the walk
+    uint leafCount;   // for brute force: every leaf is an emitter
+    uint kernel;
+    uint facing;
+    uint pass;        // 1 or 2
+    uint passes;      // 1: pass 1 also writes the final result
+    uint brute;       // 1: no hierarchy
+    float threshold;  // tau: a cluster with d^2 > tau * area stands in for its subtree
+    float blend;      // final = blend * pass2 + (1 - blend) * pass1
+};
+
+// Shadow that emitter e (position pe, unit normal ne, area ae) casts on receiver r (position pr,
+// unit normal nr). Returns (v, S): v the unit vector from the receiver towards the emitter, S the
+// kernel's occlusion. Written once for GLSL and C++, so the CPU reference runs the same math.
+DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint kernel, uint facing) {
+    vec3 d = pe - pr;
+    float d2 = dot(d, d);
+    if (d2 <= 1e-30f) return vec4(0.0f);
+    vec3 v = d * inversesqrt(d2);
+    float cosE = facing == DAO_FACING_FRONT ? -dot(ne, v) : dot(ne, v);
+    float cosR = dot(nr, v);
+    float s;
+    if (kernel == DAO_KERNEL_FORMFACTOR) {
+        s = ae * clamp(cosE, 0.0f, 1.0f) * clamp(cosR, 0.0f, 1.0f) / (DAO_PI * d2 + ae);
+    } else {
+        s = (1.0f - inversesqrt(1.0f + ae / (DAO_PI * d2))) * clamp(cosE, 0.0f, 1.0f) * clamp(4.0f * cosR, 0.0f, 1.0f);
+    }
+    return vec4(v, s);
+}
+
 struct ShadePush {
     mat4 viewProjection;
     vec4 cameraPosition;  // xyz
     vec4 lightDirection;  // xyz unit vector towards the key light
     uint mode;
+    uint clusterLevel;    // DAO_MODE_CLUSTERS: colour by the ancestor at this level
 };
 
 #ifdef __cplusplus

@@ -54,22 +54,25 @@ Renderer::~Renderer() = default;
 
 void Renderer::recordFrame(VkCommandBuffer cmd, const FrameInputs& in) {
     timestamps_.reset(cmd);
+    // Each pass's closing timestamp comes after the barrier that waits for the pass. On a GPU the
+    // barrier costs nothing extra; on lavapipe compute runs asynchronously and only the barrier
+    // waits for it, so a timestamp before the barrier would charge the work to the next pass.
 
     // Palette written by the host before submission; the submission itself orders host writes.
     timestamps_.begin(cmd, "skin");
     skin_->record(cmd);
-    timestamps_.end(cmd);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
+    timestamps_.end(cmd);
 
     timestamps_.begin(cmd, "refine");
     refine_->record(cmd);
-    timestamps_.end(cmd);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
+    timestamps_.end(cmd);
 
     timestamps_.begin(cmd, "disks");
     disksPass_->record(cmd);
-    timestamps_.end(cmd);
     gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead);
+    timestamps_.end(cmd);
 
     timestamps_.begin(cmd, "shade");
     target_.beginRendering(cmd, glm::vec4(0.92f, 0.93f, 0.95f, 1.0f));

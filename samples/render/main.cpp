@@ -1,6 +1,7 @@
 // dao-render: offscreen renders of a glTF model (or the built-in animated sample) to PNG, with
 // optional PLY export of the refined posed mesh and a JSON report. See README.md for the contract.
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -80,7 +81,9 @@ int render(const Options& o, std::vector<std::string>& written) {
         in.palette = scenePalette(scene, cage, poseNodes(scene, animation, times[i]));
         in.camera = camera;
         in.mode = mode;
+        const auto t0 = std::chrono::steady_clock::now();
         renderer.render(in);
+        passMs["wall"].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
         double frameMs = 0.0;
         for (const auto& s : renderer.passTimes()) {
             passMs[s.name].push_back(s.milliseconds);

@@ -36,9 +36,8 @@ int findAnimation(const Scene& scene, const std::string& spec) {
                                         ? std::to_string(i)
                                         : "'" + scene.animations[size_t(i)].name + "'");
     if (count > 20) names += ", ...";
-    throw InputError("animation '" + spec + "' not found; the scene has " +
-                     std::to_string(count) + " animation" + (count == 1 ? "" : "s") +
-                     (count ? ": " + names : std::string()));
+    throw InputError("animation '" + spec + "' not found; the scene has " + std::to_string(count) +
+                     " animation" + (count == 1 ? "" : "s") + (count ? ": " + names : std::string()));
 }
 
 namespace {
@@ -90,8 +89,7 @@ glm::vec4 sampleAnimation(const AnimationSampler& sampler, AnimationPath path, f
 
     // times[k] <= t < times[k + 1]. upper_bound skips over keys with equal times, so dt > 0.
     const size_t k =
-        size_t(std::upper_bound(sampler.times.begin(), sampler.times.end(), t) -
-               sampler.times.begin()) - 1;
+        size_t(std::upper_bound(sampler.times.begin(), sampler.times.end(), t) - sampler.times.begin()) - 1;
     const float t0 = sampler.times[k];
     const float dt = sampler.times[k + 1] - t0;
     const float u = std::clamp((t - t0) / dt, 0.0f, 1.0f);

@@ -48,8 +48,8 @@ struct Bend {
 constexpr int kKeys = 5;
 constexpr Bend kBend[kKeys][kJoints] = {
     {{0, 0}, {0, 0}, {0, 0}, {0, 0}, {0, 0}},
-    {{-20, 0}, {45, 0}, {70, 5}, {70, 10}, {45, 10}},      // curled sideways into a U on the floor
-    {{0, 0}, {5, 40}, {5, 70}, {5, 65}, {5, 45}},          // curled up, the tip back over the body
+    {{-20, 0}, {45, 0}, {70, 5}, {70, 10}, {45, 10}},       // curled sideways into a U on the floor
+    {{0, 0}, {5, 40}, {5, 70}, {5, 65}, {5, 45}},           // curled up, the tip back over the body
     {{20, 0}, {-50, 10}, {-70, 30}, {-65, 30}, {-35, 20}},  // curled to the other side and up
     {{0, 0}, {0, 0}, {0, 0}, {0, 0}, {0, 0}},
 };
@@ -85,8 +85,8 @@ Primitive makeTube() {
     // Left cap from near the pole to just before the equator; phi is the angle from the pole.
     for (int k = 1; k <= kCapRings; ++k) {
         const float phi = 0.5f * kPi * float(k) / float(kCapRings + 1);
-        rings.push_back({-halfCylinder - kRadius * std::cos(phi), kRadius * std::sin(phi),
-                         -std::cos(phi), std::sin(phi)});
+        rings.push_back({-halfCylinder - kRadius * std::cos(phi), kRadius * std::sin(phi), -std::cos(phi),
+                         std::sin(phi)});
     }
     for (int k = 0; k < kCylinderRings; ++k) {
         const float x = -halfCylinder + 2.0f * halfCylinder * float(k) / float(kCylinderRings - 1);
@@ -94,8 +94,8 @@ Primitive makeTube() {
     }
     for (int k = kCapRings; k >= 1; --k) {
         const float phi = 0.5f * kPi * float(k) / float(kCapRings + 1);
-        rings.push_back({halfCylinder + kRadius * std::cos(phi), kRadius * std::sin(phi),
-                         std::cos(phi), std::sin(phi)});
+        rings.push_back(
+            {halfCylinder + kRadius * std::cos(phi), kRadius * std::sin(phi), std::cos(phi), std::sin(phi)});
     }
 
     Primitive p;
@@ -218,8 +218,8 @@ Scene builtinScene() {
         joint.name = "joint" + std::to_string(k);
         // Joint 0 sits at the chain's start; each further joint is one spacing along +X of its
         // parent. The rest pose has no rotation, so the rest world matrix is a translation.
-        joint.translation = k == 0 ? glm::vec3(kFirstJoint, kHeight, 0.0f)
-                                   : glm::vec3(kJointSpacing, 0.0f, 0.0f);
+        joint.translation =
+            k == 0 ? glm::vec3(kFirstJoint, kHeight, 0.0f) : glm::vec3(kJointSpacing, 0.0f, 0.0f);
         if (k > 0) joint.parent = kJoint0 + k - 1;
         if (k + 1 < kJoints) joint.children = {kJoint0 + k + 1};
         skin.joints.push_back(kJoint0 + k);

@@ -1,9 +1,10 @@
-// dao: checked reading of glTF accessors. See gltf_accessors.h.
+// dao: parsing glTF files, checked reading of accessors, primitive repairs. See gltf_accessors.h.
 #include "gltf_accessors.h"
 
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -17,20 +18,32 @@
 
 namespace dao::gltf {
 
-void fail(const std::string& file, const std::string& what) {
-    throw InputError(file + ": " + what);
-}
+void fail(const std::string& file, const std::string& what) { throw InputError(file + ": " + what); }
 
 namespace {
 
 // An accessor without a buffer view reads as zeros (then sparse substitution); nothing in the
 // file's data bounds its count, so this limit keeps a forged count from allocating gigabytes.
-constexpr uint64_t kMaxUnbackedElements = uint64_t(1) << 24;
+constexpr uint64_t kMaxUnbackedElements = uint64_t(1) << 22;
 // Any accessor: keeps element indices far inside uint32_t (data-backed counts are also bounded by
 // the bytes actually present, which the range check enforces before anything is allocated).
 constexpr uint64_t kMaxElements = uint64_t(1) << 28;
 
 std::string str(uint64_t v) { return std::to_string(v); }
+
+bool endsWithNoCase(const std::string& s, const std::string& suffix) {
+    if (s.size() < suffix.size()) return false;
+    return std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(), [](char a, char b) {
+        return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
+    });
+}
+
+// Images are never decoded: the renderer uses only baseColorFactor. Accepting every image also
+// keeps a broken or missing texture from failing a model whose geometry is fine.
+bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
+               void*) {
+    return true;
+}
 
 unsigned componentBit(int componentType) {
     switch (componentType) {
@@ -97,9 +110,9 @@ const char* typeName(int type) {
 // Checks that `count` (>= 1) elements of `elementSize` bytes, `stride` bytes apart, starting
 // `offset` bytes into buffer view `view`, lie inside the view, and the view inside its buffer.
 // Returns a pointer to the first element. `who` names the reader in messages.
-const uint8_t* checkedRange(const tinygltf::Model& model, int view, uint64_t offset,
-                            uint64_t stride, uint64_t elementSize, uint64_t count,
-                            const std::string& who, const std::string& file) {
+const uint8_t* checkedRange(const tinygltf::Model& model, int view, uint64_t offset, uint64_t stride,
+                            uint64_t elementSize, uint64_t count, const std::string& who,
+                            const std::string& file) {
     if (view < 0 || size_t(view) >= model.bufferViews.size())
         fail(file, who + " refers to buffer view " + std::to_string(view) + ", but there are " +
                        str(model.bufferViews.size()));
@@ -112,8 +125,7 @@ const uint8_t* checkedRange(const tinygltf::Model& model, int view, uint64_t off
     const uint64_t size = data.size();
     if (uint64_t(bv.byteLength) > size || uint64_t(bv.byteOffset) > size - bv.byteLength)
         fail(file, viewName + " (offset " + str(bv.byteOffset) + ", length " + str(bv.byteLength) +
-                       ") lies outside buffer " + std::to_string(bv.buffer) + " (" + str(size) +
-                       " bytes)");
+                       ") lies outside buffer " + std::to_string(bv.buffer) + " (" + str(size) + " bytes)");
     // offset + stride * (count - 1) + elementSize <= length, written so that nothing can overflow.
     const uint64_t length = bv.byteLength;
     if (elementSize > length || offset > length - elementSize ||
@@ -145,8 +157,8 @@ Layout checkAccessor(const tinygltf::Model& model, int index, const AccessorRule
     if (a.type != rule.type)
         fail(file, l.who + " has type " + typeName(a.type) + ", expected " + typeName(rule.type));
     if ((componentBit(a.componentType) & rule.components) == 0)
-        fail(file, l.who + " has component type " + componentName(a.componentType) +
-                       ", which " + rule.usage + " does not allow");
+        fail(file, l.who + " has component type " + componentName(a.componentType) + ", which " + rule.usage +
+                       " does not allow");
     if (a.count == 0) fail(file, l.who + " has no elements");
     if (uint64_t(a.count) > kMaxElements)
         fail(file, l.who + " claims an absurd count of " + str(a.count) + " elements");
@@ -156,15 +168,14 @@ Layout checkAccessor(const tinygltf::Model& model, int index, const AccessorRule
     const uint64_t elementSize = uint64_t(l.components) * l.componentBytes;
     if (a.bufferView >= 0) {
         if (size_t(a.bufferView) >= model.bufferViews.size())
-            fail(file, l.who + " refers to buffer view " + std::to_string(a.bufferView) +
-                           ", but there are " + str(model.bufferViews.size()));
+            fail(file, l.who + " refers to buffer view " + std::to_string(a.bufferView) + ", but there are " +
+                           str(model.bufferViews.size()));
         const uint64_t viewStride = model.bufferViews[size_t(a.bufferView)].byteStride;
         l.stride = viewStride == 0 ? elementSize : viewStride;
         if (l.stride < elementSize || l.stride > 252)
-            fail(file, l.who + " has byte stride " + str(l.stride) + " for " + str(elementSize) +
-                           "-byte elements");
-        l.data = checkedRange(model, a.bufferView, a.byteOffset, l.stride, elementSize, l.count,
-                              l.who, file);
+            fail(file,
+                 l.who + " has byte stride " + str(l.stride) + " for " + str(elementSize) + "-byte elements");
+        l.data = checkedRange(model, a.bufferView, a.byteOffset, l.stride, elementSize, l.count, l.who, file);
     } else if (a.bufferView != -1) {
         fail(file, l.who + " refers to buffer view " + std::to_string(a.bufferView));
     } else if (l.count > kMaxUnbackedElements) {
@@ -180,8 +191,7 @@ float decodeFloat(const uint8_t* p, int componentType, bool normalized) {
             std::memcpy(&v, p, 4);
             return v;
         }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-            return normalized ? float(p[0]) / 255.0f : float(p[0]);
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? float(p[0]) / 255.0f : float(p[0]);
         case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
             uint16_t v;
             std::memcpy(&v, p, 2);
@@ -244,40 +254,58 @@ std::vector<T> readAccessor(const tinygltf::Model& model, int index, const Acces
     // tightly packed in their own buffer views.
     const auto& s = a.sparse;
     if (s.count < 1 || uint64_t(s.count) > l.count)
-        fail(file, l.who + " has a sparse count of " + std::to_string(s.count) + " for " +
-                       str(l.count) + " elements");
+        fail(file, l.who + " has a sparse count of " + std::to_string(s.count) + " for " + str(l.count) +
+                       " elements");
     const unsigned indexBit = componentBit(s.indices.componentType);
     if ((indexBit & (kUnsignedByte | kUnsignedShort | kUnsignedInt)) == 0)
-        fail(file, l.who + " has sparse indices of component type " +
-                       componentName(s.indices.componentType));
+        fail(file, l.who + " has sparse indices of component type " + componentName(s.indices.componentType));
     if (s.indices.byteOffset < 0 || s.values.byteOffset < 0)
         fail(file, l.who + " has a negative sparse byte offset");
     const size_t indexBytes = componentSize(s.indices.componentType);
     const uint64_t elementSize = uint64_t(l.components) * l.componentBytes;
     const uint8_t* indices =
-        checkedRange(model, s.indices.bufferView, uint64_t(s.indices.byteOffset), indexBytes,
-                     indexBytes, uint64_t(s.count), l.who + " sparse indices", file);
+        checkedRange(model, s.indices.bufferView, uint64_t(s.indices.byteOffset), indexBytes, indexBytes,
+                     uint64_t(s.count), l.who + " sparse indices", file);
     const uint8_t* values =
-        checkedRange(model, s.values.bufferView, uint64_t(s.values.byteOffset), elementSize,
-                     elementSize, uint64_t(s.count), l.who + " sparse values", file);
+        checkedRange(model, s.values.bufferView, uint64_t(s.values.byteOffset), elementSize, elementSize,
+                     uint64_t(s.count), l.who + " sparse values", file);
     int64_t previous = -1;
     for (size_t k = 0; k < size_t(s.count); ++k) {
         const uint32_t target = decodeUint(indices + k * indexBytes, s.indices.componentType, false);
         if (int64_t(target) <= previous)
             fail(file, l.who + " has sparse indices that are not strictly increasing");
         if (target >= l.count)
-            fail(file, l.who + " has sparse index " + str(target) + " >= its count " +
-                           str(l.count));
+            fail(file, l.who + " has sparse index " + str(target) + " >= its count " + str(l.count));
         previous = target;
         for (int c = 0; c < l.components; ++c)
-            out[size_t(target) * size_t(l.components) + size_t(c)] =
-                decode(values + k * elementSize + size_t(c) * l.componentBytes, a.componentType,
-                       a.normalized);
+            out[size_t(target) * size_t(l.components) + size_t(c)] = decode(
+                values + k * elementSize + size_t(c) * l.componentBytes, a.componentType, a.normalized);
     }
     return out;
 }
 
 }  // namespace
+
+void parseFile(const std::string& path, tinygltf::Model& model) {
+    const bool binary = endsWithNoCase(path, ".glb");
+    if (!binary && !endsWithNoCase(path, ".gltf"))
+        fail(path, "not a glTF file (expected the extension .gltf or .glb)");
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(skipImage, nullptr);
+    std::string err, warn;
+    bool ok = false;
+    try {
+        ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                    : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    } catch (const std::exception& e) {
+        fail(path, std::string("the glTF parser failed: ") + e.what());
+    }
+    if (!ok) {
+        std::string line = err.substr(0, err.find('\n'));
+        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+        fail(path, line.empty() ? std::string("not a valid glTF file") : line);
+    }
+}
 
 size_t accessorCount(const tinygltf::Model& model, int index, const AccessorRule& rule,
                      const std::string& file) {
@@ -293,8 +321,7 @@ std::vector<float> readFloats(const tinygltf::Model& model, int index, const Acc
     std::vector<float> values = readAccessor<float>(model, index, rule, file, decodeFloat);
     for (size_t i = 0; i < values.size(); ++i)
         if (!std::isfinite(values[i]))
-            fail(file, l.who + " holds a non-finite value in element " +
-                           str(i / size_t(l.components)));
+            fail(file, l.who + " holds a non-finite value in element " + str(i / size_t(l.components)));
     return values;
 }
 
@@ -305,6 +332,60 @@ std::vector<uint32_t> readUints(const tinygltf::Model& model, int index, const A
         throw std::logic_error("readUints: rule for " + std::string(rule.usage) +
                                " admits non-integer components");
     return readAccessor<uint32_t>(model, index, rule, file, decodeUint);
+}
+
+void appendTriangles(int mode, const std::vector<uint32_t>& idx, Primitive& out) {
+    const auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
+        if (a == b || b == c || a == c) return;
+        out.faceVertexCounts.push_back(3);
+        out.faceVertexIndices.insert(out.faceVertexIndices.end(), {a, b, c});
+    };
+    const size_t count = idx.size();
+    if (mode == TINYGLTF_MODE_TRIANGLES) {
+        for (size_t i = 0; i + 2 < count; i += 3) emit(idx[i], idx[i + 1], idx[i + 2]);
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+        // glTF 2.0 "Meshes": triangle i is (p_i, p_{i+1+i%2}, p_{i+2-i%2}); swapping the two later
+        // corners of every odd triangle keeps the whole strip's winding.
+        for (size_t i = 0; i + 2 < count; ++i) emit(idx[i], idx[i + 1 + i % 2], idx[i + 2 - i % 2]);
+    } else if (mode == TINYGLTF_MODE_TRIANGLE_FAN) {  // triangle i is (p_{i+1}, p_{i+2}, p_0)
+        for (size_t i = 0; i + 2 < count; ++i) emit(idx[i + 1], idx[i + 2], idx[0]);
+    }
+}
+
+void computeNormals(Primitive& p, const std::vector<bool>& needed) {
+    // The unnormalised cross product of two edges is twice the triangle's area times its unit
+    // normal, so summing it weights each face by its area.
+    std::vector<glm::vec3> sum(p.positions.size(), glm::vec3(0.0f));
+    for (size_t f = 0; f < p.faceVertexCounts.size(); ++f) {
+        const uint32_t* t = &p.faceVertexIndices[3 * f];
+        const glm::vec3 c =
+            glm::cross(p.positions[t[1]] - p.positions[t[0]], p.positions[t[2]] - p.positions[t[0]]);
+        for (int k = 0; k < 3; ++k) sum[t[k]] += c;
+    }
+    p.normals.resize(p.positions.size(), glm::vec3(0.0f));
+    for (size_t v = 0; v < p.positions.size(); ++v) {
+        if (!needed[v]) continue;
+        const float len = glm::length(sum[v]);
+        p.normals[v] = len > 0.0f && std::isfinite(len) ? sum[v] / len : glm::vec3(0, 1, 0);
+    }
+}
+
+bool repairWeights(glm::uvec4& joints, glm::vec4& weights) {
+    constexpr float kTolerance = 1e-4f;
+    for (int c = 0; c < 4; ++c) {
+        if (weights[c] < -kTolerance) return false;
+        weights[c] = std::max(weights[c], 0.0f);
+    }
+    const float sum = weights.x + weights.y + weights.z + weights.w;
+    if (!(sum > 0.0f)) {
+        joints = glm::uvec4(0);
+        weights = glm::vec4(1, 0, 0, 0);
+        return true;
+    }
+    weights /= sum;
+    for (int c = 0; c < 4; ++c)
+        if (weights[c] == 0.0f) joints[c] = 0;
+    return true;
 }
 
 }  // namespace dao::gltf

@@ -1,4 +1,5 @@
-// dao: checked reading of glTF accessors (internal to the glTF importer).
+// dao: parsing, checked reading of glTF accessors, and the geometry repairs of the glTF importer
+// (all internal to engine/src/scene/gltf_import.cpp).
 //
 // tinygltf parses the JSON and loads the buffers but checks almost nothing about how accessors,
 // buffer views and buffers fit together. Everything that reads binary data goes through these
@@ -11,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "dao/scene.h"
+
 namespace tinygltf {
 class Model;
 }
@@ -19,6 +22,10 @@ namespace dao::gltf {
 
 /// Throws InputError("<file>: <what>").
 [[noreturn]] void fail(const std::string& file, const std::string& what);
+
+/// Parses a .gltf or .glb file (chosen by extension, case-insensitive) with tinygltf into `model`,
+/// buffers loaded, images left undecoded. Any failure: InputError with tinygltf's first error line.
+void parseFile(const std::string& path, tinygltf::Model& model);
 
 /// Component types an accessor may use (bit mask).
 enum ComponentBits : unsigned {
@@ -32,8 +39,8 @@ enum ComponentBits : unsigned {
 
 /// What a use of an accessor requires of it.
 struct AccessorRule {
-    const char* usage;  ///< for messages, e.g. "POSITION", "indices", "animation output"
-    int type;           ///< TINYGLTF_TYPE_SCALAR, _VEC3, _VEC4, _MAT4
+    const char* usage;    ///< for messages, e.g. "POSITION", "indices", "animation output"
+    int type;             ///< TINYGLTF_TYPE_SCALAR, _VEC3, _VEC4, _MAT4
     unsigned components;  ///< allowed component types (ComponentBits)
     /// For readFloats: integer components must carry normalized = true (they then map to [0, 1] or
     /// [-1, 1]). False allows plain integers converted to float (KHR_mesh_quantization positions).
@@ -52,5 +59,21 @@ std::vector<float> readFloats(const tinygltf::Model& model, int index, const Acc
 /// Reads accessor `index` as count * N unsigned integers (unsigned component types only).
 std::vector<uint32_t> readUints(const tinygltf::Model& model, int index, const AccessorRule& rule,
                                 const std::string& file);
+
+// ---- primitive repairs ----
+
+/// Appends the triangles of `indices` (all < the vertex count, checked by the caller) drawn in
+/// `mode` (TRIANGLES, TRIANGLE_STRIP or TRIANGLE_FAN) to out's faces, dropping degenerate ones
+/// (a repeated index: no area and no orientation). A trailing incomplete triangle is ignored.
+void appendTriangles(int mode, const std::vector<uint32_t>& indices, Primitive& out);
+
+/// Sets p.normals[v], for each v flagged in `needed`, to the normalised sum of the area-weighted
+/// normals of the faces (triangles) around v; +Y (glTF's up) where that sum is zero.
+void computeNormals(Primitive& p, const std::vector<bool>& needed);
+
+/// Makes one vertex's four influences valid: weights above -1e-4 but below 0 (exporter rounding)
+/// become 0, the rest are divided by their sum, and joints under a zero weight become 0; all-zero
+/// weights become joint 0 with weight 1. Returns false for a clearly negative weight.
+bool repairWeights(glm::uvec4& joints, glm::vec4& weights);
 
 }  // namespace dao::gltf

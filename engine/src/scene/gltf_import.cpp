@@ -21,7 +21,6 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -41,66 +40,25 @@ constexpr unsigned kAnyInt16 = gltf::kByte | gltf::kUnsignedByte | gltf::kShort 
 
 const AccessorRule kPositionRule{"POSITION", TINYGLTF_TYPE_VEC3, gltf::kFloat};
 // KHR_mesh_quantization admits integer positions, normalized or not, and normalized signed normals.
-const AccessorRule kQuantizedPositionRule{"POSITION", TINYGLTF_TYPE_VEC3, gltf::kFloat | kAnyInt16,
-                                          false};
+const AccessorRule kQuantizedPositionRule{"POSITION", TINYGLTF_TYPE_VEC3, gltf::kFloat | kAnyInt16, false};
 const AccessorRule kNormalRule{"NORMAL", TINYGLTF_TYPE_VEC3, gltf::kFloat};
 const AccessorRule kQuantizedNormalRule{"NORMAL", TINYGLTF_TYPE_VEC3,
                                         gltf::kFloat | gltf::kByte | gltf::kShort};
-const AccessorRule kJointsRule{"JOINTS_0", TINYGLTF_TYPE_VEC4,
-                               gltf::kUnsignedByte | gltf::kUnsignedShort};
+const AccessorRule kJointsRule{"JOINTS_0", TINYGLTF_TYPE_VEC4, gltf::kUnsignedByte | gltf::kUnsignedShort};
 const AccessorRule kWeightsRule{"WEIGHTS_0", TINYGLTF_TYPE_VEC4,
                                 gltf::kFloat | gltf::kUnsignedByte | gltf::kUnsignedShort};
 const AccessorRule kIndicesRule{"indices", TINYGLTF_TYPE_SCALAR, kUnsignedIndex};
 const AccessorRule kTimesRule{"animation input", TINYGLTF_TYPE_SCALAR, gltf::kFloat};
 const AccessorRule kVec3OutputRule{"animation output", TINYGLTF_TYPE_VEC3, gltf::kFloat};
 // Rotation outputs may also be normalized integers (glTF 2.0, "Animations").
-const AccessorRule kRotationOutputRule{"animation output", TINYGLTF_TYPE_VEC4,
-                                      gltf::kFloat | kAnyInt16};
+const AccessorRule kRotationOutputRule{"animation output", TINYGLTF_TYPE_VEC4, gltf::kFloat | kAnyInt16};
 const AccessorRule kInverseBindRule{"inverseBindMatrices", TINYGLTF_TYPE_MAT4, gltf::kFloat};
-
-constexpr float kWeightTolerance = 1e-4f;
 
 std::string str(size_t v) { return std::to_string(v); }
 
-bool endsWithNoCase(const std::string& s, const std::string& suffix) {
-    if (s.size() < suffix.size()) return false;
-    return std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(), [](char a, char b) {
-        return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
-    });
-}
-
-// Images are never decoded: the renderer uses only baseColorFactor. Accepting every image also
-// keeps a broken or missing texture from failing a model whose geometry is fine.
-bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int,
-               const unsigned char*, int, void*) {
-    return true;
-}
-
-tinygltf::Model parseFile(const std::string& path) {
-    const bool binary = endsWithNoCase(path, ".glb");
-    if (!binary && !endsWithNoCase(path, ".gltf"))
-        fail(path, "not a glTF file (expected the extension .gltf or .glb)");
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(skipImage, nullptr);
-    tinygltf::Model model;
-    std::string err, warn;
-    bool ok = false;
-    try {
-        ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                    : loader.LoadASCIIFromFile(&model, &err, &warn, path);
-    } catch (const std::exception& e) {
-        fail(path, std::string("the glTF parser failed: ") + e.what());
-    }
-    if (!ok) {
-        std::string line = err.substr(0, err.find('\n'));
-        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
-        fail(path, line.empty() ? std::string("not a valid glTF file") : line);
-    }
-    return model;
-}
-
+// Every value finite once narrowed to float (1e300 is a finite double but an infinite float).
 bool finite(const std::vector<double>& v) {
-    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(float(x)); });
 }
 
 class Importer {
@@ -116,7 +74,8 @@ public:
         chooseRoots();
         size_t faces = 0;
         for (const Instance& inst : sceneInstances(s_))
-            for (const Primitive& p : s_.meshes[size_t(inst.mesh)].primitives) faces += p.faceVertexCounts.size();
+            for (const Primitive& p : s_.meshes[size_t(inst.mesh)].primitives)
+                faces += p.faceVertexCounts.size();
         if (faces == 0) error("the scene contains no triangles");
         return std::move(s_);
     }
@@ -134,7 +93,8 @@ private:
             // Appearance-only extensions can be ignored; anything that changes geometry cannot.
             const bool ignorable = ext.rfind("KHR_materials_", 0) == 0 || ext == "KHR_texture_transform" ||
                                    ext == "KHR_texture_basisu" || ext == "EXT_texture_webp" ||
-                                   ext == "KHR_mesh_quantization";
+                                   ext == "KHR_mesh_quantization" || ext == "KHR_techniques_webgl" ||
+                                   ext == "KHR_technique_webgl";
             if (!ignorable) error("requires the extension " + ext + ", which dao does not support");
         }
         quantized_ = std::find(m_.extensionsUsed.begin(), m_.extensionsUsed.end(), "KHR_mesh_quantization") !=
@@ -156,7 +116,8 @@ private:
             if (!src.matrix.empty()) {
                 if (src.matrix.size() != 16 || !finite(src.matrix)) error(who + " has an invalid matrix");
                 dst.hasMatrix = true;
-                for (int k = 0; k < 16; ++k) dst.matrix[k / 4][k % 4] = float(src.matrix[size_t(k)]);  // column-major
+                for (int k = 0; k < 16; ++k)
+                    dst.matrix[k / 4][k % 4] = float(src.matrix[size_t(k)]);  // column-major
             }
             if ((!src.translation.empty() && src.translation.size() != 3) || !finite(src.translation) ||
                 (!src.rotation.empty() && src.rotation.size() != 4) || !finite(src.rotation) ||
@@ -169,7 +130,8 @@ private:
                 const glm::quat q(float(src.rotation[3]), float(src.rotation[0]), float(src.rotation[1]),
                                   float(src.rotation[2]));
                 const float len = glm::length(q);
-                if (!(len > 1e-6f)) error(who + " has a zero rotation quaternion");
+                if (!(len > 1e-6f) || !std::isfinite(len))
+                    error(who + " has a zero or huge rotation quaternion");
                 dst.rotation = q / len;
             }
             for (int c : src.children) {
@@ -194,7 +156,8 @@ private:
                 chain.push_back(cur);
                 cur = s_.nodes[size_t(cur)].parent;
             }
-            if (cur != -1 && state[size_t(cur)] == 1) error("node " + std::to_string(cur) + " is part of a cycle");
+            if (cur != -1 && state[size_t(cur)] == 1)
+                error("node " + std::to_string(cur) + " is part of a cycle");
             for (int c : chain) state[size_t(c)] = 2;
         }
     }
@@ -215,10 +178,12 @@ private:
             } else {
                 if (gltf::accessorCount(m_, src.inverseBindMatrices, kInverseBindRule, file_) < count)
                     error(who + " has fewer inverse bind matrices than its " + str(count) + " joints");
-                const std::vector<float> f = gltf::readFloats(m_, src.inverseBindMatrices, kInverseBindRule, file_);
+                const std::vector<float> f =
+                    gltf::readFloats(m_, src.inverseBindMatrices, kInverseBindRule, file_);
                 dst.inverseBindMatrices.resize(count);
                 for (size_t j = 0; j < count; ++j)
-                    for (int e = 0; e < 16; ++e) dst.inverseBindMatrices[j][e / 4][e % 4] = f[j * 16 + size_t(e)];
+                    for (int e = 0; e < 16; ++e)
+                        dst.inverseBindMatrices[j][e / 4][e % 4] = f[j * 16 + size_t(e)];
             }
             s_.skins.push_back(std::move(dst));
         }
@@ -242,8 +207,9 @@ private:
                     for (const glm::uvec4& j : p.joints)
                         for (int c = 0; c < 4; ++c)
                             if (j[c] >= uint32_t(smallestSkin[mi]))
-                                error(who + " uses joint " + std::to_string(j[c]) + ", but it is drawn with a skin of " +
-                                      std::to_string(smallestSkin[mi]) + " joints");
+                                error(who + " uses joint " + std::to_string(j[c]) +
+                                      ", but it is drawn with a skin of " + std::to_string(smallestSkin[mi]) +
+                                      " joints");
                     mesh.primitives.push_back(std::move(p));
                 }
             }
@@ -252,7 +218,8 @@ private:
     }
 
     // Fills `out`; returns false when the primitive has no triangles to draw.
-    bool importPrimitive(const tinygltf::Primitive& src, const std::string& who, bool skinned, Primitive& out) {
+    bool importPrimitive(const tinygltf::Primitive& src, const std::string& who, bool skinned,
+                         Primitive& out) {
         const auto attribute = [&](const char* name) {
             const auto it = src.attributes.find(name);
             return it == src.attributes.end() ? -1 : it->second;
@@ -265,10 +232,12 @@ private:
             error(who + " has unknown mode " + std::to_string(src.mode));
         if (src.mode < TINYGLTF_MODE_TRIANGLES) return false;  // points and lines
 
-        const std::vector<float> pos = gltf::readFloats(m_, position, quantized_ ? kQuantizedPositionRule : kPositionRule, file_);
+        const std::vector<float> pos =
+            gltf::readFloats(m_, position, quantized_ ? kQuantizedPositionRule : kPositionRule, file_);
         const size_t n = pos.size() / 3;
         out.positions.resize(n);
-        for (size_t v = 0; v < n; ++v) out.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+        for (size_t v = 0; v < n; ++v)
+            out.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
         const auto sameCount = [&](int accessor, const AccessorRule& rule) {
             if (gltf::accessorCount(m_, accessor, rule, file_) != n)
                 error(who + ": " + rule.usage + " has a different count than POSITION (" + str(n) + ")");
@@ -288,11 +257,13 @@ private:
             for (size_t v = 0; v < n; ++v) {
                 const glm::vec3 d(f[3 * v], f[3 * v + 1], f[3 * v + 2]);
                 const float len = glm::length(d);
-                if (len > 1e-12f) out.normals[v] = d / len;
-                else needed[v] = true;
+                if (len > 1e-12f && std::isfinite(len))
+                    out.normals[v] = d / len;
+                else
+                    needed[v] = true;
             }
         }
-        if (std::find(needed.begin(), needed.end(), true) != needed.end()) computeNormals(out, needed);
+        if (std::find(needed.begin(), needed.end(), true) != needed.end()) gltf::computeNormals(out, needed);
 
         const int joints = attribute("JOINTS_0"), weights = attribute("WEIGHTS_0");
         if ((joints < 0) != (weights < 0)) error(who + " has only one of JOINTS_0 and WEIGHTS_0");
@@ -306,19 +277,8 @@ private:
             for (size_t v = 0; v < n; ++v) {
                 glm::uvec4 jv(j[4 * v], j[4 * v + 1], j[4 * v + 2], j[4 * v + 3]);
                 glm::vec4 wv(w[4 * v], w[4 * v + 1], w[4 * v + 2], w[4 * v + 3]);
-                for (int c = 0; c < 4; ++c) {
-                    if (wv[c] < -kWeightTolerance) error(who + ": vertex " + str(v) + " has a negative weight");
-                    wv[c] = std::max(wv[c], 0.0f);
-                }
-                const float sum = wv.x + wv.y + wv.z + wv.w;
-                if (sum > 0.0f) {
-                    wv /= sum;
-                    for (int c = 0; c < 4; ++c)
-                        if (wv[c] == 0.0f) jv[c] = 0;
-                } else {
-                    jv = glm::uvec4(0);
-                    wv = glm::vec4(1, 0, 0, 0);
-                }
+                if (!gltf::repairWeights(jv, wv))
+                    error(who + ": vertex " + str(v) + " has a negative weight");
                 out.joints[v] = jv;
                 out.weights[v] = wv;
             }
@@ -329,8 +289,10 @@ private:
 
         if (src.material != -1) {
             checkRange(src.material, m_.materials.size(), who, "material");
-            const std::vector<double>& c = m_.materials[size_t(src.material)].pbrMetallicRoughness.baseColorFactor;
-            if (c.size() != 4 || !finite(c)) error("material " + std::to_string(src.material) + " has an invalid baseColorFactor");
+            const std::vector<double>& c =
+                m_.materials[size_t(src.material)].pbrMetallicRoughness.baseColorFactor;
+            if (c.size() != 4 || !finite(c))
+                error("material " + std::to_string(src.material) + " has an invalid baseColorFactor");
             out.baseColor = glm::vec4(c[0], c[1], c[2], c[3]);
         }
         return true;
@@ -345,40 +307,12 @@ private:
             idx = gltf::readUints(m_, src.indices, kIndicesRule, file_);
             for (size_t i = 0; i < idx.size(); ++i)
                 if (idx[i] >= n)
-                    error(who + ": index " + std::to_string(idx[i]) + " (at " + str(i) + ") is not below the vertex count " + str(n));
+                    error(who + ": index " + std::to_string(idx[i]) + " (at " + str(i) +
+                          ") is not below the vertex count " + str(n));
         }
-        const auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
-            if (a == b || b == c || a == c) return;  // degenerate: no area, no orientation
-            out.faceVertexCounts.push_back(3);
-            out.faceVertexIndices.insert(out.faceVertexIndices.end(), {a, b, c});
-        };
-        const size_t count = idx.size();
-        if (src.mode == TINYGLTF_MODE_TRIANGLES) {
-            if (count % 3 != 0) error(who + " has " + str(count) + " triangle indices, not a multiple of 3");
-            for (size_t i = 0; i + 2 < count; i += 3) emit(idx[i], idx[i + 1], idx[i + 2]);
-        } else if (src.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
-            // glTF 2.0 "Meshes": triangle i is (p_i, p_{i+1+i%2}, p_{i+2-i%2}), keeping one winding.
-            for (size_t i = 0; i + 2 < count; ++i) emit(idx[i], idx[i + 1 + i % 2], idx[i + 2 - i % 2]);
-        } else {  // TRIANGLE_FAN: triangle i is (p_{i+1}, p_{i+2}, p_0)
-            for (size_t i = 0; i + 2 < count; ++i) emit(idx[i + 1], idx[i + 2], idx[0]);
-        }
-    }
-
-    // Area-weighted face normals (the unnormalised cross product is twice the area times the unit
-    // normal) for the vertices flagged in `needed`. A vertex touching only zero-area faces, or none,
-    // gets +Y, glTF's up axis.
-    static void computeNormals(Primitive& p, const std::vector<bool>& needed) {
-        std::vector<glm::vec3> sum(p.positions.size(), glm::vec3(0.0f));
-        for (size_t f = 0; f < p.faceVertexCounts.size(); ++f) {
-            const uint32_t* t = &p.faceVertexIndices[3 * f];
-            const glm::vec3 c = glm::cross(p.positions[t[1]] - p.positions[t[0]], p.positions[t[2]] - p.positions[t[0]]);
-            for (int k = 0; k < 3; ++k) sum[t[k]] += c;
-        }
-        for (size_t v = 0; v < p.positions.size(); ++v) {
-            if (!needed[v]) continue;
-            const float len = glm::length(sum[v]);
-            p.normals[v] = len > 0.0f && std::isfinite(len) ? sum[v] / len : glm::vec3(0, 1, 0);
-        }
+        if (src.mode == TINYGLTF_MODE_TRIANGLES && idx.size() % 3 != 0)
+            error(who + " has " + str(idx.size()) + " triangle indices, not a multiple of 3");
+        gltf::appendTriangles(src.mode, idx, out);
     }
 
     void importAnimations() {
@@ -394,10 +328,14 @@ private:
                 const std::string who = "animation " + str(ai) + " channel " + str(ci);
                 if (ch.target_path == "weights") continue;  // morph targets are not supported
                 AnimationChannel out;
-                if (ch.target_path == "translation") out.path = AnimationPath::Translation;
-                else if (ch.target_path == "rotation") out.path = AnimationPath::Rotation;
-                else if (ch.target_path == "scale") out.path = AnimationPath::Scale;
-                else error(who + " has unknown target path '" + ch.target_path + "'");
+                if (ch.target_path == "translation")
+                    out.path = AnimationPath::Translation;
+                else if (ch.target_path == "rotation")
+                    out.path = AnimationPath::Rotation;
+                else if (ch.target_path == "scale")
+                    out.path = AnimationPath::Scale;
+                else
+                    error(who + " has unknown target path '" + ch.target_path + "'");
                 checkRange(ch.target_node, m_.nodes.size(), who, "node");
                 checkRange(ch.sampler, src.samplers.size(), who, "sampler");
                 const size_t si = size_t(ch.sampler);
@@ -405,7 +343,8 @@ private:
                 if (remap[si] < 0) {
                     remap[si] = int(dst.samplers.size());
                     components[si] = comps;
-                    dst.samplers.push_back(importSampler(src.samplers[si], "animation " + str(ai) + " sampler " + str(si), comps));
+                    dst.samplers.push_back(importSampler(
+                        src.samplers[si], "animation " + str(ai) + " sampler " + str(si), comps));
                 } else if (components[si] != comps) {
                     error(who + " uses sampler " + str(si) + " for both rotation and translation or scale");
                 }
@@ -424,26 +363,34 @@ private:
 
     AnimationSampler importSampler(const tinygltf::AnimationSampler& src, const std::string& who, int comps) {
         AnimationSampler out;
-        if (src.interpolation == "LINEAR") out.interpolation = Interpolation::Linear;
-        else if (src.interpolation == "STEP") out.interpolation = Interpolation::Step;
-        else if (src.interpolation == "CUBICSPLINE") out.interpolation = Interpolation::CubicSpline;
-        else error(who + " has unknown interpolation '" + src.interpolation + "'");
+        if (src.interpolation == "LINEAR")
+            out.interpolation = Interpolation::Linear;
+        else if (src.interpolation == "STEP")
+            out.interpolation = Interpolation::Step;
+        else if (src.interpolation == "CUBICSPLINE")
+            out.interpolation = Interpolation::CubicSpline;
+        else
+            error(who + " has unknown interpolation '" + src.interpolation + "'");
         out.times = gltf::readFloats(m_, src.input, kTimesRule, file_);
         for (size_t k = 1; k < out.times.size(); ++k)
             if (out.times[k] < out.times[k - 1]) error(who + " has decreasing key times at key " + str(k));
         const bool cubic = out.interpolation == Interpolation::CubicSpline;
-        const std::vector<float> f = gltf::readFloats(m_, src.output, comps == 4 ? kRotationOutputRule : kVec3OutputRule, file_);
+        const std::vector<float> f =
+            gltf::readFloats(m_, src.output, comps == 4 ? kRotationOutputRule : kVec3OutputRule, file_);
         const size_t expected = out.times.size() * (cubic ? 3 : 1);
         if (f.size() != expected * size_t(comps))
-            error(who + " has " + str(f.size() / size_t(comps)) + " output values for " + str(out.times.size()) + " keys");
+            error(who + " has " + str(f.size() / size_t(comps)) + " output values for " +
+                  str(out.times.size()) + " keys");
         out.values.resize(expected);
         for (size_t k = 0; k < expected; ++k) {
-            glm::vec4 v(f[k * size_t(comps)], f[k * size_t(comps) + 1], f[k * size_t(comps) + 2], comps == 4 ? f[k * 4 + 3] : 0.0f);
+            glm::vec4 v(f[k * size_t(comps)], f[k * size_t(comps) + 1], f[k * size_t(comps) + 2],
+                        comps == 4 ? f[k * 4 + 3] : 0.0f);
             // Rotation keys are unit quaternions (normalized integer keys only approximately so);
             // cubic-spline tangents are not, and the sampled result is normalised instead.
             if (comps == 4 && !cubic) {
                 const float len = glm::length(v);
-                if (!(len > 1e-6f)) error(who + " has a zero rotation at key " + str(k));
+                if (!(len > 1e-6f) || !std::isfinite(len))
+                    error(who + " has a zero or huge rotation at key " + str(k));
                 v /= len;
             }
             out.values[k] = v;
@@ -470,7 +417,8 @@ private:
         std::vector<bool> listed(s_.nodes.size(), false);
         for (int node : src.nodes) {
             checkRange(node, s_.nodes.size(), who, "node");
-            if (s_.nodes[size_t(node)].parent >= 0) error(who + " lists node " + std::to_string(node) + ", which has a parent");
+            if (s_.nodes[size_t(node)].parent >= 0)
+                error(who + " lists node " + std::to_string(node) + ", which has a parent");
             if (listed[size_t(node)]) error(who + " lists node " + std::to_string(node) + " twice");
             listed[size_t(node)] = true;
             s_.roots.push_back(node);
@@ -486,7 +434,8 @@ private:
 }  // namespace
 
 Scene loadGltf(const std::string& path) {
-    const tinygltf::Model model = parseFile(path);
+    tinygltf::Model model;
+    gltf::parseFile(path, model);
     return Importer(model, path).run();
 }
 

@@ -1,0 +1,168 @@
+// dao-render end to end: exit codes of the contract, no partial output on failure, PLY export of
+// the posed cage (subdiv 0) against CPU skinning of the file's own unwelded vertices, and of the
+// refined mesh (subdiv 1, 2) against Far::PrimvarRefiner on that posed cage.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+#include "dao/geometry.h"
+#include "dao/io.h"
+#include "test_support.h"
+
+namespace fs = std::filesystem;
+using namespace dao;
+
+namespace {
+
+// Runs dao-render with `args`; returns its exit code, stderr in *err.
+int runRender(const std::string& args, std::string* err = nullptr) {
+    const std::string errFile = (fs::path(testing::TempDir()) / "dao_render_stderr.txt").string();
+    const std::string cmd = std::string(DAO_RENDER_EXE) + " " + args + " >/dev/null 2>" + errFile;
+    const int status = std::system(cmd.c_str());
+    if (err) {
+        std::ifstream f(errFile);
+        err->assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    }
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+}
+
+std::string temp(const std::string& name) { return (fs::path(testing::TempDir()) / name).string(); }
+
+std::vector<glm::vec3> plyPositions(const PlyData& ply) {
+    std::vector<glm::vec3> out;
+    for (const auto& row : ply.vertices) out.emplace_back(row[0], row[1], row[2]);
+    return out;
+}
+
+// Posed positions of every vertex of every primitive as the file stores them (no welding).
+std::vector<glm::vec3> posedFileVertices(const Scene& scene, int animation, float t) {
+    const std::vector<glm::mat4> world = poseNodes(scene, animation, t);
+    std::vector<glm::vec3> out;
+    for (const Instance& inst : sceneInstances(scene)) {
+        const std::vector<glm::mat4> palette = instancePalette(scene, inst, world);
+        for (const Primitive& p : scene.meshes[inst.mesh].primitives)
+            for (size_t i = 0; i < p.positions.size(); ++i) {
+                const bool skinned = inst.skin >= 0 && !p.joints.empty();
+                out.push_back(skinPoint(palette, skinned ? p.joints[i] : glm::uvec4(0),
+                                        skinned ? p.weights[i] : glm::vec4(1, 0, 0, 0), p.positions[i]));
+            }
+    }
+    return out;
+}
+
+// Largest distance from a point of `query` to its nearest point in `set` (grid hashing).
+float worstNearest(const std::vector<glm::vec3>& query, const std::vector<glm::vec3>& set, float cell) {
+    std::map<std::tuple<int, int, int>, std::vector<glm::vec3>> grid;
+    auto key = [&](glm::vec3 p) {
+        return std::make_tuple(int(std::floor(p.x / cell)), int(std::floor(p.y / cell)), int(std::floor(p.z / cell)));
+    };
+    for (const glm::vec3& p : set) grid[key(p)].push_back(p);
+    float worst = 0.0f;
+    for (const glm::vec3& q : query) {
+        float best = INFINITY;
+        auto [x, y, z] = key(q);
+        for (int dx = -1; dx <= 1; ++dx)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dz = -1; dz <= 1; ++dz) {
+                    auto it = grid.find({x + dx, y + dy, z + dz});
+                    if (it == grid.end()) continue;
+                    for (const glm::vec3& p : it->second) best = std::min(best, glm::length(p - q));
+                }
+        worst = std::max(worst, best);
+    }
+    return worst;
+}
+
+}  // namespace
+
+TEST(RenderTool, HelpAndUsageErrors) {
+    EXPECT_EQ(runRender("--help"), 0);
+    std::string err;
+    EXPECT_EQ(runRender("--no-such-flag", &err), 2);
+    EXPECT_EQ(err.rfind("error:", 0), 0u) << err;
+    EXPECT_EQ(runRender("--subdiv banana", &err), 2);
+}
+
+TEST(RenderTool, BadInputExitsOneWithoutOutput) {
+    const std::string png = temp("bad_input.png");
+    const std::string ply = temp("bad_input.ply");
+    fs::remove(png);
+    fs::remove(ply);
+    const std::string notGltf = temp("not_a_model.gltf");
+    std::ofstream(notGltf) << "this is not json";
+    for (const std::string& args : {std::string("/no/such/file.glb"), notGltf, std::string("--size 0x0"),
+                                    std::string("--subdiv 9"), std::string("--mode banana"),
+                                    std::string("--anim no-such-clip")}) {
+        std::string err;
+        EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
+        EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;
+        EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << ": " << err;
+        EXPECT_FALSE(fs::exists(png)) << args;
+        EXPECT_FALSE(fs::exists(ply)) << args;
+    }
+}
+
+TEST(RenderTool, UnknownDeviceExitsThree) {
+    std::string err;
+    EXPECT_EQ(runRender("--device no-such-gpu --out " + temp("nodev.png"), &err), 3);
+    EXPECT_EQ(err.rfind("error: ", 0), 0u) << err;
+}
+
+TEST(RenderTool, SequenceWritesFramesAndContactSheet) {
+    const std::string dir = temp("sequence");
+    fs::remove_all(dir);
+    ASSERT_EQ(runRender("--validate --frames 3 --fps 4 --size 64x48 --subdiv 0 --out " + dir), 0);
+    for (const char* f : {"frame_0000.png", "frame_0001.png", "frame_0002.png", "contact_sheet.png"})
+        EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;
+}
+
+TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
+    std::vector<std::pair<std::string, Scene>> scenes;
+    scenes.emplace_back("", builtinScene());
+    for (const char* name : {"RiggedSimple", "RiggedFigure", "CesiumMan", "Fox", "SimpleSkin", "RecursiveSkeletons"}) {
+        const std::string path = test::sharedModel(name);
+        if (path.empty()) {
+            std::printf("skipping %s: not in %s\n", name, test::modelsDir().c_str());
+            continue;
+        }
+        scenes.emplace_back(path, loadGltf(path));
+    }
+    for (const auto& [path, scene] : scenes) {
+        const int animation = findAnimation(scene, "");
+        const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
+        const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
+        const Cage cage = buildCage(scene);
+        for (float f : {0.0f, 0.5f}) {
+            const float t = start + f * (end - start);
+            SCOPED_TRACE((path.empty() ? "builtin" : path) + " t=" + std::to_string(t));
+            const std::vector<glm::vec3> file = posedFileVertices(scene, animation, t);
+            const float diag = test::diagonal(file);
+            const std::vector<glm::vec3> cagePosed = skinCage(cage, scenePalette(scene, cage, poseNodes(scene, animation, t)));
+            for (int level : {0, 1, 2}) {
+                const std::string ply = temp("export.ply");
+                ASSERT_EQ(runRender("\"" + path + "\" --validate --size 32x32 --time " + std::to_string(t) +
+                                    " --subdiv " + std::to_string(level) + " --out " + temp("export.png") +
+                                    " --export-ply " + ply),
+                          0);
+                const std::vector<glm::vec3> exported = plyPositions(readPly(ply));
+                if (level == 0) {
+                    // Every vertex of the file lands on an exported cage vertex, and vice versa.
+                    EXPECT_LE(worstNearest(file, exported, 0.01f * diag), 1e-4f * diag);
+                    EXPECT_LE(worstNearest(exported, file, 0.01f * diag), 1e-4f * diag);
+                } else {
+                    const std::vector<glm::vec3> reference = refineOnCpu(cage, level, cagePosed);
+                    ASSERT_EQ(reference.size(), exported.size());
+                    float worst = 0.0f;
+                    for (size_t i = 0; i < reference.size(); ++i)
+                        worst = std::max(worst, glm::length(reference[i] - exported[i]));
+                    EXPECT_LE(worst, 1e-4f * diag) << "level " << level;
+                }
+            }
+        }
+    }
+}
