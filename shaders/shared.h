@@ -15,6 +15,7 @@ using vec4 = glm::vec4;
 using uvec4 = glm::uvec4;
 using vec3 = glm::vec3;
 using mat4 = glm::mat4;
+using glm::abs;
 using glm::clamp;
 using glm::dot;
 using glm::inversesqrt;
@@ -41,6 +42,13 @@ using glm::inversesqrt;
 #define DAO_KERNEL_BUNNELL 1u
 #define DAO_FACING_FRONT 0u  // the emitter's front faces the receiver (Hoberock): cos_e = -n_e . v
 #define DAO_FACING_BACK 1u   // the receiver sees the emitter's back (Bunnell): cos_e = n_e . v
+#define DAO_FACING_BOTH 2u   // either face: |n_e . v| (one-layer sheets)
+#define DAO_FACING_AUTO 3u   // per emitter: BACK on closed surfaces, BOTH on open sheets (dao's default)
+
+// DiskNode.links.w: bit 31 marks a node made of open-sheet disks (DAO_FACING_AUTO casts from both
+// faces); the low 31 bits are a leaf's refined vertex.
+#define DAO_OPEN_SHEET_BIT 0x80000000u
+#define DAO_VERTEX_MASK 0x7FFFFFFFu
 
 #define DAO_PI 3.14159265358979f
 
@@ -74,7 +82,8 @@ struct Disk {
 // A node of the disk hierarchy: leaves (one per disk) first, then each level of clusters. The
 // children of a cluster are contiguous. links = (firstChild or DAO_NO_VERTEX for a leaf, next
 // node of a stackless walk (the next sibling, else the parent's next; DAO_NO_VERTEX ends the walk),
-// child count, refined vertex of a leaf or DAO_NO_VERTEX).
+// child count, refined vertex of a leaf (DAO_VERTEX_MASK bits; all ones for clusters) with
+// DAO_OPEN_SHEET_BIT).
 struct DiskNode {
     vec4 positionArea;         // xyz area-weighted position, w area
     vec4 normalAccessibility;  // xyz area-weighted unit normal, w pass-1 accessibility (for pass 2)
@@ -129,7 +138,7 @@ DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint ker
     float d2 = dot(d, d);
     if (d2 <= 1e-30f) return vec4(0.0f);
     vec3 v = d * inversesqrt(d2);
-    float cosE = facing == DAO_FACING_FRONT ? -dot(ne, v) : dot(ne, v);
+    float cosE = facing == DAO_FACING_FRONT ? -dot(ne, v) : facing == DAO_FACING_BACK ? dot(ne, v) : abs(dot(ne, v));
     float cosR = dot(nr, v);
     float s;
     if (kernel == DAO_KERNEL_FORMFACTOR) {
@@ -140,12 +149,19 @@ DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint ker
     return vec4(v, s);
 }
 
+// The face convention an emitter node casts with under the chosen setting.
+DAO_FN uint emitterFacing(uint facing, uint linksW) {
+    if (facing != DAO_FACING_AUTO) return facing;
+    return (linksW & DAO_OPEN_SHEET_BIT) != 0u ? DAO_FACING_BOTH : DAO_FACING_BACK;
+}
+
 struct ShadePush {
     mat4 viewProjection;
     vec4 cameraPosition;  // xyz
     vec4 lightDirection;  // xyz unit vector towards the key light
     uint mode;
     uint clusterLevel;    // DAO_MODE_CLUSTERS: colour by the ancestor at this level
+    uint vertexCount;     // refined vertices (row length of the cluster table)
 };
 
 #ifdef __cplusplus

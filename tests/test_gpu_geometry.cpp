@@ -30,12 +30,14 @@ FrameCheck renderAndCompare(gpu::Context& context, const Scene& scene, int level
     const int animation = findAnimation(scene, "");
     const Cage cage = buildCage(scene);
     const Refinement refinement = buildRefinement(cage, level);
-    Renderer renderer(context, cage, refinement, 96, 72);
+    const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, {});
+    Renderer renderer(context, cage, refinement, hierarchy, 96, 72);
     glm::vec3 lo, hi;
     tool::animationBounds(scene, cage, animation, 4, lo, hi);
     FrameInputs in;
     in.palette = scenePalette(scene, cage, poseNodes(scene, animation, time));
     in.camera = frameBounds(lo, hi, 96.0f / 72.0f);
+    in.mode = DAO_MODE_NORMALS;  // vivid against the background, so coverage is easy to measure
     renderer.render(in);
 
     FrameCheck c;

@@ -1,7 +1,10 @@
-// The frame: skin -> refine -> disks -> shade, recorded top to bottom in recordFrame().
+// The frame: skin -> refine -> disks -> refit -> occlusion 1 -> occlusion 2 -> shade, recorded top
+// to bottom in recordFrame().
 #include "dao/renderer.h"
 
-#include <cstring>
+#include <algorithm>
+
+#include "dao/error.h"
 
 namespace dao {
 
@@ -14,19 +17,37 @@ gpu::Buffer makeStorage(gpu::Context& context, const std::vector<T>& data) {
     return b;
 }
 
+template <class T>
+std::vector<T> download(gpu::Buffer& b, size_t count) {
+    std::vector<T> v(count);
+    b.download(v.data(), v.size() * sizeof(T));
+    return v;
+}
+
+// Cluster id of every vertex at every level, level-major, for the clusters view.
+std::vector<uint32_t> clusterTable(const Hierarchy& h) {
+    std::vector<uint32_t> table;
+    for (uint32_t l = 0; l < h.levels.size(); ++l) {
+        const std::vector<uint32_t> ids = h.clusterOfVertex(l);
+        table.insert(table.end(), ids.begin(), ids.end());
+    }
+    return table;
+}
+
 constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
 constexpr VkAccessFlags2 kWrite = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
 constexpr VkAccessFlags2 kRead = VK_ACCESS_2_SHADER_STORAGE_READ_BIT;
 
 }  // namespace
 
-Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& refinement, uint32_t width,
-                   uint32_t height)
+Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& refinement, const Hierarchy& hierarchy,
+                   uint32_t width, uint32_t height)
     : context_(context),
       cageCount_(static_cast<uint32_t>(cage.vertices.size())),
       refinedCount_(refinement.vertexCount()),
       paletteSize_(cage.paletteSize),
       indexCount_(static_cast<uint32_t>(refinement.triangles.size())),
+      levelCount_(static_cast<uint32_t>(hierarchy.levels.size())),
       cage_(makeStorage(context, cage.vertices)),
       palette_(gpu::storageBuffer(context, cage.paletteSize * sizeof(glm::mat4), gpu::MemoryUse::Upload)),
       skinned_(gpu::storageBuffer(context, cageCount_ * sizeof(glm::vec4))),
@@ -38,27 +59,34 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       adjacencyRanges_(makeStorage(context, refinement.adjacencyRanges)),
       adjacentFaces_(makeStorage(context, refinement.adjacentFaces)),
       disks_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Disk))),
+      nodes_(makeStorage(context, hierarchy.nodes)),
+      pass1_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
+      final_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
+      evaluations_(gpu::storageBuffer(context, refinedCount_ * sizeof(uint32_t))),
       colors_(makeStorage(context, refinement.colors)),
       triangles_(makeStorage(context, refinement.triangles)),
+      clusters_(makeStorage(context, clusterTable(hierarchy))),
       target_(context, width, height),
       timestamps_(context, 8) {
+    if (hierarchy.leafOfVertex.size() != refinedCount_)
+        throw InputError("the disk hierarchy was built for another refinement");
     skin_ = std::make_unique<SkinPass>(context, cage_, palette_, skinned_, cageCount_);
     refine_ = std::make_unique<StencilPass>(context, skinned_, stencilRanges_, stencilSources_, stencilWeights_,
                                             refined_, refinedCount_);
     disksPass_ = std::make_unique<DisksPass>(context, refined_, faces_, adjacencyRanges_, adjacentFaces_, disks_,
                                              refinedCount_);
-    shade_ = std::make_unique<ShadePass>(context, refined_, disks_, colors_, triangles_, indexCount_);
+    refit_ = std::make_unique<RefitPass>(context, disks_, pass1_, nodes_, hierarchy.levels);
+    occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, hierarchy);
+    shade_ = std::make_unique<ShadePass>(context, refined_, disks_, colors_, final_, clusters_, triangles_, indexCount_);
 }
 
 Renderer::~Renderer() = default;
 
 void Renderer::recordFrame(VkCommandBuffer cmd, const FrameInputs& in) {
     timestamps_.reset(cmd);
-    // Each pass's closing timestamp comes after the barrier that waits for the pass. On a GPU the
-    // barrier costs nothing extra; on lavapipe compute runs asynchronously and only the barrier
-    // waits for it, so a timestamp before the barrier would charge the work to the next pass.
-
-    // Palette written by the host before submission; the submission itself orders host writes.
+    // Each pass's closing timestamp comes after the barrier that waits for the pass: on a GPU the
+    // barrier costs nothing extra, and it keeps a pass's work inside its own scope.
+    // The palette was written by the host before submission; vkQueueSubmit orders host writes.
     timestamps_.begin(cmd, "skin");
     skin_->record(cmd);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
@@ -71,8 +99,28 @@ void Renderer::recordFrame(VkCommandBuffer cmd, const FrameInputs& in) {
 
     timestamps_.begin(cmd, "disks");
     disksPass_->record(cmd);
-    gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead);
+    gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
     timestamps_.end(cmd);
+
+    timestamps_.begin(cmd, "refit");
+    refit_->record(cmd, 0);
+    gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
+    timestamps_.end(cmd);
+
+    timestamps_.begin(cmd, "occlusion1");
+    occlusion_->record(cmd, in.occlusion, 1);
+    gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+    timestamps_.end(cmd);
+
+    if (in.occlusion.passes == 2) {
+        // Pass 2 needs each emitter's own pass-1 accessibility: refit it up the hierarchy first.
+        timestamps_.begin(cmd, "occlusion2");
+        refit_->record(cmd, 1);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
+        occlusion_->record(cmd, in.occlusion, 2);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead);
+        timestamps_.end(cmd);
+    }
 
     timestamps_.begin(cmd, "shade");
     target_.beginRendering(cmd, glm::vec4(0.92f, 0.93f, 0.95f, 1.0f));
@@ -81,36 +129,29 @@ void Renderer::recordFrame(VkCommandBuffer cmd, const FrameInputs& in) {
     push.cameraPosition = glm::vec4(in.camera.position, 1.0f);
     push.lightDirection = glm::vec4(glm::normalize(glm::vec3(0.4f, 1.0f, 0.6f)), 0.0f);
     push.mode = in.mode;
+    push.clusterLevel = std::min(in.clusterLevel, levelCount_ - 1);
+    push.vertexCount = refinedCount_;
     shade_->record(cmd, push);
     target_.endRenderingAndCopy(cmd);
     timestamps_.end(cmd);
 
-    // Later readbacks of the compute results (skinnedCage(), refinedPositions(), disks()) copy
-    // these buffers; make the compute writes visible to transfers.
+    // Later readbacks of the compute results copy these buffers: make the writes visible to transfers.
     gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
 }
 
 void Renderer::render(const FrameInputs& in) {
-    palette_.upload(in.palette.data(), std::min<size_t>(in.palette.size(), paletteSize_) * sizeof(glm::mat4));
+    if (in.palette.size() != paletteSize_) throw InputError("the joint palette does not match the scene");
+    if (in.occlusion.passes != 1 && in.occlusion.passes != 2) throw InputError("--passes must be 1 or 2");
+    palette_.upload(in.palette.data(), in.palette.size() * sizeof(glm::mat4));
     context_.submitAndWait([&](VkCommandBuffer cmd) { recordFrame(cmd, in); });
 }
 
-std::vector<glm::vec4> Renderer::skinnedCage() {
-    std::vector<glm::vec4> v(cageCount_);
-    skinned_.download(v.data(), v.size() * sizeof(glm::vec4));
-    return v;
-}
-
-std::vector<glm::vec4> Renderer::refinedPositions() {
-    std::vector<glm::vec4> v(refinedCount_);
-    refined_.download(v.data(), v.size() * sizeof(glm::vec4));
-    return v;
-}
-
-std::vector<shader::Disk> Renderer::disks() {
-    std::vector<shader::Disk> v(refinedCount_);
-    disks_.download(v.data(), v.size() * sizeof(shader::Disk));
-    return v;
-}
+std::vector<glm::vec4> Renderer::skinnedCage() { return download<glm::vec4>(skinned_, cageCount_); }
+std::vector<glm::vec4> Renderer::refinedPositions() { return download<glm::vec4>(refined_, refinedCount_); }
+std::vector<shader::Disk> Renderer::disks() { return download<shader::Disk>(disks_, refinedCount_); }
+std::vector<shader::DiskNode> Renderer::nodes() { return download<shader::DiskNode>(nodes_, nodes_.size() / sizeof(shader::DiskNode)); }
+std::vector<shader::Occlusion> Renderer::pass1() { return download<shader::Occlusion>(pass1_, refinedCount_); }
+std::vector<shader::Occlusion> Renderer::occlusion() { return download<shader::Occlusion>(final_, refinedCount_); }
+std::vector<uint32_t> Renderer::evaluations() { return download<uint32_t>(evaluations_, refinedCount_); }
 
 }  // namespace dao

@@ -1,7 +1,9 @@
-// dao-render: offscreen renders of a glTF model (or the built-in animated sample) to PNG, with
-// optional PLY export of the refined posed mesh and a JSON report. See README.md for the contract.
+// dao-render: offscreen renders of a glTF model (or a built-in animated sample) to PNG, with
+// dynamic ambient occlusion, optional PLY export of the refined posed mesh, a ray-traced accuracy
+// check and a JSON report. See README.md for the contract.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,25 +16,34 @@
 #include "dao/geometry.h"
 #include "dao/gpu.h"
 #include "dao/io.h"
+#include "dao/reference.h"
 #include "dao/renderer.h"
 #include "dao/tool.h"
 
 namespace fs = std::filesystem;
 using namespace dao;
+using Clock = std::chrono::steady_clock;
 
 namespace {
 
 struct Options {
-    std::string model, anim, out, ply, json, device, size = "640x480", mode = "shaded";
+    std::string model, scene, anim, out, ply, json, device, size = "640x480", mode = "shaded";
+    std::string kernel = "formfactor", facing = "auto";
     float time = -1.0f, fps = 24.0f;
     int frames = 0, subdiv = 1;
-    bool validate = false, listDevices = false;
+    OcclusionSettings occlusion;
+    HierarchySettings hierarchy;
+    uint32_t clusterLevel = 2, referenceRays = 0;
+    bool ground = false, validate = false, listDevices = false;
 };
 
 uint32_t modeOf(const std::string& m) {
-    if (m == "shaded") return DAO_MODE_SHADED;
-    if (m == "normals") return DAO_MODE_NORMALS;
-    throw InputError("--mode " + m + ": expected shaded or normals");
+    static const std::map<std::string, uint32_t> modes = {{"shaded", DAO_MODE_SHADED}, {"ao", DAO_MODE_AO},
+                                                          {"bent", DAO_MODE_BENT}, {"clusters", DAO_MODE_CLUSTERS},
+                                                          {"normals", DAO_MODE_NORMALS}};
+    auto it = modes.find(m);
+    if (it == modes.end()) throw InputError("--mode " + m + ": expected shaded, ao, bent, clusters or normals");
+    return it->second;
 }
 
 double median(std::vector<double> v) {
@@ -41,19 +52,43 @@ double median(std::vector<double> v) {
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
 }
 
-int render(const Options& o, std::vector<std::string>& written) {
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+void writeJson(const std::string& path, const nlohmann::json& report) {
+    {
+        std::ofstream f(path + ".partial");
+        f << report.dump(2) << "\n";
+        if (!f) throw InputError(path + ": cannot write the JSON report");
+    }
+    if (std::rename((path + ".partial").c_str(), path.c_str()) != 0) throw InputError(path + ": cannot write the JSON report");
+}
+
+int render(Options o, std::vector<std::string>& written) {
     uint32_t width = 0, height = 0;
     tool::parseSize(o.size, width, height);
     const uint32_t mode = modeOf(o.mode);
+    o.occlusion.kernel = parseKernel(o.kernel);
+    o.occlusion.facing = parseFacing(o.facing);
     if (o.frames < 0) throw InputError("--frames must be >= 0");
     if (o.frames > 0 && !(o.fps > 0.0f)) throw InputError("--fps must be > 0");
+    if (!(o.occlusion.threshold > 0.0f)) throw InputError("--threshold must be > 0");
+    if (!(o.occlusion.blend >= 0.0f && o.occlusion.blend <= 1.0f)) throw InputError("--blend must be in [0, 1]");
+    if (!o.model.empty() && !o.scene.empty()) throw InputError("give a MODEL or --scene, not both");
 
-    const Scene scene = tool::loadScene(o.model);
+    Scene scene = o.model.empty() ? builtinScene(o.scene.empty() ? builtinSceneNames().front() : o.scene)
+                                  : loadGltf(o.model);
     const int animation = findAnimation(scene, o.anim);
+    glm::vec3 lo, hi;
+    if (o.ground) {
+        tool::animationBounds(scene, buildCage(scene), animation, 16, lo, hi);
+        addGroundPlane(scene, lo, hi);
+    }
     const Cage cage = buildCage(scene);
     const Refinement refinement = buildRefinement(cage, o.subdiv);
-    glm::vec3 lo, hi;
     tool::animationBounds(scene, cage, animation, 16, lo, hi);
+    auto t0 = Clock::now();
+    const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, o.hierarchy);
+    const double buildMs = msSince(t0);
 
     // Frame times: one frame at --time (default: the clip's start), or --frames at --fps.
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
@@ -69,11 +104,12 @@ int render(const Options& o, std::vector<std::string>& written) {
     co.device = o.device;
     co.validate = o.validate;
     gpu::Context context(co);
-    Renderer renderer(context, cage, refinement, width, height);
+    Renderer renderer(context, cage, refinement, hierarchy, width, height);
     const Camera camera = frameBounds(lo, hi, float(width) / float(height));
 
     std::map<std::string, std::vector<double>> passMs;
     std::vector<std::vector<uint8_t>> frames;
+    nlohmann::json report;
     if (sequence) fs::create_directories(out);
     else if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
     for (size_t i = 0; i < times.size(); ++i) {
@@ -81,9 +117,11 @@ int render(const Options& o, std::vector<std::string>& written) {
         in.palette = scenePalette(scene, cage, poseNodes(scene, animation, times[i]));
         in.camera = camera;
         in.mode = mode;
-        const auto t0 = std::chrono::steady_clock::now();
+        in.occlusion = o.occlusion;
+        in.clusterLevel = o.clusterLevel;
+        t0 = Clock::now();
         renderer.render(in);
-        passMs["wall"].push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+        passMs["wall"].push_back(msSince(t0));
         double frameMs = 0.0;
         for (const auto& s : renderer.passTimes()) {
             passMs[s.name].push_back(s.milliseconds);
@@ -101,20 +139,44 @@ int render(const Options& o, std::vector<std::string>& written) {
         writePng(path, width, height, pixels);
         written.push_back(path);
         if (sequence) frames.push_back(std::move(pixels));
-        if (i == 0 && !o.ply.empty()) {
-            PlyMesh mesh;
-            for (const glm::vec4& p : renderer.refinedPositions()) mesh.positions.emplace_back(p);
-            for (const shader::Disk& d : renderer.disks()) mesh.normals.emplace_back(d.normal);
-            mesh.faces = refinement.faces;
+        if (i > 0 || (o.ply.empty() && o.referenceRays == 0)) continue;
+
+        // The first frame's mesh: PLY export and the ray-traced accuracy check.
+        PlyMesh mesh;
+        for (const glm::vec4& p : renderer.refinedPositions()) mesh.positions.emplace_back(p);
+        for (const shader::Disk& d : renderer.disks()) mesh.normals.emplace_back(d.normal);
+        for (const shader::Occlusion& a : renderer.occlusion()) {
+            mesh.accessibility.push_back(a.bentAccessibility.w);
+            mesh.bentNormals.emplace_back(a.bentAccessibility);
+        }
+        mesh.faces = refinement.faces;
+        if (!o.ply.empty()) {
             writePly(o.ply, mesh);
             written.push_back(o.ply);
         }
+        if (o.referenceRays > 0) {
+            ReferenceOptions ro;
+            ro.rays = o.referenceRays;
+            ro.progress = [](float f) { std::fprintf(stderr, "\rreference %3d%%", int(100.0f * f)); };
+            t0 = Clock::now();
+            const std::vector<float> truth = rayTracedAccessibility(mesh.positions, mesh.normals, refinement.triangles, ro);
+            std::fprintf(stderr, "\n");
+            const AccessibilityError e = compareAccessibility(mesh.accessibility, truth);
+            report["reference"] = {{"rays", o.referenceRays}, {"mae", e.mae}, {"p95", e.p95}, {"bias", e.bias},
+                                   {"max", e.max}, {"vertices", e.count}, {"seconds", msSince(t0) / 1000.0}};
+            std::printf("accuracy against %u-ray reference: MAE %.4f  p95 %.4f  bias %+.4f  max %.3f\n",
+                        o.referenceRays, e.mae, e.p95, e.bias, e.max);
+        }
+        const std::vector<uint32_t> evaluations = renderer.evaluations();
+        double sum = 0.0;
+        for (uint32_t c : evaluations) sum += c;
+        report["evaluations_per_receiver"] = evaluations.empty() ? 0.0 : sum / double(evaluations.size());
     }
     if (sequence) {
         std::fprintf(stderr, "\n");
         uint32_t sw = 0, sh = 0;
         const uint32_t columns = static_cast<uint32_t>(std::ceil(std::sqrt(double(frames.size()))));
-        std::vector<uint8_t> sheet = tileImages(frames, width, height, columns, sw, sh);
+        const std::vector<uint8_t> sheet = tileImages(frames, width, height, columns, sw, sh);
         const std::string sheetPath = (fs::path(out) / "contact_sheet.png").string();
         writePng(sheetPath, sw, sh, sheet);
         written.push_back(sheetPath);
@@ -125,31 +187,34 @@ int render(const Options& o, std::vector<std::string>& written) {
         return tool::kValidation;
     }
 
-    nlohmann::json report;
     report["device"] = context.deviceName();
-    report["model"] = o.model.empty() ? "builtin" : o.model;
+    report["model"] = o.model.empty() ? "builtin:" + (o.scene.empty() ? builtinSceneNames().front() : o.scene) : o.model;
     report["animation"] = animation >= 0 ? scene.animations[animation].name : "";
     report["times"] = times;
     report["subdiv"] = o.subdiv;
     report["cage_vertices"] = cage.vertices.size();
     report["refined_vertices"] = refinement.vertexCount();
+    report["disks"] = hierarchy.leafCount();
+    report["nodes"] = hierarchy.nodes.size();
+    report["hierarchy"] = {{"levels", hierarchy.levels.size()}, {"build_ms", buildMs},
+                           {"k", o.hierarchy.childrenPerCluster}, {"normal_threshold", o.hierarchy.normalThreshold}};
+    report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
+                           {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute}};
     report["faces"] = refinement.faces.size();
     report["triangles"] = refinement.triangles.size() / 3;
     report["validation_messages"] = context.validationMessageCount();
     for (const auto& [name, ms] : passMs) report["passes_ms"][name] = {{"median", median(ms)}};
     report["outputs"] = written;
     if (!o.json.empty()) {
-        std::ofstream f(o.json + ".partial");
-        f << report.dump(2) << "\n";
-        f.close();
-        if (!f || std::rename((o.json + ".partial").c_str(), o.json.c_str()) != 0)
-            throw InputError(o.json + ": cannot write the JSON report");
+        writeJson(o.json, report);
         written.push_back(o.json);
     }
-    std::printf("%s: %zu frame(s), %u cage -> %u refined vertices (subdiv %d) on %s\n",
-                o.model.empty() ? "builtin" : o.model.c_str(), times.size(), unsigned(cage.vertices.size()),
-                refinement.vertexCount(), o.subdiv, context.deviceName().c_str());
-    for (const auto& [name, ms] : passMs) std::printf("  %-8s %8.3f ms (median)\n", name.c_str(), median(ms));
+    std::printf("%s: %zu frame(s), %u cage -> %u refined vertices (subdiv %d), %zu nodes in %zu levels, on %s\n",
+                report["model"].get<std::string>().c_str(), times.size(), unsigned(cage.vertices.size()),
+                refinement.vertexCount(), o.subdiv, hierarchy.nodes.size(), hierarchy.levels.size(),
+                context.deviceName().c_str());
+    for (const char* name : {"skin", "refine", "disks", "refit", "occlusion1", "occlusion2", "shade", "frame", "wall"})
+        if (passMs.count(name)) std::printf("  %-10s %9.3f ms (median)\n", name, median(passMs[name]));
     std::printf("wrote %s%s\n", sequence ? (out + "/").c_str() : out.c_str(),
                 sequence ? " (frames and contact_sheet.png)" : "");
     return tool::kOk;
@@ -159,18 +224,34 @@ int render(const Options& o, std::vector<std::string>& written) {
 
 int main(int argc, char** argv) {
     Options o;
-    CLI::App app{"dao-render: offscreen renders of animated glTF models with GPU skinning and OpenSubdiv refinement.\n"
-                 "Without MODEL it renders the built-in animated sample."};
-    app.add_option("model", o.model, "glTF 2.0 model (.gltf or .glb); none = built-in sample");
+    CLI::App app{"dao-render: offscreen renders of animated glTF models with dynamic ambient occlusion\n"
+                 "(GPU skinning, OpenSubdiv refinement, disk hierarchy, two occlusion passes).\n"
+                 "Without MODEL it renders a built-in animated sample."};
+    app.add_option("model", o.model, "glTF 2.0 model (.gltf or .glb); none = a built-in scene");
+    app.add_option("--scene", o.scene, "built-in scene: tube (default), sphere-plane, ball-bowl, hand");
     app.add_option("--time", o.time, "render one frame at this time in seconds (default: clip start)");
     app.add_option("--frames", o.frames, "render a sequence of N frames into the --out folder");
     app.add_option("--fps", o.fps, "frames per second of the sequence")->capture_default_str();
     app.add_option("--anim", o.anim, "animation by name or index (default: the first)");
     app.add_option("--subdiv", o.subdiv, "OpenSubdiv refinement level, 0 = the cage itself")->capture_default_str();
-    app.add_option("--mode", o.mode, "shading: shaded | normals")->capture_default_str();
+    app.add_option("--mode", o.mode, "shading: shaded | ao | bent | clusters | normals")->capture_default_str();
+    app.add_option("--cluster-level", o.clusterLevel, "hierarchy level coloured by --mode clusters")->capture_default_str();
+    app.add_option("--passes", o.occlusion.passes, "occlusion passes, 1 or 2")->capture_default_str()->check(CLI::Range(1, 2));
+    app.add_option("--kernel", o.kernel, "emitter kernel: formfactor | bunnell")->capture_default_str();
+    app.add_option("--facing", o.facing, "which emitter face casts shadow: auto (back on closed surfaces, both on open sheets) | back | front | both")
+        ->capture_default_str();
+    app.add_option("--threshold", o.occlusion.threshold, "tau: a cluster with d^2 > tau * area stands in for its subtree")
+        ->capture_default_str();
+    app.add_option("--blend", o.occlusion.blend, "final = blend * pass2 + (1 - blend) * pass1")->capture_default_str();
+    app.add_flag("--brute", o.occlusion.brute, "every disk against every disk (no hierarchy)");
+    app.add_option("--cluster-size", o.hierarchy.childrenPerCluster, "k: children per cluster")->capture_default_str();
+    app.add_option("--normal-threshold", o.hierarchy.normalThreshold, "delta: n . n_ref > delta joins a cluster")
+        ->capture_default_str();
+    app.add_flag("--ground", o.ground, "add a ground plane under the model (contact shadows)");
     app.add_option("--size", o.size, "image size WxH")->capture_default_str();
     app.add_option("--out", o.out, "PNG file for one frame (default out/frame.png), folder for --frames (default out)");
     app.add_option("--export-ply", o.ply, "write the refined, posed, world-space mesh of the (first) frame as PLY");
+    app.add_option("--reference-rays", o.referenceRays, "also ray trace the accessibility (N rays per vertex) and report the error");
     app.add_option("--json", o.json, "write a machine-readable report");
     app.add_option("--device", o.device, "Vulkan device: index or name substring (default: discrete GPU, else lavapipe)");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
@@ -187,11 +268,11 @@ int main(int argc, char** argv) {
     return tool::run(
         [&] {
             if (o.listDevices) {
-                std::vector<std::string> names = gpu::listDevices();
+                const std::vector<std::string> names = gpu::listDevices();
                 for (size_t i = 0; i < names.size(); ++i) std::printf("%zu: %s\n", i, names[i].c_str());
                 return int(tool::kOk);
             }
-            int code = render(o, written);
+            const int code = render(o, written);
             if (code != tool::kOk)
                 for (const std::string& f : written) removeFile(f);
             return code;

@@ -54,6 +54,10 @@ struct RefinedPart {
     uint32_t firstVertex = 0, vertexCount = 0;
     uint32_t firstFace = 0, faceCount = 0;
     Scheme scheme = Scheme::Loop;
+    /// An open sheet (a ground plane, a cape) rather than a closed surface: the cage's boundary
+    /// edges are long compared with its size (total boundary length > sqrt(area)); a closed body
+    /// with small holes (eye sockets, a neck opening) still counts as closed.
+    bool openSheet = false;
 };
 
 /// The refined surface of the whole cage at one level: stencils (refined vertex = weighted sum of
@@ -69,6 +73,7 @@ struct Refinement {
     std::vector<shader::AdjacencyRange> adjacencyRanges;  ///< one per refined vertex
     std::vector<uint32_t> adjacentFaces;              ///< indices into faces, ascending per vertex
     std::vector<glm::vec4> colors;                    ///< base colour per refined vertex
+    std::vector<uint8_t> openSheet;                   ///< per refined vertex: its part is an open sheet
     std::vector<RefinedPart> parts;                   ///< one per cage part
 
     uint32_t vertexCount() const { return static_cast<uint32_t>(stencilRanges.size()); }
@@ -78,6 +83,9 @@ struct Refinement {
 /// and corners. Level 0 is the cage itself (identity stencils). Throws InputError when OpenSubdiv
 /// refuses a part's topology, or when level is outside [0, 6].
 Refinement buildRefinement(const Cage& cage, int level);
+
+/// Applies the stencils on the CPU (same sum as shaders/stencil.comp).
+std::vector<glm::vec3> applyStencils(const Refinement& refinement, const std::vector<glm::vec3>& cagePositions);
 
 /// Independent CPU refinement of posed cage positions with Far::PrimvarRefiner (no stencil
 /// tables): the reference the GPU stencil pass is tested against. Same vertex order as

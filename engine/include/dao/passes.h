@@ -3,8 +3,10 @@
 #pragma once
 
 #include <cstdint>
+#include <vector>
 
 #include "dao/gpu.h"
+#include "dao/occlusion.h"
 #include "shared.h"
 
 namespace dao {
@@ -49,6 +51,33 @@ private:
     gpu::ComputePipeline pipeline_;
     VkDescriptorSet set_;
     shader::DisksPush push_{};
+};
+
+/// Refit (compute): one dispatch per hierarchy level, leaves upward, a barrier between levels.
+/// Mode 0 refits geometry from the disks, mode 1 the pass-1 accessibility from the receivers.
+class RefitPass {
+public:
+    RefitPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& pass1, const gpu::Buffer& nodes,
+              const std::vector<Hierarchy::Level>& levels);
+    void record(VkCommandBuffer cmd, uint32_t mode);
+
+private:
+    gpu::ComputePipeline pipeline_;
+    VkDescriptorSet set_;
+    std::vector<Hierarchy::Level> levels_;
+};
+
+/// Occlusion (compute): pass 1 or 2 for every receiver over the hierarchy (or brute force).
+class OcclusionPass {
+public:
+    OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes, const gpu::Buffer& pass1,
+                  const gpu::Buffer& final, const gpu::Buffer& evaluations, const Hierarchy& hierarchy);
+    void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass);
+
+private:
+    gpu::ComputePipeline pipeline_;
+    VkDescriptorSet set_;
+    uint32_t receivers_, root_, leaves_;
 };
 
 }  // namespace dao

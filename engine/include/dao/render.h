@@ -52,11 +52,13 @@ private:
     gpu::Buffer readback_;
 };
 
-/// Shade (raster): draws the refined mesh from the storage buffers, index buffer = triangles.
+/// Shade (raster): draws the refined mesh from the storage buffers (positions, disk normals, base
+/// colours, accessibility and bent normals, cluster ids), index buffer = triangles.
 class ShadePass {
 public:
     ShadePass(gpu::Context& context, const gpu::Buffer& positions, const gpu::Buffer& disks,
-              const gpu::Buffer& colors, const gpu::Buffer& triangles, uint32_t indexCount);
+              const gpu::Buffer& colors, const gpu::Buffer& occlusion, const gpu::Buffer& clusters,
+              const gpu::Buffer& triangles, uint32_t indexCount);
     ~ShadePass();
     ShadePass(const ShadePass&) = delete;
     ShadePass& operator=(const ShadePass&) = delete;

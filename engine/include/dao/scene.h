@@ -101,6 +101,32 @@ Scene loadGltf(const std::string& path);
 /// chain so that it folds over itself, above a static ground plane of quads. Needs no file.
 Scene builtinScene();
 
+/// Names of the built-in scenes, the default ("tube", the existing builtinScene()) first.
+std::vector<std::string> builtinSceneNames();
+/// A built-in scene by name; throws InputError listing the valid names when unknown.
+///   "tube"         the existing animated skinned tube over a ground plane (= builtinScene())
+///   "sphere-plane" a static sphere of radius R = 0.5 centred at height h = 2R = 1.0 above a large plane at y = 0
+///                  (plane half-size >= 20 R so its edges do not matter; accessibility at the plane point straight
+///                  under the sphere is exactly 1 - R^2/h^2 = 0.75). A vertex of the plane lies exactly at (0,0,0)
+///                  and the plane's grid is finer near the centre (spacing grows with distance).
+///   "ball-bowl"    a static hemispherical bowl (with wall thickness: inner and outer surface joined by a rounded
+///                  rim, a closed manifold) resting on a ground plane, with a ball resting inside it touching the
+///                  bowl's inner bottom (tight contact): accessibility varies strongly near the contact.
+///   "hand"         an animated skinned hand: a palm (a rounded slab) with four fingers, each finger a capsule tube
+///                  with 3 joints, animation "curl" (3 s, LINEAR rotation keys) in which the fingers curl from
+///                  straight to resting on the palm (tight contact but not deep interpenetration), and back.
+///                  One mesh (palm + one closed primitive per finger) skinned to one skin (joints: wrist root,
+///                  then 3 per finger); no ground.
+/// Closed surfaces have no repeated positions, wind counter-clockwise seen from outside and are manifold; the
+/// ground planes (meshes named "ground") are open grids facing +y.
+Scene builtinScene(const std::string& name);
+/// Adds a static ground plane under the scene: a quad grid (about 48 x 48 quads) in y = lo.y - 0.001*size,
+/// covering the x/z extent of [lo, hi] enlarged 1.5x around its centre, normal +y, light grey, as a new mesh
+/// under a new root node. Used by dao-render --ground. size is the largest side of [lo, hi]; an x or z side
+/// shorter than size / 4 is widened to it. Throws InputError when the bounds are empty or not finite (or too
+/// small, for their distance from the origin, to space 49 grid lines apart in float).
+void addGroundPlane(Scene& scene, glm::vec3 lo, glm::vec3 hi);
+
 /// Resolves --anim: a name or a decimal index. Returns -1 when the scene has no animations and
 /// spec is empty; 0 when spec is empty and there are animations. Throws InputError when not found.
 int findAnimation(const Scene& scene, const std::string& spec);

@@ -9,6 +9,7 @@
 #include <glm/glm.hpp>
 
 #include "dao/geometry.h"
+#include "dao/occlusion.h"
 #include "dao/scene.h"
 
 namespace dao::tool {
@@ -26,6 +27,12 @@ Scene loadScene(const std::string& path);
 /// Axis-aligned bounds of the posed cage over `samples` times spread across the animation (the
 /// rest pose when animation < 0), so a fixed camera frames the whole clip.
 void animationBounds(const Scene& scene, const Cage& cage, int animation, int samples, glm::vec3& lo, glm::vec3& hi);
+
+/// The disk hierarchy of the whole scene, built on the disks of the refined surface posed at the
+/// start of the animation (the rest pose when there is none). Static meshes sit where their
+/// nodes put them, so the hierarchy's clusters follow the scene's layout.
+Hierarchy buildSceneHierarchy(const Scene& scene, const Cage& cage, const Refinement& refinement, int animation,
+                              const HierarchySettings& settings);
 
 /// Parses "WxH" (e.g. 640x480). Throws InputError on anything else or sizes outside 1..16384.
 void parseSize(const std::string& text, uint32_t& width, uint32_t& height);

@@ -1,5 +1,6 @@
 // OpenSubdiv refinement of the cage: topology refiner + stencil tables per distinct primitive,
 // refined faces, vertex-to-face adjacency, and the PrimvarRefiner reference.
+#include <cmath>
 #include <map>
 #include <memory>
 #include <string>
@@ -22,6 +23,29 @@ namespace {
 thread_local std::string osdMessage;
 
 void onOsdError(Far::ErrorType, const char* message) { osdMessage = message ? message : "unknown error"; }
+
+// Total length of the edges used by one face only, against the square root of the surface area.
+bool isOpenSheet(const Cage& cage, const CagePart& part) {
+    std::map<std::pair<uint32_t, uint32_t>, int> uses;
+    double area = 0.0;
+    size_t cursor = part.firstFaceIndex;
+    auto position = [&](uint32_t local) { return glm::dvec3(cage.vertices[part.firstVertex + local].restPosition); };
+    for (uint32_t f = 0; f < part.faceCount; ++f) {
+        const uint32_t n = cage.faceVertexCounts[part.firstFace + f];
+        const uint32_t* idx = cage.faceVertexIndices.data() + cursor;
+        for (uint32_t k = 0; k < n; ++k) {
+            const uint32_t a = idx[k], b = idx[(k + 1) % n];
+            uses[{std::min(a, b), std::max(a, b)}]++;
+        }
+        for (uint32_t k = 1; k + 1 < n; ++k)
+            area += 0.5 * glm::length(glm::cross(position(idx[k]) - position(idx[0]), position(idx[k + 1]) - position(idx[0])));
+        cursor += n;
+    }
+    double boundary = 0.0;
+    for (const auto& [edge, count] : uses)
+        if (count == 1) boundary += glm::length(position(edge.first) - position(edge.second));
+    return boundary > std::sqrt(area);
+}
 
 Scheme schemeOf(const Cage& cage, const CagePart& part) {
     for (uint32_t f = 0; f < part.faceCount; ++f)
@@ -114,6 +138,7 @@ Refinement buildRefinement(const Cage& cage, int level) {
 
         RefinedPart rp;
         rp.scheme = schemeOf(cage, part);
+        rp.openSheet = isOpenSheet(cage, part);
         rp.firstVertex = r.vertexCount();
         rp.vertexCount = static_cast<uint32_t>(ps.ranges.size());
         rp.firstFace = static_cast<uint32_t>(r.faces.size());
@@ -122,6 +147,7 @@ Refinement buildRefinement(const Cage& cage, int level) {
         for (uint32_t s : ps.sources) r.stencilSources.push_back(s + part.firstVertex);
         r.stencilWeights.insert(r.stencilWeights.end(), ps.weights.begin(), ps.weights.end());
         r.colors.insert(r.colors.end(), rp.vertexCount, part.baseColor);
+        r.openSheet.insert(r.openSheet.end(), rp.vertexCount, rp.openSheet ? 1 : 0);
         for (const std::vector<uint32_t>& f : ps.faces) {
             const uint32_t b = rp.firstVertex;
             if (f.size() == 3 || f.size() == 4) {
@@ -157,6 +183,18 @@ Refinement buildRefinement(const Cage& cage, int level) {
             r.adjacentFaces[a.begin + a.count++] = fi;
         }
     return r;
+}
+
+std::vector<glm::vec3> applyStencils(const Refinement& r, const std::vector<glm::vec3>& cagePositions) {
+    std::vector<glm::vec3> out(r.vertexCount());
+    for (uint32_t i = 0; i < r.vertexCount(); ++i) {
+        glm::vec3 p(0.0f);
+        const shader::StencilRange range = r.stencilRanges[i];
+        for (uint32_t k = range.begin; k < range.begin + range.count; ++k)
+            p += r.stencilWeights[k] * cagePositions[r.stencilSources[k]];
+        out[i] = p;
+    }
+    return out;
 }
 
 namespace {

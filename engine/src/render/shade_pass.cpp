@@ -6,9 +6,10 @@
 namespace dao {
 
 ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& positions, const gpu::Buffer& disks,
-                     const gpu::Buffer& colors, const gpu::Buffer& triangles, uint32_t indexCount)
+                     const gpu::Buffer& colors, const gpu::Buffer& occlusion, const gpu::Buffer& clusters,
+                     const gpu::Buffer& triangles, uint32_t indexCount)
     : context_(context), indexBuffer_(triangles.handle()), indexCount_(indexCount) {
-    setLayout_ = gpu::createStorageSetLayout(context, 3, VK_SHADER_STAGE_VERTEX_BIT);
+    setLayout_ = gpu::createStorageSetLayout(context, 5, VK_SHADER_STAGE_VERTEX_BIT);
     VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, sizeof(shader::ShadePush)};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     layoutInfo.setLayoutCount = 1;
@@ -81,7 +82,7 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& positions, const 
     gpu::check(r, "vkCreateGraphicsPipelines");
 
     set_ = context.allocateDescriptorSet(setLayout_);
-    gpu::writeStorageSet(context, set_, {&positions, &disks, &colors});
+    gpu::writeStorageSet(context, set_, {&positions, &disks, &colors, &occlusion, &clusters});
 }
 
 ShadePass::~ShadePass() {

@@ -10,11 +10,13 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "dao/scene.h"
+#include "procedural.h"
 
 namespace dao {
 namespace {
 
-constexpr float kPi = 3.14159265358979323846f;
+using procedural::kPi;
+using procedural::radians;
 
 // Tube: a cylinder of kCylinderRings rings, closed by hemispherical caps of kCapRings rings each
 // plus one pole vertex (so the caps end in a fan of triangles and no position is repeated).
@@ -54,8 +56,6 @@ constexpr Bend kBend[kKeys][kJoints] = {
     {{0, 0}, {0, 0}, {0, 0}, {0, 0}, {0, 0}},
 };
 
-float radians(float degrees) { return degrees * (kPi / 180.0f); }
-
 float jointX(int k) { return kFirstJoint + kJointSpacing * float(k); }
 
 // Each vertex blends the two joints whose axis positions bracket its own (linear "hat" weights
@@ -73,15 +73,11 @@ void jointWeights(float x, glm::uvec4& joints, glm::vec4& weights) {
     weights = glm::vec4(1.0f - u, u, 0, 0);
 }
 
-// One ring of the tube's profile: its position along the axis, its radius, and the normal's
-// axial and radial components (the cap rings are on spheres, so the normal tilts outward).
-struct Ring {
-    float x, radius, normalX, normalR;
-};
-
 Primitive makeTube() {
+    // The profile's rings (procedural::Ring): position along the axis, radius, and the normal's
+    // axial and radial components (the cap rings are on spheres, so the normal tilts outward).
     const float halfCylinder = 0.5f * kLength - kRadius;
-    std::vector<Ring> rings;
+    std::vector<procedural::Ring> rings;
     // Left cap from near the pole to just before the equator; phi is the angle from the pole.
     for (int k = 1; k <= kCapRings; ++k) {
         const float phi = 0.5f * kPi * float(k) / float(kCapRings + 1);
@@ -98,74 +94,27 @@ Primitive makeTube() {
             {halfCylinder + kRadius * std::cos(phi), kRadius * std::sin(phi), std::cos(phi), std::sin(phi)});
     }
 
-    Primitive p;
+    // Vertex 0 is the left pole, then the rings in order, then the right pole. The ring angle
+    // theta runs from +Y towards +Z; the profile runs along +X, so the faces face outward.
+    const procedural::RevolveFrame frame{glm::vec3(0.0f, kHeight, 0.0f), glm::vec3(1, 0, 0), glm::vec3(0, 1, 0),
+                                         glm::vec3(0, 0, 1)};
+    Primitive p = procedural::revolve(frame, -0.5f * kLength, rings, 0.5f * kLength, kSegments);
     p.baseColor = glm::vec4(1.0f, 0.45f, 0.12f, 1.0f);
-    const auto addVertex = [&](glm::vec3 position, glm::vec3 normal) {
+    for (const glm::vec3& position : p.positions) {
         glm::uvec4 j;
         glm::vec4 w;
         jointWeights(position.x, j, w);
-        p.positions.push_back(position);
-        p.normals.push_back(normal);
         p.joints.push_back(j);
         p.weights.push_back(w);
-    };
-    // Vertex 0 is the left pole, then the rings in order, then the right pole. The ring angle
-    // theta runs from +Y towards +Z.
-    addVertex(glm::vec3(-0.5f * kLength, kHeight, 0.0f), glm::vec3(-1, 0, 0));
-    for (const Ring& r : rings) {
-        for (int j = 0; j < kSegments; ++j) {
-            const float theta = 2.0f * kPi * float(j) / float(kSegments);
-            const glm::vec3 radial(0.0f, std::cos(theta), std::sin(theta));
-            addVertex(glm::vec3(r.x, kHeight, 0.0f) + r.radius * radial,
-                      glm::vec3(r.normalX, 0.0f, 0.0f) + r.normalR * radial);
-        }
-    }
-    addVertex(glm::vec3(0.5f * kLength, kHeight, 0.0f), glm::vec3(1, 0, 0));
-
-    // Counter-clockwise seen from outside: around a quad, first along increasing theta, then
-    // along +X (the cross product of those two directions points away from the axis).
-    const uint32_t ringCount = uint32_t(rings.size());
-    const uint32_t rightPole = 1 + ringCount * kSegments;
-    const auto at = [](uint32_t ring, uint32_t j) { return 1 + ring * kSegments + j % kSegments; };
-    for (uint32_t j = 0; j < kSegments; ++j) {
-        p.faceVertexCounts.push_back(3);
-        p.faceVertexIndices.insert(p.faceVertexIndices.end(), {0u, at(0, j + 1), at(0, j)});
-    }
-    for (uint32_t r = 0; r + 1 < ringCount; ++r) {
-        for (uint32_t j = 0; j < kSegments; ++j) {
-            p.faceVertexCounts.push_back(4);
-            p.faceVertexIndices.insert(p.faceVertexIndices.end(),
-                                       {at(r, j), at(r, j + 1), at(r + 1, j + 1), at(r + 1, j)});
-        }
-    }
-    for (uint32_t j = 0; j < kSegments; ++j) {
-        p.faceVertexCounts.push_back(3);
-        p.faceVertexIndices.insert(p.faceVertexIndices.end(),
-                                   {at(ringCount - 1, j), at(ringCount - 1, j + 1), rightPole});
     }
     return p;
 }
 
 Primitive makeGround() {
-    Primitive p;
+    std::vector<float> coordinates;
+    for (int i = 0; i <= kGroundCells; ++i) coordinates.push_back(kGroundSize * (float(i) / kGroundCells - 0.5f));
+    Primitive p = procedural::gridPlane(coordinates, coordinates, 0.0f);
     p.baseColor = glm::vec4(0.8f, 0.8f, 0.8f, 1.0f);
-    constexpr uint32_t side = kGroundCells + 1;
-    for (uint32_t i = 0; i < side; ++i) {
-        for (uint32_t j = 0; j < side; ++j) {
-            const float x = kGroundSize * (float(i) / kGroundCells - 0.5f);
-            const float z = kGroundSize * (float(j) / kGroundCells - 0.5f);
-            p.positions.emplace_back(x, 0.0f, z);
-            p.normals.emplace_back(0.0f, 1.0f, 0.0f);
-        }
-    }
-    // Vertex (i, j) is at index i * side + j; (+Z) x (+X) = +Y, so this order faces up.
-    for (uint32_t i = 0; i < kGroundCells; ++i) {
-        for (uint32_t j = 0; j < kGroundCells; ++j) {
-            const uint32_t a = i * side + j;
-            p.faceVertexCounts.push_back(4);
-            p.faceVertexIndices.insert(p.faceVertexIndices.end(), {a, a + 1, a + side + 1, a + side});
-        }
-    }
     return p;
 }
 

@@ -49,6 +49,13 @@ void animationBounds(const Scene& scene, const Cage& cage, int animation, int sa
     if (!(lo.x <= hi.x)) throw InputError("the posed scene has no finite vertex");
 }
 
+Hierarchy buildSceneHierarchy(const Scene& scene, const Cage& cage, const Refinement& refinement, int animation,
+                              const HierarchySettings& settings) {
+    const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
+    const std::vector<glm::vec3> posed = skinCage(cage, scenePalette(scene, cage, poseNodes(scene, animation, start)));
+    return buildHierarchy(computeDisks(refinement, applyStencils(refinement, posed)), settings, refinement.openSheet);
+}
+
 void parseSize(const std::string& text, uint32_t& width, uint32_t& height) {
     unsigned w = 0, h = 0;
     char x = 0, extra = 0;

@@ -1,0 +1,94 @@
+// dao: Bunnell's disk-based ambient occlusion: the disk hierarchy (built once on the CPU), its
+// per-frame refit, the two occlusion passes, and a CPU reference of exactly the same math.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "dao/geometry.h"
+#include "shared.h"
+
+namespace dao {
+
+struct HierarchySettings {
+    uint32_t childrenPerCluster = 8;  ///< k of the thesis's Algorithm 1: a cluster groups the k nearest similar nodes
+    float normalThreshold = 0.3f;     ///< delta: nodes join a reference node's cluster when n . n_ref > delta
+    uint32_t topLevelSize = 8;        ///< stop building when a level has at most this many nodes
+};
+
+/// The disk hierarchy: nodes (leaves first, then each level of clusters, children contiguous),
+/// with first-child and next (skip) links for a stackless walk. Geometry fields hold the build
+/// pose until refit.
+struct Hierarchy {
+    struct Level {
+        uint32_t first = 0, count = 0;
+    };
+    std::vector<shader::DiskNode> nodes;
+    std::vector<Level> levels;           ///< levels[0] = the leaves, one per disk
+    std::vector<uint32_t> leafOfVertex;  ///< refined vertex -> leaf node
+    uint32_t root = DAO_NO_VERTEX;       ///< first node of the walk (the top level's first node)
+
+    uint32_t leafCount() const { return levels.empty() ? 0 : levels[0].count; }
+    /// Ancestor of each refined vertex's leaf at `level` (clamped to the top), for cluster views.
+    std::vector<uint32_t> clusterOfVertex(uint32_t level) const;
+};
+
+/// Bottom-up clustering (seed thesis Algorithm 1) of the disks, level by level: take the next
+/// unclustered node in Morton order as reference, keep the unclustered nodes whose normals are
+/// within delta of it, and group the k nearest of them (searched in a uniform grid, so a level
+/// costs O(n)). Nodes with no similar neighbour are promoted alone. O(n log n) overall.
+/// openSheet (optional, one per disk): disks of open sheets; such disks never share a cluster with
+/// closed-surface disks, and their nodes carry DAO_OPEN_SHEET_BIT.
+Hierarchy buildHierarchy(const std::vector<shader::Disk>& disks, const HierarchySettings& settings = {},
+                         const std::vector<uint8_t>& openSheet = {});
+
+enum class Kernel : uint32_t { FormFactor = DAO_KERNEL_FORMFACTOR, Bunnell = DAO_KERNEL_BUNNELL };
+/// Which face of an emitter casts shadow. Auto: the back face on closed surfaces (so a receiver
+/// buried inside another closed part is dark, and each closed occluder counts once) and both faces
+/// on open sheets (a ground plane or a cape is a single layer that occludes from either side).
+enum class Facing : uint32_t { Front = DAO_FACING_FRONT, Back = DAO_FACING_BACK, Both = DAO_FACING_BOTH, Auto = DAO_FACING_AUTO };
+
+struct OcclusionSettings {
+    Kernel kernel = Kernel::FormFactor;
+    Facing facing = Facing::Auto;
+    float threshold = 8.0f;  ///< tau: a cluster with d^2 > tau * A stands in for its subtree
+    int passes = 2;          ///< 1 or 2
+    float blend = 0.5f;      ///< final = blend * pass2 + (1 - blend) * pass1 (passes == 2)
+    bool brute = false;      ///< every disk against every disk, no hierarchy
+};
+
+Kernel parseKernel(const std::string& name);  ///< "formfactor" | "bunnell"; InputError otherwise
+Facing parseFacing(const std::string& name);  ///< "auto" | "back" | "front" | "both"; InputError otherwise
+
+/// Disks of a refined surface on the CPU (same gather as shaders/disks.comp).
+std::vector<shader::Disk> computeDisks(const Refinement& refinement, const std::vector<glm::vec3>& positions);
+
+/// CPU refit of the hierarchy's geometry from the disks (same math as shaders/refit.comp, mode 0).
+void refitGeometry(Hierarchy& hierarchy, const std::vector<shader::Disk>& disks);
+/// CPU refit of pass-1 accessibility (mode 1): leaves take their receiver's value, clusters the
+/// area-weighted mean of their children.
+void refitAccessibility(Hierarchy& hierarchy, const std::vector<shader::Occlusion>& pass1);
+
+/// One occlusion pass on the CPU for every receiver (same math and walk as shaders/occlusion.comp).
+/// Pass 2 scales each emitter's shadow by the emitter's own pass-1 accessibility
+/// (normalAccessibility.w, set by refitAccessibility). `evaluations`, when given, receives the
+/// number of emitters evaluated per receiver.
+std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const std::vector<shader::Disk>& disks,
+                                             const OcclusionSettings& settings, int pass,
+                                             std::vector<uint32_t>* evaluations = nullptr);
+
+/// The whole CPU reference: refit, pass 1, accessibility refit, pass 2, blend. Returns the final
+/// per-receiver result (bent normal, accessibility); pass1, when given, receives pass 1.
+std::vector<shader::Occlusion> computeOcclusion(Hierarchy& hierarchy, const std::vector<shader::Disk>& disks,
+                                                const OcclusionSettings& settings,
+                                                std::vector<shader::Occlusion>* pass1 = nullptr);
+
+/// The final accessibility of a receiver from its passes (blend of pass 1 and pass 2).
+inline float blendAccessibility(float pass1, float pass2, const OcclusionSettings& s) {
+    return s.passes == 1 ? pass1 : s.blend * pass2 + (1.0f - s.blend) * pass1;
+}
+
+}  // namespace dao

@@ -1,0 +1,70 @@
+// dao: the ray-traced ground truth (Embree 3) that every disk-based approximation is measured
+// against, and the error statistics used to compare the two.
+//
+// Accessibility is the cosine-weighted visible fraction of a vertex's hemisphere (DESIGN.md §2):
+// A = 1 - (1/pi) * integral over the hemisphere of V(p,w) (n.w) dw, so an unoccluded vertex has 1 and
+// a fully enclosed one has 0. The reference estimates it with cosine-distributed rays: with that
+// sampling density the estimate is simply the fraction of rays that escape.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+namespace dao {
+
+struct ReferenceOptions {
+    uint32_t rays = 1024;  // cosine-weighted rays per vertex
+    float offset = 1e-4f;  // ray origin offset along the normal, as a fraction of the bounding-box diagonal
+    uint32_t seed = 1;     // same seed + same input -> identical result (deterministic, whatever the thread count)
+    std::function<void(float)> progress;  // optional, called with 0..1 now and then
+};
+
+/// Accessibility A = 1 - (1/pi) * integral of V(p,w) (n.w) dw at every vertex, estimated from
+/// options.rays cosine-distributed rays over the hemisphere of normals[i] from positions[i]
+/// (offset along the normal), against the triangles (double-sided, any hit occludes; rays have
+/// unlimited length). Vertices with a zero normal get accessibility 1. Throws InputError if
+/// sizes mismatch or an index is out of range.
+///
+/// positions, normals: one per vertex; normals need not be unit length (they are normalised).
+/// triangles: 3 indices per triangle into positions; empty means nothing occludes (every vertex 1).
+/// Returns one value per vertex in [0, 1], a multiple of 1/options.rays: the fraction of rays that
+/// escape. Every vertex is a receiver whether or not a triangle uses it, so a point can be probed by
+/// appending a vertex that no triangle references.
+///
+/// Details:
+/// - The ray origin is positions[i] + offset * diagonal * n, with diagonal the length of the
+///   bounding-box diagonal of the (finite) positions; rays start at t = 0 from there.
+/// - Directions are a 2D low-discrepancy point set (Hammersley) of options.rays points, mapped to the
+///   cosine-weighted hemisphere by Malley's method (concentric disk, then lift), with a per-vertex
+///   Cranley-Patterson rotation hashed from (vertex index, seed): neighbouring vertices do not
+///   share one pattern, and a vertex's result depends only on its inputs and the seed.
+/// - A vertex whose normal is zero or not finite, or whose position is not finite, gets 1.
+///   Triangles with a non-finite vertex never occlude (Embree ignores them).
+/// - Work is split over std::thread::hardware_concurrency() threads; the calling thread takes a
+///   share and is the only one that calls options.progress. An exception thrown by progress stops
+///   the computation (the other threads are joined first) and propagates to the caller.
+/// Throws InputError also when options.rays is 0 or options.offset is negative or not finite,
+/// and DeviceError when Embree fails (device creation, scene build, out of memory).
+std::vector<float> rayTracedAccessibility(const std::vector<glm::vec3>& positions,
+                                          const std::vector<glm::vec3>& normals,
+                                          const std::vector<uint32_t>& triangles,
+                                          const ReferenceOptions& options = {});
+
+struct AccessibilityError { double mae = 0, p95 = 0, bias = 0, max = 0; size_t count = 0; };
+
+/// Mean absolute error, 95th percentile of |a - r|, mean signed error (a - r) and max, over
+/// all vertices (or only those with mask[i] != 0 when mask is not empty).
+///
+/// max is the maximum of |a - r|. p95 interpolates linearly between the two nearest ranks of the
+/// sorted |a - r| (position 0.95 * (count - 1), numpy's default), so a single value gives itself.
+/// count is the number of vertices compared; with none, every statistic is 0. If any compared value
+/// is NaN or infinite, mae, p95, bias and max are all NaN (a broken input is never averaged away).
+/// Throws InputError if approx and reference differ in size, or mask is neither empty nor that size.
+AccessibilityError compareAccessibility(const std::vector<float>& approx, const std::vector<float>& reference,
+                                        const std::vector<uint8_t>& mask = {});
+
+}  // namespace dao

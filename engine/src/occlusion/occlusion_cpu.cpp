@@ -1,0 +1,145 @@
+// CPU reference of the occlusion pipeline: disks, refit and the two passes, with the same math
+// (emitterShadow in shaders/shared.h) and the same walk as the compute shaders.
+#include <algorithm>
+
+#include "dao/error.h"
+#include "dao/occlusion.h"
+
+namespace dao {
+
+Kernel parseKernel(const std::string& name) {
+    if (name == "formfactor") return Kernel::FormFactor;
+    if (name == "bunnell") return Kernel::Bunnell;
+    throw InputError("--kernel " + name + ": expected formfactor or bunnell");
+}
+
+Facing parseFacing(const std::string& name) {
+    if (name == "front") return Facing::Front;
+    if (name == "back") return Facing::Back;
+    if (name == "both") return Facing::Both;
+    if (name == "auto") return Facing::Auto;
+    throw InputError("--facing " + name + ": expected auto, back, front or both");
+}
+
+std::vector<shader::Disk> computeDisks(const Refinement& r, const std::vector<glm::vec3>& positions) {
+    std::vector<shader::Disk> disks(r.vertexCount());
+    for (uint32_t v = 0; v < r.vertexCount(); ++v) {
+        glm::vec3 normalSum(0.0f);
+        float area = 0.0f;
+        const shader::AdjacencyRange a = r.adjacencyRanges[v];
+        for (uint32_t k = a.begin; k < a.begin + a.count; ++k) {
+            const glm::uvec4 f = r.faces[r.adjacentFaces[k]];
+            const glm::vec3 p0 = positions[f.x], p1 = positions[f.y], p2 = positions[f.z];
+            const bool triangle = f.w == DAO_NO_VERTEX;
+            const glm::vec3 n2 = triangle ? glm::cross(p1 - p0, p2 - p0) : glm::cross(p2 - p0, positions[f.w] - p1);
+            normalSum += n2;
+            area += 0.5f * glm::length(n2) / (triangle ? 3.0f : 4.0f);
+        }
+        const float len = glm::length(normalSum);
+        disks[v].positionArea = glm::vec4(positions[v], area);
+        disks[v].normal = glm::vec4(len > 0.0f ? normalSum / len : glm::vec3(0, 0, 1), 0.0f);
+    }
+    return disks;
+}
+
+void refitGeometry(Hierarchy& h, const std::vector<shader::Disk>& disks) {
+    for (uint32_t i = 0; i < h.levels[0].count; ++i) {
+        shader::DiskNode& leaf = h.nodes[h.levels[0].first + i];
+        const shader::Disk& d = disks[leaf.links.w & DAO_VERTEX_MASK];
+        leaf.positionArea = d.positionArea;
+        leaf.normalAccessibility = glm::vec4(glm::vec3(d.normal), leaf.normalAccessibility.w);
+    }
+    for (size_t l = 1; l < h.levels.size(); ++l)
+        for (uint32_t i = 0; i < h.levels[l].count; ++i) {
+            shader::DiskNode& node = h.nodes[h.levels[l].first + i];
+            glm::vec3 p(0.0f), n(0.0f);
+            float area = 0.0f;
+            for (uint32_t c = node.links.x; c < node.links.x + node.links.z; ++c) {
+                const shader::DiskNode& child = h.nodes[c];
+                const float a = child.positionArea.w;
+                area += a;
+                p += a * glm::vec3(child.positionArea);
+                n += a * glm::vec3(child.normalAccessibility);
+            }
+            const shader::DiskNode& first = h.nodes[node.links.x];
+            const float len = glm::length(n);
+            node.positionArea = glm::vec4(area > 0.0f ? p / area : glm::vec3(first.positionArea), area);
+            node.normalAccessibility = glm::vec4(len > 0.0f ? n / len : glm::vec3(first.normalAccessibility),
+                                                 node.normalAccessibility.w);
+        }
+}
+
+void refitAccessibility(Hierarchy& h, const std::vector<shader::Occlusion>& pass1) {
+    for (uint32_t i = 0; i < h.levels[0].count; ++i) {
+        shader::DiskNode& leaf = h.nodes[h.levels[0].first + i];
+        leaf.normalAccessibility.w = pass1[leaf.links.w & DAO_VERTEX_MASK].bentAccessibility.w;
+    }
+    for (size_t l = 1; l < h.levels.size(); ++l)
+        for (uint32_t i = 0; i < h.levels[l].count; ++i) {
+            shader::DiskNode& node = h.nodes[h.levels[l].first + i];
+            float area = 0.0f, weighted = 0.0f;
+            for (uint32_t c = node.links.x; c < node.links.x + node.links.z; ++c) {
+                area += h.nodes[c].positionArea.w;
+                weighted += h.nodes[c].positionArea.w * h.nodes[c].normalAccessibility.w;
+            }
+            node.normalAccessibility.w = area > 0.0f ? weighted / area : h.nodes[node.links.x].normalAccessibility.w;
+        }
+}
+
+std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const std::vector<shader::Disk>& disks,
+                                             const OcclusionSettings& s, int pass, std::vector<uint32_t>* evaluations) {
+    std::vector<shader::Occlusion> out(disks.size());
+    if (evaluations) evaluations->assign(disks.size(), 0);
+    const uint32_t kernel = static_cast<uint32_t>(s.kernel), facing = static_cast<uint32_t>(s.facing);
+    for (size_t v = 0; v < disks.size(); ++v) {
+        const glm::vec3 p(disks[v].positionArea), n(disks[v].normal);
+        float shadow = 0.0f;
+        glm::vec3 bent = n;
+        uint32_t count = 0;
+        auto accumulate = [&](const shader::DiskNode& e) {
+            const glm::vec4 sv = shader::emitterShadow(p, n, glm::vec3(e.positionArea), glm::vec3(e.normalAccessibility),
+                                                       e.positionArea.w, kernel, shader::emitterFacing(facing, e.links.w));
+            const float weight = pass == 2 ? e.normalAccessibility.w : 1.0f;
+            shadow += weight * sv.w;
+            bent -= (weight * sv.w) * glm::vec3(sv);
+            ++count;
+        };
+        if (s.brute) {
+            for (uint32_t i = 0; i < h.levels[0].count; ++i) accumulate(h.nodes[h.levels[0].first + i]);
+        } else {
+            uint32_t node = h.root;
+            while (node != DAO_NO_VERTEX) {
+                const shader::DiskNode& e = h.nodes[node];
+                const glm::vec3 d = glm::vec3(e.positionArea) - p;
+                if (e.links.x == DAO_NO_VERTEX || glm::dot(d, d) > s.threshold * e.positionArea.w) {
+                    accumulate(e);
+                    node = e.links.y;
+                } else {
+                    node = e.links.x;
+                }
+            }
+        }
+        const float len = glm::length(bent);
+        out[v].bentAccessibility = glm::vec4(len > 0.0f ? bent / len : n, 1.0f - std::clamp(shadow, 0.0f, 1.0f));
+        if (evaluations) (*evaluations)[v] = count;
+    }
+    return out;
+}
+
+std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const std::vector<shader::Disk>& disks,
+                                                const OcclusionSettings& s, std::vector<shader::Occlusion>* pass1Out) {
+    refitGeometry(h, disks);
+    std::vector<shader::Occlusion> pass1 = occlusionPass(h, disks, s, 1);
+    std::vector<shader::Occlusion> result = pass1;
+    if (s.passes == 2) {
+        refitAccessibility(h, pass1);
+        result = occlusionPass(h, disks, s, 2);
+        for (size_t v = 0; v < result.size(); ++v)
+            result[v].bentAccessibility.w =
+                blendAccessibility(pass1[v].bentAccessibility.w, result[v].bentAccessibility.w, s);
+    }
+    if (pass1Out) *pass1Out = std::move(pass1);
+    return result;
+}
+
+}  // namespace dao

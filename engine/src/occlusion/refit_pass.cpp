@@ -1,0 +1,25 @@
+// Refit pass: shaders/refit.comp, one dispatch per level.
+#include "dao/passes.h"
+#include "refit_comp.h"
+
+namespace dao {
+
+RefitPass::RefitPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& pass1, const gpu::Buffer& nodes,
+                     const std::vector<Hierarchy::Level>& levels)
+    : pipeline_(context, refit_comp_spv, sizeof(refit_comp_spv), 3, sizeof(shader::RefitPush)),
+      set_(pipeline_.makeSet({&disks, &pass1, &nodes})),
+      levels_(levels) {}
+
+void RefitPass::record(VkCommandBuffer cmd, uint32_t mode) {
+    for (size_t l = 0; l < levels_.size(); ++l) {
+        // Level l reads what level l - 1 wrote (and level 0 what the disks or pass 1 wrote).
+        if (l > 0)
+            gpu::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                               VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                               VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+        const shader::RefitPush push{levels_[l].first, levels_[l].count, static_cast<uint32_t>(l), mode};
+        pipeline_.dispatch(cmd, set_, &push, levels_[l].count);
+    }
+}
+
+}  // namespace dao

@@ -1,0 +1,154 @@
+// dao-accuracy: measures the disk-based accessibility against the ray-traced reference over a grid
+// of settings (kernel x facing x tau x blend) on the built-in scenes and the shared models, and
+// writes the table that docs/ACCURACY.md shows. Uses the CPU reference of the occlusion passes
+// (the same math as the GPU passes, which tests/test_gpu_occlusion.cpp holds to 1e-4).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "dao/error.h"
+#include "dao/occlusion.h"
+#include "dao/reference.h"
+#include "dao/tool.h"
+
+namespace fs = std::filesystem;
+using namespace dao;
+
+namespace {
+
+struct Case {
+    std::string name;
+    Scene scene;
+    float time = 0.0f;
+};
+
+struct Row {
+    std::string kernel, facing, tau, blend;
+    std::vector<double> mae;  // per case
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::string modelsDir = "../shared/models", markdown, json;
+    int subdiv = 1;
+    uint32_t rays = 1024;
+    std::vector<std::string> models = {"CesiumMan", "Fox", "RiggedFigure", "RiggedSimple"};
+    CLI::App app{"dao-accuracy: MAE of disk-based accessibility against a ray-traced reference over a grid of settings"};
+    app.add_option("--models-dir", modelsDir, "folder with the shared models (each in its own subfolder)")->capture_default_str();
+    app.add_option("--models", models, "shared models to include (missing ones are skipped)")->capture_default_str();
+    app.add_option("--subdiv", subdiv, "refinement level")->capture_default_str();
+    app.add_option("--rays", rays, "reference rays per vertex")->capture_default_str();
+    app.add_option("--markdown", markdown, "write the table as Markdown");
+    app.add_option("--json", json, "write the results as JSON");
+    CLI11_PARSE(app, argc, argv);
+
+    return tool::run([&] {
+        std::vector<Case> cases;
+        for (const std::string& name : builtinSceneNames()) {
+            Scene s = builtinScene(name);
+            const int a = findAnimation(s, "");
+            const float t = a >= 0 ? 0.5f * (s.animations[a].start + s.animations[a].end) : 0.0f;
+            cases.push_back({"builtin:" + name, std::move(s), t});
+        }
+        for (const std::string& m : models) {
+            fs::path dir = fs::path(modelsDir) / m;
+            fs::path file;
+            for (const char* ext : {".glb", ".gltf"})
+                if (fs::exists(dir / (m + ext))) file = dir / (m + ext);
+            if (file.empty()) {
+                std::fprintf(stderr, "skipping %s: not in %s\n", m.c_str(), modelsDir.c_str());
+                continue;
+            }
+            Scene s = loadGltf(file.string());
+            const int a = findAnimation(s, "");
+            const float t = m == "CesiumMan" ? 1.0f : a >= 0 ? 0.5f * (s.animations[a].start + s.animations[a].end) : 0.0f;
+            cases.push_back({m, std::move(s), t});
+        }
+
+        const std::vector<std::string> kernels = {"formfactor", "bunnell"}, facings = {"auto", "back", "front", "both"};
+        const std::vector<float> taus = {0.0f, 4.0f, 8.0f, 16.0f};  // 0 = brute force
+        const std::vector<float> blends = {0.0f, 0.25f, 0.5f, 0.75f, 1.0f};
+        std::map<std::string, Row> rows;
+        std::vector<std::string> order;
+        nlohmann::json out;
+        for (const Case& c : cases) {
+            const int a = findAnimation(c.scene, "");
+            const Cage cage = buildCage(c.scene);
+            const Refinement r = buildRefinement(cage, subdiv);
+            const std::vector<glm::vec3> posed =
+                applyStencils(r, skinCage(cage, scenePalette(c.scene, cage, poseNodes(c.scene, a, c.time))));
+            const std::vector<shader::Disk> disks = computeDisks(r, posed);
+            std::vector<glm::vec3> normals;
+            for (const shader::Disk& d : disks) normals.emplace_back(d.normal);
+            ReferenceOptions ro;
+            ro.rays = rays;
+            const auto t0 = std::chrono::steady_clock::now();
+            const std::vector<float> truth = rayTracedAccessibility(posed, normals, r.triangles, ro);
+            const double refSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            Hierarchy h = tool::buildSceneHierarchy(c.scene, cage, r, a, {});
+            std::fprintf(stderr, "%s: %zu disks, reference %.1f s\n", c.name.c_str(), disks.size(), refSeconds);
+            out["scenes"][c.name] = {{"disks", disks.size()}, {"time", c.time}, {"reference_seconds", refSeconds}};
+            for (const std::string& kernel : kernels)
+                for (const std::string& facing : facings)
+                    for (float tau : taus) {
+                        OcclusionSettings s;
+                        s.kernel = parseKernel(kernel);
+                        s.facing = parseFacing(facing);
+                        s.brute = tau == 0.0f;
+                        s.threshold = tau;
+                        s.passes = 2;
+                        s.blend = 1.0f;
+                        std::vector<shader::Occlusion> p1;
+                        const std::vector<shader::Occlusion> p2 = computeOcclusion(h, disks, s, &p1);
+                        for (float b : blends) {
+                            std::vector<float> approx(disks.size());
+                            for (size_t v = 0; v < disks.size(); ++v)
+                                approx[v] = b * p2[v].bentAccessibility.w + (1.0f - b) * p1[v].bentAccessibility.w;
+                            const AccessibilityError e = compareAccessibility(approx, truth);
+                            char key[128];
+                            std::snprintf(key, sizeof key, "%s|%s|%s|%.2f", kernel.c_str(), facing.c_str(),
+                                          s.brute ? "brute" : std::to_string(int(tau)).c_str(), b);
+                            Row& row = rows[key];
+                            if (row.mae.empty()) {
+                                order.push_back(key);
+                                row = {kernel, facing, s.brute ? "brute" : std::to_string(int(tau)),
+                                       b == 0.0f ? "pass 1" : b == 1.0f ? "pass 2" : std::to_string(b).substr(0, 4), {}};
+                            }
+                            row.mae.push_back(e.mae);
+                            out["results"].push_back({{"scene", c.name}, {"kernel", kernel}, {"facing", facing},
+                                                      {"tau", s.brute ? 0.0f : tau}, {"blend", b}, {"mae", e.mae},
+                                                      {"p95", e.p95}, {"bias", e.bias}});
+                        }
+                    }
+        }
+        std::string table = "| kernel | facing | tau | final |";
+        for (const Case& c : cases) table += " " + c.name + " |";
+        table += " mean |\n|---|---|---|---|";
+        for (size_t i = 0; i <= cases.size(); ++i) table += "---|";
+        table += "\n";
+        for (const std::string& key : order) {
+            const Row& row = rows[key];
+            double mean = 0.0;
+            table += "| " + row.kernel + " | " + row.facing + " | " + row.tau + " | " + row.blend + " |";
+            for (double m : row.mae) {
+                char cell[32];
+                std::snprintf(cell, sizeof cell, " %.4f |", m);
+                table += cell;
+                mean += m / double(row.mae.size());
+            }
+            char cell[32];
+            std::snprintf(cell, sizeof cell, " %.4f |\n", mean);
+            table += cell;
+        }
+        std::printf("%s", table.c_str());
+        if (!markdown.empty()) std::ofstream(markdown) << table;
+        if (!json.empty()) std::ofstream(json) << out.dump(2) << "\n";
+        return int(tool::kOk);
+    });
+}

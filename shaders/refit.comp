@@ -1,0 +1,51 @@
+#version 450
+// Refit pass: one dispatch per level of the disk hierarchy, leaves upward. Mode 0 rebuilds the
+// geometry (level 0 copies each leaf's disk; clusters take the area sum and area-weighted means);
+// mode 1 refits pass-1 accessibility (level 0 copies the receiver's value; clusters average).
+#extension GL_GOOGLE_include_directive : require
+#include "shared.h"
+
+layout(local_size_x = DAO_GROUP_SIZE) in;
+
+layout(std430, binding = 0) readonly buffer Disks { Disk disks[]; };
+layout(std430, binding = 1) readonly buffer Pass1 { Occlusion pass1[]; };
+layout(std430, binding = 2) buffer Nodes { DiskNode nodes[]; };
+
+layout(push_constant) uniform Push { RefitPush push; };
+
+void main() {
+    uint i = gl_GlobalInvocationID.x;
+    if (i >= push.count) return;
+    uint index = push.first + i;
+    uvec4 links = nodes[index].links;
+    if (push.level == 0u) {
+        if (push.mode == 0u) {
+            Disk d = disks[links.w & DAO_VERTEX_MASK];
+            nodes[index].positionArea = d.positionArea;
+            nodes[index].normalAccessibility.xyz = d.normal.xyz;
+        } else {
+            nodes[index].normalAccessibility.w = pass1[links.w & DAO_VERTEX_MASK].bentAccessibility.w;
+        }
+        return;
+    }
+    float area = 0.0;
+    if (push.mode == 0u) {
+        vec3 p = vec3(0.0), n = vec3(0.0);
+        for (uint c = links.x; c < links.x + links.z; ++c) {
+            float a = nodes[c].positionArea.w;
+            area += a;
+            p += a * nodes[c].positionArea.xyz;
+            n += a * nodes[c].normalAccessibility.xyz;
+        }
+        float len = length(n);
+        nodes[index].positionArea = vec4(area > 0.0 ? p / area : nodes[links.x].positionArea.xyz, area);
+        nodes[index].normalAccessibility.xyz = len > 0.0 ? n / len : nodes[links.x].normalAccessibility.xyz;
+    } else {
+        float weighted = 0.0;
+        for (uint c = links.x; c < links.x + links.z; ++c) {
+            area += nodes[c].positionArea.w;
+            weighted += nodes[c].positionArea.w * nodes[c].normalAccessibility.w;
+        }
+        nodes[index].normalAccessibility.w = area > 0.0 ? weighted / area : nodes[links.x].normalAccessibility.w;
+    }
+}

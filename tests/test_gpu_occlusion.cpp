@@ -1,0 +1,107 @@
+// The GPU refit and occlusion passes against the CPU reference of the same settings, on the disks
+// the GPU computed for the same frame (so only the hierarchy math is compared). Validation is on.
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "dao/renderer.h"
+#include "dao/tool.h"
+#include "test_support.h"
+
+using namespace dao;
+
+namespace {
+
+struct SceneSetup {
+    Scene scene;
+    Cage cage;
+    Refinement refinement;
+    Hierarchy hierarchy;
+    int animation = 0;
+};
+
+SceneSetup makeSetup(Scene scene, int level) {
+    SceneSetup s;
+    s.scene = std::move(scene);
+    s.animation = findAnimation(s.scene, "");
+    s.cage = buildCage(s.scene);
+    s.refinement = buildRefinement(s.cage, level);
+    s.hierarchy = tool::buildSceneHierarchy(s.scene, s.cage, s.refinement, s.animation, {});
+    return s;
+}
+
+FrameInputs inputs(const SceneSetup& s, float t, const OcclusionSettings& settings) {
+    FrameInputs in;
+    in.palette = scenePalette(s.scene, s.cage, poseNodes(s.scene, s.animation, t));
+    glm::vec3 lo, hi;
+    tool::animationBounds(s.scene, s.cage, s.animation, 2, lo, hi);
+    in.camera = frameBounds(lo, hi, 1.0f);
+    in.occlusion = settings;
+    in.mode = DAO_MODE_AO;
+    return in;
+}
+
+}  // namespace
+
+class GpuOcclusion : public test::GpuTest {};
+
+TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
+    const SceneSetup s = makeSetup(builtinScene(), 1);
+    Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    for (Kernel kernel : {Kernel::FormFactor, Kernel::Bunnell})
+        for (Facing facing : {Facing::Front, Facing::Back})
+            for (int passes : {1, 2})
+                for (bool brute : {false, true}) {
+                    OcclusionSettings settings;
+                    settings.kernel = kernel;
+                    settings.facing = facing;
+                    settings.passes = passes;
+                    settings.brute = brute;
+                    settings.blend = 0.6f;
+                    SCOPED_TRACE(testing::Message() << "kernel " << int(kernel) << " facing " << int(facing)
+                                                    << " passes " << passes << " brute " << brute);
+                    renderer.render(inputs(s, 1.7f, settings));
+                    const std::vector<shader::Disk> disks = renderer.disks();
+                    Hierarchy cpu = s.hierarchy;
+                    std::vector<shader::Occlusion> cpuPass1;
+                    const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, disks, settings, &cpuPass1);
+                    const std::vector<shader::Occlusion> gpuPass1 = renderer.pass1();
+                    const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
+                    float worstPass1 = 0.0f, worstFinal = 0.0f, worstBent = 0.0f;
+                    for (size_t v = 0; v < disks.size(); ++v) {
+                        worstPass1 = std::max(worstPass1, std::abs(cpuPass1[v].bentAccessibility.w - gpuPass1[v].bentAccessibility.w));
+                        worstFinal = std::max(worstFinal, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
+                        worstBent = std::max(worstBent, glm::length(glm::vec3(cpuFinal[v].bentAccessibility) -
+                                                                    glm::vec3(gpuFinal[v].bentAccessibility)));
+                    }
+                    EXPECT_LE(worstPass1, 1e-4f);
+                    EXPECT_LE(worstFinal, 1e-4f);
+                    EXPECT_LE(worstBent, 1e-3f);
+                    if (passes == 2 && !brute) {
+                        // The GPU refit (geometry and pass-1 accessibility) matches the CPU's.
+                        const std::vector<shader::DiskNode> nodes = renderer.nodes();
+                        float worstNode = 0.0f;
+                        for (size_t i = 0; i < nodes.size(); ++i) {
+                            worstNode = std::max(worstNode, glm::length(nodes[i].positionArea - cpu.nodes[i].positionArea) /
+                                                                std::max(1.0f, cpu.nodes[i].positionArea.w));
+                            worstNode = std::max(worstNode, glm::length(nodes[i].normalAccessibility -
+                                                                        cpu.nodes[i].normalAccessibility));
+                        }
+                        EXPECT_LE(worstNode, 1e-4f);
+                    }
+                }
+}
+
+TEST_F(GpuOcclusion, TwoRunsOfTheSameFrameAreIdentical) {
+    const SceneSetup s = makeSetup(builtinScene(), 1);
+    Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 48, 48);
+    renderer.render(inputs(s, 2.2f, {}));
+    const std::vector<shader::Occlusion> a = renderer.occlusion();
+    const std::vector<uint8_t> pa = renderer.pixels();
+    renderer.render(inputs(s, 0.4f, {}));
+    renderer.render(inputs(s, 2.2f, {}));
+    const std::vector<shader::Occlusion> b = renderer.occlusion();
+    ASSERT_EQ(a.size(), b.size());
+    EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(shader::Occlusion)));
+    EXPECT_EQ(pa, renderer.pixels());
+}

@@ -1,0 +1,208 @@
+// Occlusion math and the disk hierarchy on the CPU: exact cases, hierarchy structure, hierarchy
+// against brute force, and pass 2 using each emitter's own pass-1 accessibility.
+#include <cmath>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "dao/occlusion.h"
+#include "dao/tool.h"
+#include "test_support.h"
+
+using namespace dao;
+
+namespace {
+
+shader::Disk disk(glm::vec3 p, glm::vec3 n, float area) {
+    shader::Disk d;
+    d.positionArea = glm::vec4(p, area);
+    d.normal = glm::vec4(glm::normalize(n), 0.0f);
+    return d;
+}
+
+// Sum of emitterShadow over `emitters` for one receiver (direct, no hierarchy).
+float shadowSum(const shader::Disk& r, const std::vector<shader::Disk>& emitters, Kernel kernel, Facing facing) {
+    float sum = 0.0f;
+    for (const shader::Disk& e : emitters)
+        sum += shader::emitterShadow(glm::vec3(r.positionArea), glm::vec3(r.normal), glm::vec3(e.positionArea),
+                                     glm::vec3(e.normal), e.positionArea.w, uint32_t(kernel), uint32_t(facing)).w;
+    return sum;
+}
+
+// Tiny disks covering a sphere of radius `radius` around `center` (equal-area latitude bands),
+// normals outward (or inward).
+std::vector<shader::Disk> sphereOfDisks(glm::vec3 center, float radius, int bands, bool inward) {
+    std::vector<shader::Disk> out;
+    const float pi = 3.14159265358979f;
+    for (int b = 0; b < bands; ++b) {
+        const float z0 = 1.0f - 2.0f * b / bands, z1 = 1.0f - 2.0f * (b + 1) / bands;
+        const float z = 0.5f * (z0 + z1), ring = std::sqrt(std::max(0.0f, 1.0f - z * z));
+        const int count = std::max(3, int(std::round(2.0f * pi * ring * bands / 2.0f)));
+        const float area = 4.0f * pi * radius * radius / bands / count;
+        for (int i = 0; i < count; ++i) {
+            const float phi = 2.0f * pi * (i + 0.5f * (b % 2)) / count;
+            const glm::vec3 n(ring * std::cos(phi), z, ring * std::sin(phi));
+            out.push_back(disk(center + radius * n, inward ? -n : n, area));
+        }
+    }
+    return out;
+}
+
+std::vector<shader::Disk> builtinDisks(int level, Refinement* refinementOut = nullptr) {
+    const Scene scene = builtinScene();
+    const Cage cage = buildCage(scene);
+    Refinement r = buildRefinement(cage, level);
+    const std::vector<glm::vec3> posed = skinCage(cage, scenePalette(scene, cage, poseNodes(scene, 0, 1.5f)));
+    std::vector<shader::Disk> disks = computeDisks(r, applyStencils(r, posed));
+    if (refinementOut) *refinementOut = std::move(r);
+    return disks;
+}
+
+}  // namespace
+
+TEST(Kernels, FormFactorIsExactOnTheAxisOfACoaxialDisk) {
+    // A disk of radius a at distance d facing the receiver: a^2 / (a^2 + d^2), exactly.
+    for (float a : {0.3f, 1.0f, 2.5f})
+        for (float d : {0.5f, 1.0f, 4.0f}) {
+            const shader::Disk r = disk({0, 0, 0}, {0, 1, 0}, 1e-6f);
+            const shader::Disk e = disk({0, d, 0}, {0, -1, 0}, 3.14159265f * a * a);
+            EXPECT_NEAR(shadowSum(r, {e}, Kernel::FormFactor, Facing::Front), a * a / (a * a + d * d), 1e-6f);
+            EXPECT_EQ(shadowSum(r, {e}, Kernel::FormFactor, Facing::Back), 0.0f) << "the receiver sees the disk's front";
+        }
+}
+
+TEST(Kernels, EnclosedReceiverSumsToOneOrSevenEighths) {
+    const shader::Disk r = disk({0, 0, 0}, {0, 1, 0}, 1e-6f);
+    const std::vector<shader::Disk> inward = sphereOfDisks({0, 0, 0}, 10.0f, 400, true);
+    const std::vector<shader::Disk> outward = sphereOfDisks({0, 0, 0}, 10.0f, 400, false);
+    EXPECT_NEAR(shadowSum(r, inward, Kernel::FormFactor, Facing::Front), 1.0f, 0.01f);
+    EXPECT_NEAR(shadowSum(r, outward, Kernel::FormFactor, Facing::Back), 1.0f, 0.01f);
+    EXPECT_NEAR(shadowSum(r, inward, Kernel::Bunnell, Facing::Front), 0.875f, 0.01f);
+    EXPECT_NEAR(shadowSum(r, outward, Kernel::Bunnell, Facing::Back), 0.875f, 0.01f);
+}
+
+TEST(Kernels, PointOnPlaneUnderSphere) {
+    // Sphere of radius R at height h over the receiver: accessibility 1 - R^2 / h^2. Only the
+    // faces turned towards the receiver (front) or away (back) count, so each sees the sphere once.
+    for (float h : {2.0f, 3.0f}) {
+        const shader::Disk r = disk({0, 0, 0}, {0, 1, 0}, 1e-6f);
+        const std::vector<shader::Disk> sphere = sphereOfDisks({0, h, 0}, 1.0f, 200, false);
+        const float expected = 1.0f / (h * h);
+        EXPECT_NEAR(shadowSum(r, sphere, Kernel::FormFactor, Facing::Front), expected, 0.01f) << "h " << h;
+        EXPECT_NEAR(shadowSum(r, sphere, Kernel::FormFactor, Facing::Back), expected, 0.01f) << "h " << h;
+    }
+}
+
+TEST(Hierarchy, StructureIsAForestWithContiguousChildren) {
+    const std::vector<shader::Disk> disks = builtinDisks(1);
+    const Hierarchy h = buildHierarchy(disks);
+    ASSERT_GE(h.levels.size(), 3u);
+    EXPECT_EQ(h.leafCount(), disks.size());
+    EXPECT_LE(h.levels.back().count, 8u);
+    std::set<uint32_t> vertices;
+    for (uint32_t i = 0; i < h.leafCount(); ++i) {
+        EXPECT_EQ(h.nodes[i].links.x, DAO_NO_VERTEX);
+        vertices.insert(h.nodes[i].links.w & DAO_VERTEX_MASK);
+        EXPECT_EQ(h.leafOfVertex[h.nodes[i].links.w & DAO_VERTEX_MASK], i);
+    }
+    EXPECT_EQ(vertices.size(), disks.size());
+    std::vector<int> parents(h.nodes.size(), 0);
+    for (size_t l = 1; l < h.levels.size(); ++l)
+        for (uint32_t i = h.levels[l].first; i < h.levels[l].first + h.levels[l].count; ++i) {
+            const glm::uvec4 links = h.nodes[i].links;
+            ASSERT_GE(links.z, 1u);
+            EXPECT_GE(links.x, h.levels[l - 1].first);
+            EXPECT_LE(links.x + links.z, h.levels[l - 1].first + h.levels[l - 1].count);
+            float area = 0.0f;
+            for (uint32_t c = links.x; c < links.x + links.z; ++c) {
+                parents[c]++;
+                area += h.nodes[c].positionArea.w;
+            }
+            EXPECT_NEAR(h.nodes[i].positionArea.w, area, 1e-5f * area);
+        }
+    for (uint32_t i = 0; i < h.levels.back().first; ++i) EXPECT_EQ(parents[i], 1) << "node " << i;
+}
+
+TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
+    const std::vector<shader::Disk> disks = builtinDisks(1);
+    Hierarchy h = buildHierarchy(disks);
+    refitGeometry(h, disks);
+    OcclusionSettings walk;
+    walk.threshold = 1e30f;
+    OcclusionSettings brute = walk;
+    brute.brute = true;
+    std::vector<uint32_t> evaluations;
+    const auto a = occlusionPass(h, disks, walk, 1, &evaluations);
+    const auto b = occlusionPass(h, disks, brute, 1);
+    for (size_t v = 0; v < disks.size(); ++v) {
+        ASSERT_EQ(evaluations[v], h.leafCount());
+        EXPECT_NEAR(a[v].bentAccessibility.w, b[v].bentAccessibility.w, 1e-4f);
+    }
+}
+
+TEST(Hierarchy, StaysCloseToBruteForce) {
+    const std::vector<shader::Disk> disks = builtinDisks(2);
+    Hierarchy h = buildHierarchy(disks);
+    for (int passes : {1, 2}) {
+        OcclusionSettings s;
+        s.passes = passes;
+        OcclusionSettings brute = s;
+        brute.brute = true;
+        std::vector<uint32_t> evaluations;
+        refitGeometry(h, disks);
+        const auto fast = computeOcclusion(h, disks, s);
+        const auto slow = computeOcclusion(h, disks, brute);
+        double diff = 0.0;
+        for (size_t v = 0; v < disks.size(); ++v)
+            diff += std::abs(fast[v].bentAccessibility.w - slow[v].bentAccessibility.w);
+        EXPECT_LE(diff / disks.size(), 0.01) << passes << " pass(es)";
+        occlusionPass(h, disks, s, 1, &evaluations);
+        double mean = 0.0;
+        for (uint32_t e : evaluations) mean += e;
+        EXPECT_LT(mean / disks.size(), 0.25 * disks.size()) << "the walk should skip most disks";
+    }
+}
+
+TEST(Hierarchy, BuildScalesToManyDisks) {
+    // 250k disks on a wavy sheet build in well under a few seconds and give a small top level.
+    std::vector<shader::Disk> disks;
+    const int n = 500;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+            const float x = i * 0.01f, z = j * 0.01f;
+            disks.push_back(disk({x, 0.05f * std::sin(7 * x) * std::cos(5 * z), z}, {0, 1, 0}, 1e-4f));
+        }
+    const Hierarchy h = buildHierarchy(disks);
+    EXPECT_EQ(h.leafCount(), disks.size());
+    EXPECT_LE(h.levels.back().count, 8u);
+    EXPECT_LT(h.nodes.size(), disks.size() * 13 / 10);
+}
+
+TEST(Passes, PassTwoUsesEachEmittersOwnPassOneValue) {
+    // Receiver R on the floor; emitter A right above R is itself covered by a lid (low pass-1
+    // accessibility); emitter B off to the side is open sky (pass 1 = 1). Pass 2 must weight A's
+    // shadow with A's value and B's with B's, not with R's or a neighbour's.
+    // Bunnell's convention (back faces cast shadow): every emitter faces away from what it shadows.
+    std::vector<shader::Disk> disks = {
+        disk({0, 0, 0}, {0, 1, 0}, 0.01f),       // 0: receiver R
+        disk({0, 1, 0}, {0, 1, 0}, 0.3f),        // 1: A, shadowing R; itself under the lid
+        disk({0, 1.2f, 0}, {0, 1, 0}, 2.0f),     // 2: the lid over A (open sky above it)
+        disk({1.5f, 0.8f, 0}, {1, 0, 0}, 0.3f),  // 3: B, shadowing R from the side (open sky)
+    };
+    Hierarchy h = buildHierarchy(disks);
+    OcclusionSettings s;
+    s.brute = true;
+    s.facing = Facing::Back;
+    refitGeometry(h, disks);
+    const std::vector<shader::Occlusion> p1 = occlusionPass(h, disks, s, 1);
+    refitAccessibility(h, p1);
+    const std::vector<shader::Occlusion> p2 = occlusionPass(h, disks, s, 2);
+    float expected = 0.0f;
+    for (size_t e = 1; e < disks.size(); ++e) {
+        const float S = shadowSum(disks[0], {disks[e]}, s.kernel, s.facing);
+        expected += p1[e].bentAccessibility.w * S;
+    }
+    const float wrong = p1[0].bentAccessibility.w * shadowSum(disks[0], {disks[1], disks[2], disks[3]}, s.kernel, s.facing);
+    ASSERT_GT(std::abs(expected - wrong), 0.01f) << "the configuration must tell the two apart";
+    EXPECT_NEAR(1.0f - p2[0].bentAccessibility.w, expected, 1e-6f);
+}
