@@ -16,9 +16,15 @@ using uvec4 = glm::uvec4;
 using vec3 = glm::vec3;
 using mat4 = glm::mat4;
 using glm::abs;
+using glm::atan;
 using glm::clamp;
+using glm::cross;
 using glm::dot;
+using glm::fract;
 using glm::inversesqrt;
+using glm::length;
+using glm::min;
+using glm::normalize;
 #define DAO_FN inline
 #else
 #define DAO_FN
@@ -128,7 +134,18 @@ struct OcclusionPush {
     uint brute;       // 1: no hierarchy
     float threshold;  // tau: a cluster with d^2 > tau * area stands in for its subtree
     float blend;      // final = blend * pass2 + (1 - blend) * pass1
+    float nearField;  // a leaf with d^2 < nearField * area casts through its exact faces (0: never)
+    uint directional; // 1: clamp the shadow per direction bin to the bin's share of the hemisphere
 };
+
+// Direction bins of a receiver's hemisphere: DAO_BIN_RINGS rings of equal cosine-weighted measure
+// (sin^2 of the polar angle in equal steps) times DAO_BIN_SECTORS azimuth sectors, each holding
+// 1 / DAO_BINS of the cosine-weighted hemisphere. Occluders behind one another fall in the same
+// bin, and a bin can never be more than fully shadowed, which removes most of pass 1's double
+// shadowing by layered occluders (a ball in a bowl on a floor) without pass 2's over-lightening.
+#define DAO_BIN_RINGS 2u
+#define DAO_BIN_SECTORS 8u
+#define DAO_BINS 16
 
 // Shadow that emitter e (position pe, unit normal ne, area ae) casts on receiver r (position pr,
 // unit normal nr). Returns (v, S): v the unit vector from the receiver towards the emitter, S the
@@ -147,6 +164,75 @@ DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint ker
         s = (1.0f - inversesqrt(1.0f + ae / (DAO_PI * d2))) * clamp(cosE, 0.0f, 1.0f) * clamp(4.0f * cosR, 0.0f, 1.0f);
     }
     return vec4(v, s);
+}
+
+// Form factor from a receiver point (p, unit normal n) to the polygon q[0 .. count) (count 3 or
+// 4), clipped to the receiver's upper hemisphere (Lambert's formula): the exact cosine-weighted
+// share of the hemisphere the polygon covers. Only polygons whose chosen face (see `facing`) is
+// turned to the receiver count. Returns (unit vector towards the clipped polygon, F). Used in the
+// near field, where a disk is a poor stand-in for the surface it samples.
+DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
+    vec3 faceNormal = count == 3u ? cross(q[1] - q[0], q[2] - q[0]) : cross(q[2] - q[0], q[3] - q[1]);
+    vec3 center = count == 3u ? (q[0] + q[1] + q[2]) / 3.0f : 0.25f * (q[0] + q[1] + q[2] + q[3]);
+    float side = dot(faceNormal, p - center);  // > 0: the receiver is in front of the polygon
+    if (facing == DAO_FACING_FRONT && side <= 0.0f) return vec4(0.0f);
+    if (facing == DAO_FACING_BACK && side >= 0.0f) return vec4(0.0f);
+    // Clip against the receiver's tangent plane (Sutherland-Hodgman): at most count + 1 vertices.
+    vec3 c[5];
+    uint m = 0u;
+    for (uint i = 0u; i < count; ++i) {
+        vec3 a = q[i] - p;
+        vec3 b = q[(i + 1u) % count] - p;
+        float da = dot(n, a);
+        float db = dot(n, b);
+        if (da >= 0.0f) {
+            c[m] = a;
+            m++;
+        }
+        if ((da >= 0.0f) != (db >= 0.0f)) {
+            c[m] = a + (da / (da - db)) * (b - a);
+            m++;
+        }
+    }
+    if (m < 3u) return vec4(0.0f);
+    float sum = 0.0f;
+    vec3 middle = vec3(0.0f);
+    for (uint i = 0u; i < m; ++i) {
+        if (dot(c[i], c[i]) <= 1e-24f) return vec4(0.0f);  // the receiver sits on a corner
+        vec3 a = normalize(c[i]);
+        vec3 b = normalize(c[(i + 1u) % m]);
+        vec3 g = cross(a, b);
+        float s = length(g);
+        // The edge's angle as atan(|a x b|, a . b): acos of a dot product near 1 loses half the digits.
+        if (s > 1e-12f) sum += atan(s, dot(a, b)) * dot(n, g) / s;
+        middle += c[i];
+    }
+    float ml = length(middle);
+    return vec4(ml > 0.0f ? middle / ml : n, min(abs(sum) / (2.0f * DAO_PI), 1.0f));
+}
+
+// An orthonormal tangent frame (t, b) around the unit normal n (Duff et al. 2017).
+DAO_FN vec3 tangentOf(vec3 n) {
+    float s = n.z >= 0.0f ? 1.0f : -1.0f;
+    float a = -1.0f / (s + n.z);
+    return vec3(1.0f + s * n.x * n.x * a, s * n.x * n.y * a, -s * n.x);
+}
+
+DAO_FN vec3 bitangentOf(vec3 n) {
+    float s = n.z >= 0.0f ? 1.0f : -1.0f;
+    float a = -1.0f / (s + n.z);
+    return vec3(n.x * n.y * a, s + n.y * n.y * a, -n.y);
+}
+
+// The direction bin of unit vector v in the hemisphere of n (tangent frame t, b).
+DAO_FN uint directionBin(vec3 t, vec3 b, vec3 n, vec3 v) {
+    float c = clamp(dot(n, v), 0.0f, 1.0f);
+    uint ring = min(uint((1.0f - c * c) * float(DAO_BIN_RINGS)), DAO_BIN_RINGS - 1u);
+    // Sector boundaries are turned by an odd angle so that axis-aligned directions (grid meshes,
+    // symmetric models) do not sit exactly on them, where GPU and CPU rounding could disagree.
+    float phi = atan(dot(b, v), dot(t, v));  // -pi .. pi
+    uint sector = min(uint(fract(phi / (2.0f * DAO_PI) + 0.5371f) * float(DAO_BIN_SECTORS)), DAO_BIN_SECTORS - 1u);
+    return ring * DAO_BIN_SECTORS + sector;
 }
 
 // The face convention an emitter node casts with under the chosen setting.

@@ -38,6 +38,10 @@ FrameCheck renderAndCompare(gpu::Context& context, const Scene& scene, int level
     in.palette = scenePalette(scene, cage, poseNodes(scene, animation, time));
     in.camera = frameBounds(lo, hi, 96.0f / 72.0f);
     in.mode = DAO_MODE_NORMALS;  // vivid against the background, so coverage is easy to measure
+    // The occlusion passes are tested elsewhere: keep them cheap here (big models on lavapipe).
+    in.occlusion.threshold = 1.0f;
+    in.occlusion.nearField = 0.0f;
+    in.occlusion.directional = false;
     renderer.render(in);
 
     FrameCheck c;

@@ -1,8 +1,8 @@
 // The GPU refit and occlusion passes against the CPU reference of the same settings, on the disks
 // the GPU computed for the same frame (so only the hierarchy math is compared). Validation is on.
-#include <cstring>
-
 #include <gtest/gtest.h>
+
+#include <cstring>
 
 #include "dao/renderer.h"
 #include "dao/tool.h"
@@ -48,48 +48,60 @@ class GpuOcclusion : public test::GpuTest {};
 TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
     const SceneSetup s = makeSetup(builtinScene(), 1);
     Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    // Every kernel x facing with the defaults, then each option changed on its own.
+    std::vector<OcclusionSettings> cases;
     for (Kernel kernel : {Kernel::FormFactor, Kernel::Bunnell})
-        for (Facing facing : {Facing::Front, Facing::Back})
-            for (int passes : {1, 2})
-                for (bool brute : {false, true}) {
-                    OcclusionSettings settings;
-                    settings.kernel = kernel;
-                    settings.facing = facing;
-                    settings.passes = passes;
-                    settings.brute = brute;
-                    settings.blend = 0.6f;
-                    SCOPED_TRACE(testing::Message() << "kernel " << int(kernel) << " facing " << int(facing)
-                                                    << " passes " << passes << " brute " << brute);
-                    renderer.render(inputs(s, 1.7f, settings));
-                    const std::vector<shader::Disk> disks = renderer.disks();
-                    Hierarchy cpu = s.hierarchy;
-                    std::vector<shader::Occlusion> cpuPass1;
-                    const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, disks, settings, &cpuPass1);
-                    const std::vector<shader::Occlusion> gpuPass1 = renderer.pass1();
-                    const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
-                    float worstPass1 = 0.0f, worstFinal = 0.0f, worstBent = 0.0f;
-                    for (size_t v = 0; v < disks.size(); ++v) {
-                        worstPass1 = std::max(worstPass1, std::abs(cpuPass1[v].bentAccessibility.w - gpuPass1[v].bentAccessibility.w));
-                        worstFinal = std::max(worstFinal, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
-                        worstBent = std::max(worstBent, glm::length(glm::vec3(cpuFinal[v].bentAccessibility) -
-                                                                    glm::vec3(gpuFinal[v].bentAccessibility)));
-                    }
-                    EXPECT_LE(worstPass1, 1e-4f);
-                    EXPECT_LE(worstFinal, 1e-4f);
-                    EXPECT_LE(worstBent, 1e-3f);
-                    if (passes == 2 && !brute) {
-                        // The GPU refit (geometry and pass-1 accessibility) matches the CPU's.
-                        const std::vector<shader::DiskNode> nodes = renderer.nodes();
-                        float worstNode = 0.0f;
-                        for (size_t i = 0; i < nodes.size(); ++i) {
-                            worstNode = std::max(worstNode, glm::length(nodes[i].positionArea - cpu.nodes[i].positionArea) /
-                                                                std::max(1.0f, cpu.nodes[i].positionArea.w));
-                            worstNode = std::max(worstNode, glm::length(nodes[i].normalAccessibility -
-                                                                        cpu.nodes[i].normalAccessibility));
-                        }
-                        EXPECT_LE(worstNode, 1e-4f);
-                    }
-                }
+        for (Facing facing : {Facing::Auto, Facing::Front, Facing::Back, Facing::Both}) {
+            OcclusionSettings c;
+            c.kernel = kernel;
+            c.facing = facing;
+            cases.push_back(c);
+        }
+    for (int variant = 0; variant < 5; ++variant) {
+        OcclusionSettings c;
+        c.passes = variant == 0 || variant == 4 ? 2 : 1;
+        c.blend = 0.6f;
+        c.brute = variant == 1 || variant == 4;
+        c.directional = variant != 2;
+        c.nearField = variant == 3 ? 0.0f : c.nearField;
+        cases.push_back(c);
+    }
+    for (const OcclusionSettings& settings : cases) {
+        SCOPED_TRACE(testing::Message() << "kernel " << int(settings.kernel) << " facing " << int(settings.facing)
+                                        << " passes " << settings.passes << " brute " << settings.brute << " bins "
+                                        << settings.directional << " near " << settings.nearField);
+        renderer.render(inputs(s, 1.7f, settings));
+        const std::vector<shader::Disk> disks = renderer.disks();
+        Hierarchy cpu = s.hierarchy;
+        std::vector<shader::Occlusion> cpuPass1;
+        const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings, &cpuPass1);
+        const std::vector<shader::Occlusion> gpuPass1 = renderer.pass1();
+        const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
+        float worstPass1 = 0.0f, worstFinal = 0.0f, worstBent = 0.0f;
+        for (size_t v = 0; v < disks.size(); ++v) {
+            worstPass1 =
+                std::max(worstPass1, std::abs(cpuPass1[v].bentAccessibility.w - gpuPass1[v].bentAccessibility.w));
+            worstFinal =
+                std::max(worstFinal, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
+            worstBent = std::max(worstBent, glm::length(glm::vec3(cpuFinal[v].bentAccessibility) -
+                                                        glm::vec3(gpuFinal[v].bentAccessibility)));
+        }
+        EXPECT_LE(worstPass1, 1e-4f);
+        EXPECT_LE(worstFinal, 1e-4f);
+        EXPECT_LE(worstBent, 1e-3f);
+        if (settings.passes == 2 && !settings.brute) {
+            // The GPU refit (geometry and pass-1 accessibility) matches the CPU's.
+            const std::vector<shader::DiskNode> nodes = renderer.nodes();
+            float worstNode = 0.0f;
+            for (size_t i = 0; i < nodes.size(); ++i) {
+                worstNode = std::max(worstNode, glm::length(nodes[i].positionArea - cpu.nodes[i].positionArea) /
+                                                    std::max(1.0f, cpu.nodes[i].positionArea.w));
+                worstNode =
+                    std::max(worstNode, glm::length(nodes[i].normalAccessibility - cpu.nodes[i].normalAccessibility));
+            }
+            EXPECT_LE(worstNode, 1e-4f);
+        }
+    }
 }
 
 TEST_F(GpuOcclusion, TwoRunsOfTheSameFrameAreIdentical) {

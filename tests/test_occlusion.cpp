@@ -124,7 +124,8 @@ TEST(Hierarchy, StructureIsAForestWithContiguousChildren) {
 }
 
 TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
-    const std::vector<shader::Disk> disks = builtinDisks(1);
+    Refinement r;
+    const std::vector<shader::Disk> disks = builtinDisks(1, &r);
     Hierarchy h = buildHierarchy(disks);
     refitGeometry(h, disks);
     OcclusionSettings walk;
@@ -132,8 +133,8 @@ TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
     OcclusionSettings brute = walk;
     brute.brute = true;
     std::vector<uint32_t> evaluations;
-    const auto a = occlusionPass(h, disks, walk, 1, &evaluations);
-    const auto b = occlusionPass(h, disks, brute, 1);
+    const auto a = occlusionPass(h, r, disks, walk, 1, &evaluations);
+    const auto b = occlusionPass(h, r, disks, brute, 1);
     for (size_t v = 0; v < disks.size(); ++v) {
         ASSERT_EQ(evaluations[v], h.leafCount());
         EXPECT_NEAR(a[v].bentAccessibility.w, b[v].bentAccessibility.w, 1e-4f);
@@ -141,7 +142,8 @@ TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
 }
 
 TEST(Hierarchy, StaysCloseToBruteForce) {
-    const std::vector<shader::Disk> disks = builtinDisks(2);
+    Refinement r;
+    const std::vector<shader::Disk> disks = builtinDisks(2, &r);
     Hierarchy h = buildHierarchy(disks);
     for (int passes : {1, 2}) {
         OcclusionSettings s;
@@ -150,13 +152,13 @@ TEST(Hierarchy, StaysCloseToBruteForce) {
         brute.brute = true;
         std::vector<uint32_t> evaluations;
         refitGeometry(h, disks);
-        const auto fast = computeOcclusion(h, disks, s);
-        const auto slow = computeOcclusion(h, disks, brute);
+        const auto fast = computeOcclusion(h, r, disks, s);
+        const auto slow = computeOcclusion(h, r, disks, brute);
         double diff = 0.0;
         for (size_t v = 0; v < disks.size(); ++v)
             diff += std::abs(fast[v].bentAccessibility.w - slow[v].bentAccessibility.w);
         EXPECT_LE(diff / disks.size(), 0.01) << passes << " pass(es)";
-        occlusionPass(h, disks, s, 1, &evaluations);
+        occlusionPass(h, r, disks, s, 1, &evaluations);
         double mean = 0.0;
         for (uint32_t e : evaluations) mean += e;
         EXPECT_LT(mean / disks.size(), 0.25 * disks.size()) << "the walk should skip most disks";
@@ -193,10 +195,12 @@ TEST(Passes, PassTwoUsesEachEmittersOwnPassOneValue) {
     OcclusionSettings s;
     s.brute = true;
     s.facing = Facing::Back;
+    s.nearField = 0.0f;  // bare disks: no faces behind them
+    const Refinement noFaces;
     refitGeometry(h, disks);
-    const std::vector<shader::Occlusion> p1 = occlusionPass(h, disks, s, 1);
+    const std::vector<shader::Occlusion> p1 = occlusionPass(h, noFaces, disks, s, 1);
     refitAccessibility(h, p1);
-    const std::vector<shader::Occlusion> p2 = occlusionPass(h, disks, s, 2);
+    const std::vector<shader::Occlusion> p2 = occlusionPass(h, noFaces, disks, s, 2);
     float expected = 0.0f;
     for (size_t e = 1; e < disks.size(); ++e) {
         const float S = shadowSum(disks[0], {disks[e]}, s.kernel, s.facing);

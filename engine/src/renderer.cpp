@@ -76,7 +76,8 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
     disksPass_ = std::make_unique<DisksPass>(context, refined_, faces_, adjacencyRanges_, adjacentFaces_, disks_,
                                              refinedCount_);
     refit_ = std::make_unique<RefitPass>(context, disks_, pass1_, nodes_, hierarchy.levels);
-    occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, hierarchy);
+    occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, faces_,
+                                                 adjacencyRanges_, adjacentFaces_, hierarchy);
     shade_ = std::make_unique<ShadePass>(context, refined_, disks_, colors_, final_, clusters_, triangles_, indexCount_);
 }
 

@@ -28,7 +28,7 @@ struct Case {
 };
 
 struct Row {
-    std::string kernel, facing, tau, blend;
+    std::string kernel, facing, tau, near, directional, blend;
     std::vector<double> mae;  // per case
 };
 
@@ -39,11 +39,20 @@ int main(int argc, char** argv) {
     int subdiv = 1;
     uint32_t rays = 1024;
     std::vector<std::string> models = {"CesiumMan", "Fox", "RiggedFigure", "RiggedSimple"};
+    std::vector<std::string> kernels = {"formfactor", "bunnell"}, facings = {"auto", "back", "front", "both"};
+    std::vector<float> taus = {0.0f, 4.0f, 8.0f, 16.0f};  // 0 = brute force
+    std::vector<float> nears = {0.0f, 16.0f};
+    std::vector<int> directionals = {0, 1};
     CLI::App app{"dao-accuracy: MAE of disk-based accessibility against a ray-traced reference over a grid of settings"};
     app.add_option("--models-dir", modelsDir, "folder with the shared models (each in its own subfolder)")->capture_default_str();
     app.add_option("--models", models, "shared models to include (missing ones are skipped)")->capture_default_str();
     app.add_option("--subdiv", subdiv, "refinement level")->capture_default_str();
     app.add_option("--rays", rays, "reference rays per vertex")->capture_default_str();
+    app.add_option("--kernels", kernels, "kernels to try")->capture_default_str();
+    app.add_option("--facings", facings, "facing conventions to try")->capture_default_str();
+    app.add_option("--taus", taus, "thresholds to try (0 = brute force)")->capture_default_str();
+    app.add_option("--near-fields", nears, "near-field factors to try (0 = disks only)")->capture_default_str();
+    app.add_option("--directional", directionals, "directional bins off (0) and/or on (1)")->capture_default_str();
     app.add_option("--markdown", markdown, "write the table as Markdown");
     app.add_option("--json", json, "write the results as JSON");
     CLI11_PARSE(app, argc, argv);
@@ -71,8 +80,6 @@ int main(int argc, char** argv) {
             cases.push_back({m, std::move(s), t});
         }
 
-        const std::vector<std::string> kernels = {"formfactor", "bunnell"}, facings = {"auto", "back", "front", "both"};
-        const std::vector<float> taus = {0.0f, 4.0f, 8.0f, 16.0f};  // 0 = brute force
         const std::vector<float> blends = {0.0f, 0.25f, 0.5f, 0.75f, 1.0f};
         std::map<std::string, Row> rows;
         std::vector<std::string> order;
@@ -96,7 +103,9 @@ int main(int argc, char** argv) {
             out["scenes"][c.name] = {{"disks", disks.size()}, {"time", c.time}, {"reference_seconds", refSeconds}};
             for (const std::string& kernel : kernels)
                 for (const std::string& facing : facings)
-                    for (float tau : taus) {
+                    for (float tau : taus)
+                    for (float nearField : nears)
+                    for (int directional : directionals) {
                         OcclusionSettings s;
                         s.kernel = parseKernel(kernel);
                         s.facing = parseFacing(facing);
@@ -104,38 +113,44 @@ int main(int argc, char** argv) {
                         s.threshold = tau;
                         s.passes = 2;
                         s.blend = 1.0f;
+                        s.nearField = nearField;
+                        s.directional = directional != 0;
                         std::vector<shader::Occlusion> p1;
-                        const std::vector<shader::Occlusion> p2 = computeOcclusion(h, disks, s, &p1);
+                        const std::vector<shader::Occlusion> p2 = computeOcclusion(h, r, disks, s, &p1);
                         for (float b : blends) {
                             std::vector<float> approx(disks.size());
                             for (size_t v = 0; v < disks.size(); ++v)
                                 approx[v] = b * p2[v].bentAccessibility.w + (1.0f - b) * p1[v].bentAccessibility.w;
                             const AccessibilityError e = compareAccessibility(approx, truth);
                             char key[128];
-                            std::snprintf(key, sizeof key, "%s|%s|%s|%.2f", kernel.c_str(), facing.c_str(),
-                                          s.brute ? "brute" : std::to_string(int(tau)).c_str(), b);
+                            std::snprintf(key, sizeof key, "%s|%s|%s|%g|%d|%.2f", kernel.c_str(), facing.c_str(),
+                                          s.brute ? "brute" : std::to_string(int(tau)).c_str(), nearField, directional, b);
                             Row& row = rows[key];
                             if (row.mae.empty()) {
                                 order.push_back(key);
                                 row = {kernel, facing, s.brute ? "brute" : std::to_string(int(tau)),
+                                       nearField == 0.0f ? "off" : std::to_string(int(nearField)),
+                                       directional ? "on" : "off",
                                        b == 0.0f ? "pass 1" : b == 1.0f ? "pass 2" : std::to_string(b).substr(0, 4), {}};
                             }
                             row.mae.push_back(e.mae);
                             out["results"].push_back({{"scene", c.name}, {"kernel", kernel}, {"facing", facing},
-                                                      {"tau", s.brute ? 0.0f : tau}, {"blend", b}, {"mae", e.mae},
+                                                      {"tau", s.brute ? 0.0f : tau}, {"near_field", nearField},
+                                                      {"directional", directional},
+                                                      {"blend", b}, {"mae", e.mae},
                                                       {"p95", e.p95}, {"bias", e.bias}});
                         }
                     }
         }
-        std::string table = "| kernel | facing | tau | final |";
+        std::string table = "| kernel | facing | tau | near field | bins | final |";
         for (const Case& c : cases) table += " " + c.name + " |";
-        table += " mean |\n|---|---|---|---|";
+        table += " mean |\n|---|---|---|---|---|---|";
         for (size_t i = 0; i <= cases.size(); ++i) table += "---|";
         table += "\n";
         for (const std::string& key : order) {
             const Row& row = rows[key];
             double mean = 0.0;
-            table += "| " + row.kernel + " | " + row.facing + " | " + row.tau + " | " + row.blend + " |";
+            table += "| " + row.kernel + " | " + row.facing + " | " + row.tau + " | " + row.near + " | " + row.directional + " | " + row.blend + " |";
             for (double m : row.mae) {
                 char cell[32];
                 std::snprintf(cell, sizeof cell, " %.4f |", m);

@@ -199,7 +199,8 @@ int render(Options o, std::vector<std::string>& written) {
     report["hierarchy"] = {{"levels", hierarchy.levels.size()}, {"build_ms", buildMs},
                            {"k", o.hierarchy.childrenPerCluster}, {"normal_threshold", o.hierarchy.normalThreshold}};
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
-                           {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute}};
+                           {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
+                           {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional}};
     report["faces"] = refinement.faces.size();
     report["triangles"] = refinement.triangles.size() / 3;
     report["validation_messages"] = context.validationMessageCount();
@@ -244,6 +245,12 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--blend", o.occlusion.blend, "final = blend * pass2 + (1 - blend) * pass1")->capture_default_str();
     app.add_flag("--brute", o.occlusion.brute, "every disk against every disk (no hierarchy)");
+    app.add_option("--near-field", o.occlusion.nearField,
+                   "leaves with d^2 < K * area cast through their exact faces (0 = disks only)")
+        ->capture_default_str();
+    app.add_option("--bins", o.occlusion.directional,
+                   "1: clamp shadow per direction bin (fixes layered occluders), 0: plain sum")
+        ->capture_default_str();
     app.add_option("--cluster-size", o.hierarchy.childrenPerCluster, "k: children per cluster")->capture_default_str();
     app.add_option("--normal-threshold", o.hierarchy.normalThreshold, "delta: n . n_ref > delta joins a cluster")
         ->capture_default_str();

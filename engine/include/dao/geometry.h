@@ -48,16 +48,18 @@ std::vector<glm::mat4> scenePalette(const Scene& scene, const Cage& cage, const 
 /// CPU linear blend skinning of the whole cage (reference for tests, and bounds for the camera).
 std::vector<glm::vec3> skinCage(const Cage& cage, const std::vector<glm::mat4>& palette);
 
+/// An open sheet (a ground plane, a cape) rather than a closed surface: the part's boundary edges
+/// are long compared with its size (total boundary length > sqrt(area), at the rest pose); a closed
+/// body with small holes (eye sockets, a neck opening) still counts as closed.
+bool isOpenSheet(const Cage& cage, const CagePart& part);
+
 enum class Scheme { Loop, CatmullClark };
 
 struct RefinedPart {
     uint32_t firstVertex = 0, vertexCount = 0;
     uint32_t firstFace = 0, faceCount = 0;
     Scheme scheme = Scheme::Loop;
-    /// An open sheet (a ground plane, a cape) rather than a closed surface: the cage's boundary
-    /// edges are long compared with its size (total boundary length > sqrt(area)); a closed body
-    /// with small holes (eye sockets, a neck opening) still counts as closed.
-    bool openSheet = false;
+    bool openSheet = false;  ///< isOpenSheet() of the cage part
 };
 
 /// The refined surface of the whole cage at one level: stencils (refined vertex = weighted sum of

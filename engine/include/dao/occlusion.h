@@ -55,9 +55,15 @@ struct OcclusionSettings {
     Kernel kernel = Kernel::FormFactor;
     Facing facing = Facing::Auto;
     float threshold = 8.0f;  ///< tau: a cluster with d^2 > tau * A stands in for its subtree
-    int passes = 2;          ///< 1 or 2
-    float blend = 0.5f;      ///< final = blend * pass2 + (1 - blend) * pass1 (passes == 2)
+    int passes = 1;          ///< 1 or 2 (with directional bins, pass 1 alone measures best: docs/ACCURACY.md)
+    float blend = 0.25f;     ///< final = blend * pass2 + (1 - blend) * pass1 (passes == 2)
     bool brute = false;      ///< every disk against every disk, no hierarchy
+    /// A leaf closer than d^2 < nearField * area casts through the exact faces around its vertex
+    /// (form factor of each polygon, clipped to the receiver's hemisphere) instead of its disk.
+    /// 0 = disks everywhere (Bunnell's original).
+    float nearField = 16.0f;
+    /// Clamp the shadow per direction bin of the receiver's hemisphere (DAO_BINS in shared.h).
+    bool directional = true;
 };
 
 Kernel parseKernel(const std::string& name);  ///< "formfactor" | "bunnell"; InputError otherwise
@@ -76,14 +82,15 @@ void refitAccessibility(Hierarchy& hierarchy, const std::vector<shader::Occlusio
 /// Pass 2 scales each emitter's shadow by the emitter's own pass-1 accessibility
 /// (normalAccessibility.w, set by refitAccessibility). `evaluations`, when given, receives the
 /// number of emitters evaluated per receiver.
-std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const std::vector<shader::Disk>& disks,
-                                             const OcclusionSettings& settings, int pass,
-                                             std::vector<uint32_t>* evaluations = nullptr);
+/// `refinement` supplies the faces for the near field.
+std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const Refinement& refinement,
+                                             const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
+                                             int pass, std::vector<uint32_t>* evaluations = nullptr);
 
 /// The whole CPU reference: refit, pass 1, accessibility refit, pass 2, blend. Returns the final
 /// per-receiver result (bent normal, accessibility); pass1, when given, receives pass 1.
-std::vector<shader::Occlusion> computeOcclusion(Hierarchy& hierarchy, const std::vector<shader::Disk>& disks,
-                                                const OcclusionSettings& settings,
+std::vector<shader::Occlusion> computeOcclusion(Hierarchy& hierarchy, const Refinement& refinement,
+                                                const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                                 std::vector<shader::Occlusion>* pass1 = nullptr);
 
 /// The final accessibility of a receiver from its passes (blend of pass 1 and pass 2).

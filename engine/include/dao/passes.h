@@ -71,7 +71,8 @@ private:
 class OcclusionPass {
 public:
     OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes, const gpu::Buffer& pass1,
-                  const gpu::Buffer& final, const gpu::Buffer& evaluations, const Hierarchy& hierarchy);
+                  const gpu::Buffer& final, const gpu::Buffer& evaluations, const gpu::Buffer& faces,
+                  const gpu::Buffer& adjacencyRanges, const gpu::Buffer& adjacentFaces, const Hierarchy& hierarchy);
     void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass);
 
 private:

@@ -25,7 +25,8 @@ int run(const std::function<int()>& body, const std::function<void()>& cleanup =
 Scene loadScene(const std::string& path);
 
 /// Axis-aligned bounds of the posed cage over `samples` times spread across the animation (the
-/// rest pose when animation < 0), so a fixed camera frames the whole clip.
+/// rest pose when animation < 0), so a fixed camera frames the whole clip. Open sheets (a ground
+/// plane) are left out unless the scene has nothing else, so the camera frames the characters.
 void animationBounds(const Scene& scene, const Cage& cage, int animation, int samples, glm::vec3& lo, glm::vec3& hi);
 
 /// The disk hierarchy of the whole scene, built on the disks of the refined surface posed at the

@@ -86,8 +86,9 @@ void refitAccessibility(Hierarchy& h, const std::vector<shader::Occlusion>& pass
         }
 }
 
-std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const std::vector<shader::Disk>& disks,
-                                             const OcclusionSettings& s, int pass, std::vector<uint32_t>* evaluations) {
+std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinement& r,
+                                             const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
+                                             int pass, std::vector<uint32_t>* evaluations) {
     std::vector<shader::Occlusion> out(disks.size());
     if (evaluations) evaluations->assign(disks.size(), 0);
     const uint32_t kernel = static_cast<uint32_t>(s.kernel), facing = static_cast<uint32_t>(s.facing);
@@ -96,29 +97,59 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const std::vect
         float shadow = 0.0f;
         glm::vec3 bent = n;
         uint32_t count = 0;
-        auto accumulate = [&](const shader::DiskNode& e) {
-            const glm::vec4 sv = shader::emitterShadow(p, n, glm::vec3(e.positionArea), glm::vec3(e.normalAccessibility),
-                                                       e.positionArea.w, kernel, shader::emitterFacing(facing, e.links.w));
+        const uint32_t receiver = static_cast<uint32_t>(v);
+        const glm::vec3 frameT = shader::tangentOf(n), frameB = shader::bitangentOf(n);
+        float farBins[DAO_BINS] = {}, nearBins[DAO_BINS] = {};
+        auto addShadow = [&](glm::vec3 dir, float amount, bool near) {
+            bent -= amount * dir;
+            if (!s.directional) shadow += amount;
+            else if (near) nearBins[shader::directionBin(frameT, frameB, n, dir)] += amount;
+            else farBins[shader::directionBin(frameT, frameB, n, dir)] += amount;
+        };
+        auto accumulate = [&](const shader::DiskNode& e, float d2) {
             const float weight = pass == 2 ? e.normalAccessibility.w : 1.0f;
-            shadow += weight * sv.w;
-            bent -= (weight * sv.w) * glm::vec3(sv);
+            const uint32_t f = shader::emitterFacing(facing, e.links.w);
             ++count;
+            if (e.links.x == DAO_NO_VERTEX && d2 < s.nearField * e.positionArea.w) {
+                const shader::AdjacencyRange range = r.adjacencyRanges[e.links.w & DAO_VERTEX_MASK];
+                for (uint32_t k = range.begin; k < range.begin + range.count; ++k) {
+                    const glm::uvec4 face = r.faces[r.adjacentFaces[k]];
+                    if (face.x == receiver || face.y == receiver || face.z == receiver || face.w == receiver) continue;
+                    const uint32_t corners = face.w == DAO_NO_VERTEX ? 3u : 4u;
+                    glm::vec3 q[4];
+                    for (uint32_t c = 0; c < 4; ++c) q[c] = glm::vec3(disks[face[c < corners ? c : 2]].positionArea);
+                    const glm::vec4 sv = shader::polygonShadow(p, n, q, corners, f);
+                    if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w / float(corners), true);
+                }
+                return;
+            }
+            const glm::vec4 sv = shader::emitterShadow(p, n, glm::vec3(e.positionArea), glm::vec3(e.normalAccessibility),
+                                                       e.positionArea.w, kernel, f);
+            if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w, false);
         };
         if (s.brute) {
-            for (uint32_t i = 0; i < h.levels[0].count; ++i) accumulate(h.nodes[h.levels[0].first + i]);
+            for (uint32_t i = 0; i < h.levels[0].count; ++i) {
+                const shader::DiskNode& e = h.nodes[h.levels[0].first + i];
+                const glm::vec3 d = glm::vec3(e.positionArea) - p;
+                accumulate(e, glm::dot(d, d));
+            }
         } else {
             uint32_t node = h.root;
             while (node != DAO_NO_VERTEX) {
                 const shader::DiskNode& e = h.nodes[node];
                 const glm::vec3 d = glm::vec3(e.positionArea) - p;
-                if (e.links.x == DAO_NO_VERTEX || glm::dot(d, d) > s.threshold * e.positionArea.w) {
-                    accumulate(e);
+                const float d2 = glm::dot(d, d);
+                if (e.links.x == DAO_NO_VERTEX || d2 > s.threshold * e.positionArea.w) {
+                    accumulate(e, d2);
                     node = e.links.y;
                 } else {
                     node = e.links.x;
                 }
             }
         }
+        if (s.directional)
+            for (int i = 0; i < int(DAO_BINS); ++i)
+                shadow += std::max(nearBins[i], std::min(nearBins[i] + farBins[i], 1.0f / float(DAO_BINS)));
         const float len = glm::length(bent);
         out[v].bentAccessibility = glm::vec4(len > 0.0f ? bent / len : n, 1.0f - std::clamp(shadow, 0.0f, 1.0f));
         if (evaluations) (*evaluations)[v] = count;
@@ -126,14 +157,15 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const std::vect
     return out;
 }
 
-std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const std::vector<shader::Disk>& disks,
-                                                const OcclusionSettings& s, std::vector<shader::Occlusion>* pass1Out) {
+std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& r,
+                                                const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
+                                                std::vector<shader::Occlusion>* pass1Out) {
     refitGeometry(h, disks);
-    std::vector<shader::Occlusion> pass1 = occlusionPass(h, disks, s, 1);
+    std::vector<shader::Occlusion> pass1 = occlusionPass(h, r, disks, s, 1);
     std::vector<shader::Occlusion> result = pass1;
     if (s.passes == 2) {
         refitAccessibility(h, pass1);
-        result = occlusionPass(h, disks, s, 2);
+        result = occlusionPass(h, r, disks, s, 2);
         for (size_t v = 0; v < result.size(); ++v)
             result[v].bentAccessibility.w =
                 blendAccessibility(pass1[v].bentAccessibility.w, result[v].bentAccessibility.w, s);

@@ -6,9 +6,10 @@ namespace dao {
 
 OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes,
                              const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& evaluations,
-                             const Hierarchy& hierarchy)
-    : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), 5, sizeof(shader::OcclusionPush)),
-      set_(pipeline_.makeSet({&disks, &nodes, &pass1, &final, &evaluations})),
+                             const gpu::Buffer& faces, const gpu::Buffer& adjacencyRanges,
+                             const gpu::Buffer& adjacentFaces, const Hierarchy& hierarchy)
+    : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), 8, sizeof(shader::OcclusionPush)),
+      set_(pipeline_.makeSet({&disks, &nodes, &pass1, &final, &evaluations, &faces, &adjacencyRanges, &adjacentFaces})),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
       root_(hierarchy.root),
       leaves_(hierarchy.leafCount()) {}
@@ -25,6 +26,8 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& s, uint
     push.brute = s.brute ? 1u : 0u;
     push.threshold = s.threshold;
     push.blend = s.blend;
+    push.nearField = s.nearField;
+    push.directional = s.directional ? 1u : 0u;
     pipeline_.dispatch(cmd, set_, &push, receivers_);
 }
 

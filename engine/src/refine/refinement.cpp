@@ -24,6 +24,8 @@ thread_local std::string osdMessage;
 
 void onOsdError(Far::ErrorType, const char* message) { osdMessage = message ? message : "unknown error"; }
 
+}  // namespace
+
 // Total length of the edges used by one face only, against the square root of the surface area.
 bool isOpenSheet(const Cage& cage, const CagePart& part) {
     std::map<std::pair<uint32_t, uint32_t>, int> uses;
@@ -46,6 +48,8 @@ bool isOpenSheet(const Cage& cage, const CagePart& part) {
         if (count == 1) boundary += glm::length(position(edge.first) - position(edge.second));
     return boundary > std::sqrt(area);
 }
+
+namespace {
 
 Scheme schemeOf(const Cage& cage, const CagePart& part) {
     for (uint32_t f = 0; f < part.faceCount; ++f)

@@ -1,6 +1,7 @@
 // Shared plumbing of the command-line tools.
 #include "dao/tool.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -37,11 +38,17 @@ void animationBounds(const Scene& scene, const Cage& cage, int animation, int sa
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
     const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
     const int n = animation >= 0 ? std::max(samples, 1) : 1;
+    std::vector<uint8_t> framed(cage.vertices.size(), 0);
+    for (const CagePart& part : cage.parts)
+        if (!isOpenSheet(cage, part)) std::fill_n(framed.begin() + part.firstVertex, part.vertexCount, 1);
+    if (std::find(framed.begin(), framed.end(), 1) == framed.end()) std::fill(framed.begin(), framed.end(), 1);
     for (int s = 0; s < n; ++s) {
         const float t = n == 1 ? start : start + (end - start) * float(s) / float(n - 1);
         const std::vector<glm::mat4> world = poseNodes(scene, animation, t);
-        for (const glm::vec3& p : skinCage(cage, scenePalette(scene, cage, world))) {
-            if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+        const std::vector<glm::vec3> posed = skinCage(cage, scenePalette(scene, cage, world));
+        for (size_t i = 0; i < posed.size(); ++i) {
+            const glm::vec3 p = posed[i];
+            if (!framed[i] || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
             lo = glm::min(lo, p);
             hi = glm::max(hi, p);
         }
