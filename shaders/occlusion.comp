@@ -67,6 +67,9 @@ void accumulate(vec3 p, vec3 n, uint receiver, DiskNode e, float d2) {
 void main() {
     uint v = gl_GlobalInvocationID.x;
     if (v >= push.receiverCount) return;
+    // llvmpipe ends any invocation's loops after 65535 iterations in total
+    // (LP_MAX_TGSI_LOOP_ITERATIONS); a walk cut short is flagged so the host can refuse the result.
+    bool complete = true;
     vec3 p = disks[v].positionArea.xyz;
     vec3 n = disks[v].normal.xyz;
     bent = n;
@@ -77,10 +80,13 @@ void main() {
         nearBins[i] = 0.0;
     }
     if (push.brute != 0u) {
+        uint done = 0u;
         for (uint i = 0u; i < push.leafCount; ++i) {
             vec3 d = nodes[i].positionArea.xyz - p;
             accumulate(p, n, v, nodes[i], dot(d, d));
+            done = i + 1u;
         }
+        complete = done == push.leafCount;
     } else {
         uint node = push.root;
         while (node != DAO_NO_VERTEX) {
@@ -94,6 +100,7 @@ void main() {
                 node = e.links.x;
             }
         }
+        complete = node == DAO_NO_VERTEX;
     }
     if (push.directional != 0u) {
         // Near faces are the first layer in their bins and always count; far shadow fills the
@@ -112,5 +119,5 @@ void main() {
         o.bentAccessibility.w = push.blend * o.bentAccessibility.w + (1.0 - push.blend) * pass1[v].bentAccessibility.w;
         final[v] = o;
     }
-    evaluations[v] = count;
+    evaluations[v] = count | (complete ? 0u : DAO_WALK_CUT_SHORT);
 }

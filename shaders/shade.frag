@@ -57,8 +57,10 @@ void main() {
             n = -n;
             bent = -bent;
         }
-        float key = max(dot(n, push.lightDirection.xyz), 0.0);
-        vec3 c = inColor.rgb * (1.1 * accessibility * environment(bent) + 0.55 * key * vec3(1.0, 0.96, 0.90));
+        // The key light has no shadow map; accessibility darkens it partly so contact still reads.
+        float key = max(dot(n, push.lightDirection.xyz), 0.0) * (0.35 + 0.65 * accessibility);
+        vec3 c = inColor.rgb * (1.0 * accessibility * environment(bent) + 0.35 * key * vec3(1.0, 0.96, 0.90));
+        c = c / (1.0 + 0.25 * c);  // gentle roll-off instead of a hard clip
         outColor = vec4(c, 1.0);
     }
 }

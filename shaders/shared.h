@@ -54,6 +54,8 @@ using glm::normalize;
 // DiskNode.links.w: bit 31 marks a node made of open-sheet disks (DAO_FACING_AUTO casts from both
 // faces); the low 31 bits are a leaf's refined vertex.
 #define DAO_OPEN_SHEET_BIT 0x80000000u
+// Set in a receiver's evaluation count when the device ended its walk early.
+#define DAO_WALK_CUT_SHORT 0x80000000u
 #define DAO_VERTEX_MASK 0x7FFFFFFFu
 
 #define DAO_PI 3.14159265358979f

@@ -7,6 +7,7 @@
 #include <map>
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -21,13 +22,17 @@ namespace {
 
 // Runs dao-render with `args`; returns its exit code, stderr in *err.
 int runRender(const std::string& args, std::string* err = nullptr) {
-    const std::string errFile = (fs::path(testing::TempDir()) / "dao_render_stderr.txt").string();
+    // ctest runs tests in parallel processes: one stderr file per process and call.
+    static int calls = 0;
+    const std::string errFile = (fs::path(testing::TempDir()) / ("dao_render_stderr_" + std::to_string(getpid()) + "_" +
+                                                                 std::to_string(calls++) + ".txt")).string();
     const std::string cmd = std::string(DAO_RENDER_EXE) + " " + args + " >/dev/null 2>" + errFile;
     const int status = std::system(cmd.c_str());
     if (err) {
         std::ifstream f(errFile);
         err->assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
     }
+    fs::remove(errFile);
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 

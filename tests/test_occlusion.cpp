@@ -195,7 +195,8 @@ TEST(Passes, PassTwoUsesEachEmittersOwnPassOneValue) {
     OcclusionSettings s;
     s.brute = true;
     s.facing = Facing::Back;
-    s.nearField = 0.0f;  // bare disks: no faces behind them
+    s.nearField = 0.0f;     // bare disks: no faces behind them
+    s.directional = false;  // a plain sum, so the expected value is exact
     const Refinement noFaces;
     refitGeometry(h, disks);
     const std::vector<shader::Occlusion> p1 = occlusionPass(h, noFaces, disks, s, 1);

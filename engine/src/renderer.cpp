@@ -3,6 +3,7 @@
 #include "dao/renderer.h"
 
 #include <algorithm>
+#include <chrono>
 
 #include "dao/error.h"
 
@@ -33,6 +34,71 @@ std::vector<uint32_t> clusterTable(const Hierarchy& h) {
     }
     return table;
 }
+
+// All passes in one command buffer, each inside a GPU timestamp scope.
+class TimestampRecorder : public PassRecorder {
+public:
+    TimestampRecorder(VkCommandBuffer cmd, gpu::Timestamps& timestamps) : cmd_(cmd), timestamps_(timestamps) {
+        timestamps_.reset(cmd_);
+    }
+    VkCommandBuffer begin(const char* name) override {
+        timestamps_.begin(cmd_, name);
+        return cmd_;
+    }
+    void end() override { timestamps_.end(cmd_); }
+
+private:
+    VkCommandBuffer cmd_;
+    gpu::Timestamps& timestamps_;
+};
+
+// One submission per pass, timed on the host from recording to completion.
+class IsolatedRecorder : public PassRecorder {
+public:
+    explicit IsolatedRecorder(gpu::Context& context) : context_(context) {}
+    ~IsolatedRecorder() override {
+        if (cmd_) vkFreeCommandBuffers(context_.device, context_.commandPool, 1, &cmd_);
+        if (fence_) vkDestroyFence(context_.device, fence_, nullptr);
+    }
+    VkCommandBuffer begin(const char* name) override {
+        if (!cmd_) {
+            VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+            alloc.commandPool = context_.commandPool;
+            alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+            alloc.commandBufferCount = 1;
+            gpu::check(vkAllocateCommandBuffers(context_.device, &alloc, &cmd_), "vkAllocateCommandBuffers");
+            VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+            gpu::check(vkCreateFence(context_.device, &fenceInfo, nullptr, &fence_), "vkCreateFence");
+        }
+        name_ = name;
+        start_ = std::chrono::steady_clock::now();
+        VkCommandBufferBeginInfo info{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
+        info.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+        gpu::check(vkBeginCommandBuffer(cmd_, &info), "vkBeginCommandBuffer");
+        return cmd_;
+    }
+    void end() override {
+        gpu::check(vkEndCommandBuffer(cmd_), "vkEndCommandBuffer");
+        VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
+        submit.commandBufferCount = 1;
+        submit.pCommandBuffers = &cmd_;
+        gpu::check(vkQueueSubmit(context_.queue, 1, &submit, fence_), "vkQueueSubmit");
+        const VkResult r = vkWaitForFences(context_.device, 1, &fence_, VK_TRUE, UINT64_MAX);
+        if (r == VK_ERROR_DEVICE_LOST) throw DeviceError("the Vulkan device was lost while running the frame");
+        gpu::check(r, "vkWaitForFences");
+        gpu::check(vkResetFences(context_.device, 1, &fence_), "vkResetFences");
+        gpu::check(vkResetCommandBuffer(cmd_, 0), "vkResetCommandBuffer");
+        scopes.push_back({name_, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count()});
+    }
+    std::vector<gpu::Timestamps::Scope> scopes;
+
+private:
+    gpu::Context& context_;
+    VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+    VkFence fence_ = VK_NULL_HANDLE;
+    std::string name_;
+    std::chrono::steady_clock::time_point start_;
+};
 
 constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
 constexpr VkAccessFlags2 kWrite = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
@@ -83,47 +149,46 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
 
 Renderer::~Renderer() = default;
 
-void Renderer::recordFrame(VkCommandBuffer cmd, const FrameInputs& in) {
-    timestamps_.reset(cmd);
+void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
     // Each pass's closing timestamp comes after the barrier that waits for the pass: on a GPU the
     // barrier costs nothing extra, and it keeps a pass's work inside its own scope.
     // The palette was written by the host before submission; vkQueueSubmit orders host writes.
-    timestamps_.begin(cmd, "skin");
+    VkCommandBuffer cmd = recorder.begin("skin");
     skin_->record(cmd);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
-    timestamps_.end(cmd);
+    recorder.end();
 
-    timestamps_.begin(cmd, "refine");
+    cmd = recorder.begin("refine");
     refine_->record(cmd);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
-    timestamps_.end(cmd);
+    recorder.end();
 
-    timestamps_.begin(cmd, "disks");
+    cmd = recorder.begin("disks");
     disksPass_->record(cmd);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
-    timestamps_.end(cmd);
+    recorder.end();
 
-    timestamps_.begin(cmd, "refit");
+    cmd = recorder.begin("refit");
     refit_->record(cmd, 0);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
-    timestamps_.end(cmd);
+    recorder.end();
 
-    timestamps_.begin(cmd, "occlusion1");
+    cmd = recorder.begin("occlusion1");
     occlusion_->record(cmd, in.occlusion, 1);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
-    timestamps_.end(cmd);
+    recorder.end();
 
     if (in.occlusion.passes == 2) {
         // Pass 2 needs each emitter's own pass-1 accessibility: refit it up the hierarchy first.
-        timestamps_.begin(cmd, "occlusion2");
+        cmd = recorder.begin("occlusion2");
         refit_->record(cmd, 1);
         gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
         occlusion_->record(cmd, in.occlusion, 2);
         gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead);
-        timestamps_.end(cmd);
+        recorder.end();
     }
 
-    timestamps_.begin(cmd, "shade");
+    cmd = recorder.begin("shade");
     target_.beginRendering(cmd, glm::vec4(0.92f, 0.93f, 0.95f, 1.0f));
     shader::ShadePush push{};
     push.viewProjection = in.camera.viewProjection();
@@ -134,17 +199,26 @@ void Renderer::recordFrame(VkCommandBuffer cmd, const FrameInputs& in) {
     push.vertexCount = refinedCount_;
     shade_->record(cmd, push);
     target_.endRenderingAndCopy(cmd);
-    timestamps_.end(cmd);
-
     // Later readbacks of the compute results copy these buffers: make the writes visible to transfers.
     gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+    recorder.end();
 }
 
-void Renderer::render(const FrameInputs& in) {
+void Renderer::render(const FrameInputs& in, Timing timing) {
     if (in.palette.size() != paletteSize_) throw InputError("the joint palette does not match the scene");
     if (in.occlusion.passes != 1 && in.occlusion.passes != 2) throw InputError("--passes must be 1 or 2");
     palette_.upload(in.palette.data(), in.palette.size() * sizeof(glm::mat4));
-    context_.submitAndWait([&](VkCommandBuffer cmd) { recordFrame(cmd, in); });
+    if (timing == Timing::Isolated) {
+        IsolatedRecorder recorder(context_);
+        recordFrame(recorder, in);
+        passTimes_ = recorder.scopes;
+        return;
+    }
+    context_.submitAndWait([&](VkCommandBuffer cmd) {
+        TimestampRecorder recorder(cmd, timestamps_);
+        recordFrame(recorder, in);
+    });
+    passTimes_ = timestamps_.read();
 }
 
 std::vector<glm::vec4> Renderer::skinnedCage() { return download<glm::vec4>(skinned_, cageCount_); }
@@ -153,6 +227,20 @@ std::vector<shader::Disk> Renderer::disks() { return download<shader::Disk>(disk
 std::vector<shader::DiskNode> Renderer::nodes() { return download<shader::DiskNode>(nodes_, nodes_.size() / sizeof(shader::DiskNode)); }
 std::vector<shader::Occlusion> Renderer::pass1() { return download<shader::Occlusion>(pass1_, refinedCount_); }
 std::vector<shader::Occlusion> Renderer::occlusion() { return download<shader::Occlusion>(final_, refinedCount_); }
-std::vector<uint32_t> Renderer::evaluations() { return download<uint32_t>(evaluations_, refinedCount_); }
+std::vector<uint32_t> Renderer::evaluations() {
+    std::vector<uint32_t> v = download<uint32_t>(evaluations_, refinedCount_);
+    for (uint32_t& e : v) e &= ~DAO_WALK_CUT_SHORT;
+    return v;
+}
+
+void Renderer::checkWalksComplete() {
+    const std::vector<uint32_t> v = download<uint32_t>(evaluations_, refinedCount_);
+    const size_t cut = size_t(std::count_if(v.begin(), v.end(), [](uint32_t e) { return (e & DAO_WALK_CUT_SHORT) != 0; }));
+    if (cut > 0)
+        throw DeviceError(context_.deviceName() + " ended the occlusion walk of " + std::to_string(cut) + " of " +
+                          std::to_string(v.size()) +
+                          " receivers early (its shaders stop after 65535 loop iterations); use the hierarchy "
+                          "instead of --brute, or fewer disks, on this device");
+}
 
 }  // namespace dao

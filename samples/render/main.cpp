@@ -34,7 +34,7 @@ struct Options {
     OcclusionSettings occlusion;
     HierarchySettings hierarchy;
     uint32_t clusterLevel = 2, referenceRays = 0;
-    bool ground = false, validate = false, listDevices = false;
+    bool ground = false, validate = false, listDevices = false, isolate = false;
 };
 
 uint32_t modeOf(const std::string& m) {
@@ -120,7 +120,7 @@ int render(Options o, std::vector<std::string>& written) {
         in.occlusion = o.occlusion;
         in.clusterLevel = o.clusterLevel;
         t0 = Clock::now();
-        renderer.render(in);
+        renderer.render(in, o.isolate ? Timing::Isolated : Timing::GpuTimestamps);
         passMs["wall"].push_back(msSince(t0));
         double frameMs = 0.0;
         for (const auto& s : renderer.passTimes()) {
@@ -139,7 +139,13 @@ int render(Options o, std::vector<std::string>& written) {
         writePng(path, width, height, pixels);
         written.push_back(path);
         if (sequence) frames.push_back(std::move(pixels));
-        if (i > 0 || (o.ply.empty() && o.referenceRays == 0)) continue;
+        if (i > 0) continue;
+        renderer.checkWalksComplete();
+        const std::vector<uint32_t> evaluations = renderer.evaluations();
+        double evaluationSum = 0.0;
+        for (uint32_t c : evaluations) evaluationSum += c;
+        report["evaluations_per_receiver"] = evaluations.empty() ? 0.0 : evaluationSum / double(evaluations.size());
+        if (o.ply.empty() && o.referenceRays == 0) continue;
 
         // The first frame's mesh: PLY export and the ray-traced accuracy check.
         PlyMesh mesh;
@@ -167,10 +173,6 @@ int render(Options o, std::vector<std::string>& written) {
             std::printf("accuracy against %u-ray reference: MAE %.4f  p95 %.4f  bias %+.4f  max %.3f\n",
                         o.referenceRays, e.mae, e.p95, e.bias, e.max);
         }
-        const std::vector<uint32_t> evaluations = renderer.evaluations();
-        double sum = 0.0;
-        for (uint32_t c : evaluations) sum += c;
-        report["evaluations_per_receiver"] = evaluations.empty() ? 0.0 : sum / double(evaluations.size());
     }
     if (sequence) {
         std::fprintf(stderr, "\n");
@@ -263,6 +265,8 @@ int main(int argc, char** argv) {
     app.add_option("--device", o.device, "Vulkan device: index or name substring (default: discrete GPU, else lavapipe)");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
     app.add_flag("--list-devices", o.listDevices, "print the Vulkan devices and exit");
+    app.add_flag("--isolate-passes", o.isolate,
+                 "time each pass in its own submission on the host (for drivers whose timestamps miss compute work)");
     try {
         app.parse(argc, argv);
     } catch (const CLI::Success& e) {

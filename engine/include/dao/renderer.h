@@ -14,6 +14,20 @@
 
 namespace dao {
 
+/// How render() times the passes. GpuTimestamps: one submission with a timestamp scope per pass
+/// (the normal way). Isolated: one submission per pass, each timed on the host from submit to
+/// completion; slower, but right on drivers whose timestamps do not cover compute work (lavapipe
+/// 22.3 runs compute dispatches outside its timestamp queries: docs/PERFORMANCE.md).
+enum class Timing { GpuTimestamps, Isolated };
+
+/// Where recordFrame() puts each pass: begin() returns the command buffer to record into.
+class PassRecorder {
+public:
+    virtual ~PassRecorder() = default;
+    virtual VkCommandBuffer begin(const char* name) = 0;
+    virtual void end() = 0;
+};
+
 struct FrameInputs {
     std::vector<glm::mat4> palette;  ///< scenePalette() at the frame's time
     Camera camera;
@@ -31,10 +45,10 @@ public:
     ~Renderer();
 
     /// Runs one whole frame on the GPU and waits for it.
-    void render(const FrameInputs& inputs);
+    void render(const FrameInputs& inputs, Timing timing = Timing::GpuTimestamps);
 
-    /// Per-pass GPU times of the last frame, in recording order.
-    std::vector<gpu::Timestamps::Scope> passTimes() { return timestamps_.read(); }
+    /// Per-pass times of the last frame in milliseconds, in recording order.
+    const std::vector<gpu::Timestamps::Scope>& passTimes() const { return passTimes_; }
     /// RGBA8 image of the last frame.
     std::vector<uint8_t> pixels() { return target_.pixels(); }
     /// Read back the last frame's skinned cage, refined positions and disks.
@@ -45,12 +59,16 @@ public:
     std::vector<shader::Occlusion> pass1();
     std::vector<shader::Occlusion> occlusion();  ///< final result of the last frame
     std::vector<uint32_t> evaluations();          ///< emitters evaluated per receiver in the last pass
+    /// Throws DeviceError when the device cut an occlusion walk short in the last frame (lavapipe
+    /// ends a shader invocation after 65535 loop iterations: brute force over ~15k disks).
+    void checkWalksComplete();
 
     uint32_t cageVertexCount() const { return cageCount_; }
     uint32_t refinedVertexCount() const { return refinedCount_; }
 
 private:
-    void recordFrame(VkCommandBuffer cmd, const FrameInputs& inputs);
+    void recordFrame(PassRecorder& recorder, const FrameInputs& inputs);
+    std::vector<gpu::Timestamps::Scope> passTimes_;
 
     gpu::Context& context_;
     uint32_t cageCount_, refinedCount_, paletteSize_, indexCount_, levelCount_;
