@@ -20,7 +20,6 @@ using glm::atan;
 using glm::clamp;
 using glm::cross;
 using glm::dot;
-using glm::fract;
 using glm::inversesqrt;
 using glm::length;
 using glm::min;
@@ -213,27 +212,46 @@ DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
     return vec4(ml > 0.0f ? middle / ml : n, min(abs(sum) / (2.0f * DAO_PI), 1.0f));
 }
 
-// An orthonormal tangent frame (t, b) around the unit normal n (Duff et al. 2017).
+// An orthonormal tangent frame (t, b) around the unit normal n (Duff et al. 2017), turned about
+// n by an odd angle (0.3 rad) so that axis-aligned directions (grid meshes, symmetric models) do
+// not fall exactly on the sector boundaries of directionBin, where GPU and CPU rounding could
+// disagree.
 DAO_FN vec3 tangentOf(vec3 n) {
     float s = n.z >= 0.0f ? 1.0f : -1.0f;
     float a = -1.0f / (s + n.z);
-    return vec3(1.0f + s * n.x * n.x * a, s * n.x * n.y * a, -s * n.x);
+    vec3 t = vec3(1.0f + s * n.x * n.x * a, s * n.x * n.y * a, -s * n.x);
+    vec3 b = vec3(n.x * n.y * a, s + n.y * n.y * a, -n.y);
+    return 0.95533649f * t + 0.29552021f * b;
 }
 
 DAO_FN vec3 bitangentOf(vec3 n) {
     float s = n.z >= 0.0f ? 1.0f : -1.0f;
     float a = -1.0f / (s + n.z);
-    return vec3(n.x * n.y * a, s + n.y * n.y * a, -n.y);
+    vec3 t = vec3(1.0f + s * n.x * n.x * a, s * n.x * n.y * a, -s * n.x);
+    vec3 b = vec3(n.x * n.y * a, s + n.y * n.y * a, -n.y);
+    return -0.29552021f * t + 0.95533649f * b;
 }
 
-// The direction bin of unit vector v in the hemisphere of n (tangent frame t, b).
+// The direction bin of unit vector v in the hemisphere of n (tangent frame t, b): the ring from
+// cos^2 of the polar angle, the sector (one of 8 octants of azimuth) from signs and one compare.
 DAO_FN uint directionBin(vec3 t, vec3 b, vec3 n, vec3 v) {
     float c = clamp(dot(n, v), 0.0f, 1.0f);
     uint ring = min(uint((1.0f - c * c) * float(DAO_BIN_RINGS)), DAO_BIN_RINGS - 1u);
-    // Sector boundaries are turned by an odd angle so that axis-aligned directions (grid meshes,
-    // symmetric models) do not sit exactly on them, where GPU and CPU rounding could disagree.
-    float phi = atan(dot(b, v), dot(t, v));  // -pi .. pi
-    uint sector = min(uint(fract(phi / (2.0f * DAO_PI) + 0.5371f) * float(DAO_BIN_SECTORS)), DAO_BIN_SECTORS - 1u);
+    float x = dot(t, v);
+    float y = dot(b, v);
+    uint sector = 0u;
+    if (y < 0.0f) {  // lower half: turn by 180 degrees
+        sector = 4u;
+        x = -x;
+        y = -y;
+    }
+    if (x < 0.0f) {  // second quadrant: turn by -90 degrees
+        sector += 2u;
+        float turned = y;
+        y = -x;
+        x = turned;
+    }
+    if (y > x) sector += 1u;
     return ring * DAO_BIN_SECTORS + sector;
 }
 
