@@ -6,5 +6,5 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh release
 rm -rf out/builtin
-build/release/bin/dao-render --frames 24 --fps 8 --subdiv 2 --size 640x480 --out out/builtin
+build/release/bin/dao-render --frames 24 --fps 6 --subdiv 2 --size 640x480 --out out/builtin
 echo "demo: frames in $(pwd)/out/builtin/frame_*.png, all of them tiled in $(pwd)/out/builtin/contact_sheet.png"

@@ -96,12 +96,15 @@ PartStencils partStencils(const Cage& cage, const CagePart& part, int level) {
             out.weights.push_back(1.0f);
         }
     } else {
-        Far::StencilTableFactory::Options so;
+        // The float specialisation directly: Far::StencilTableFactory::Create static_casts the
+        // base object it builds to StencilTable, which UBSan rightly reports as a bad downcast.
+        using Factory = Far::StencilTableFactoryReal<float>;
+        Factory::Options so;
         so.generateOffsets = true;
         so.generateIntermediateLevels = false;
         so.generateControlVerts = false;
         so.maxLevel = static_cast<unsigned>(level);
-        std::unique_ptr<const Far::StencilTable> table(Far::StencilTableFactory::Create(*refiner, so));
+        std::unique_ptr<const Far::StencilTableReal<float>> table(Factory::Create(*refiner, so));
         const auto& sizes = table->GetSizes();
         const auto& offsets = table->GetOffsets();
         const auto& indices = table->GetControlIndices();
