@@ -1,2 +1,3 @@
 add_subdirectory(render)
 add_subdirectory(accuracy)
+add_subdirectory(bench)

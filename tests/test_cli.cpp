@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include "dao/geometry.h"
 #include "dao/io.h"
 #include "test_support.h"
@@ -170,4 +172,20 @@ TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
             }
         }
     }
+}
+
+TEST(BenchTool, ReportsEveryPassAndTheBruteForceBaseline) {
+    const std::string json = temp("bench.json");
+    const std::string cmd = std::string(DAO_BENCH_EXE) + " --validate --subdiv 0 --frames 2 --warmup 1 --brute --json " +
+                            json + " >/dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::ifstream in(json);
+    const nlohmann::json r = nlohmann::json::parse(in);
+    for (const char* key : {"device", "model", "disks", "nodes", "frames", "frame_ms", "evaluations_per_receiver"})
+        EXPECT_TRUE(r.contains(key)) << key;
+    for (const char* pass : {"skin", "refine", "disks", "refit", "occlusion1", "shade"})
+        for (const char* stat : {"median", "min", "max"}) EXPECT_TRUE(r["passes_ms"][pass].contains(stat)) << pass;
+    EXPECT_LT(r["evaluations_per_receiver"].get<double>(), r["disks"].get<double>());
+    ASSERT_TRUE(r.contains("brute_force"));
+    EXPECT_EQ(r["brute_force"]["evaluations_per_receiver"].get<double>(), r["disks"].get<double>());
 }

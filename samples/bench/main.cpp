@@ -1,0 +1,278 @@
+// dao-bench: the timing harness. Per-pass times (median, min, max over frames after warm-up),
+// whole-frame time, disk and node counts, emitter evaluations per receiver; the brute-force
+// baseline in the same run; a sweep over sizes with a log-log SVG plot. See docs/PERFORMANCE.md.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "dao/error.h"
+#include "dao/renderer.h"
+#include "dao/tool.h"
+
+using namespace dao;
+
+namespace {
+
+const char* const kPasses[] = {"skin", "refine", "disks", "refit", "occlusion1", "occlusion2", "shade"};
+
+struct Options {
+    std::string model, scene, device, json, plot, timing = "auto", kernel = "formfactor", facing = "auto";
+    int subdiv = 2, frames = 10, warmup = 3, passes = 1;
+    bool brute = false, sweep = false, validate = false;
+    uint32_t sweepMax = 250000, bruteMax = 15000;
+};
+
+struct Stats {
+    double median = 0, min = 0, max = 0;
+};
+
+Stats statsOf(std::vector<double> v) {
+    Stats s;
+    if (v.empty()) return s;
+    std::sort(v.begin(), v.end());
+    s.min = v.front();
+    s.max = v.back();
+    s.median = v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+    return s;
+}
+
+// One measured configuration.
+nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::string& name, int subdiv,
+                       Options o, bool brute, Timing timing) {
+    const int animation = findAnimation(scene, "");
+    const Cage cage = buildCage(scene);
+    const Refinement refinement = buildRefinement(cage, subdiv);
+    const auto t0 = std::chrono::steady_clock::now();
+    const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, {});
+    const double buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (o.sweep && refinement.vertexCount() > 100000) {  // big sweep points: one frame, no warm-up
+        o.frames = 1;
+        o.warmup = 0;
+    }
+    Renderer renderer(context, cage, refinement, hierarchy, 320, 240);
+    glm::vec3 lo, hi;
+    tool::animationBounds(scene, cage, animation, 8, lo, hi);
+    FrameInputs in;
+    in.camera = frameBounds(lo, hi, 320.0f / 240.0f);
+    in.occlusion.brute = brute;
+    in.occlusion.passes = o.passes;
+    in.occlusion.kernel = parseKernel(o.kernel);
+    in.occlusion.facing = parseFacing(o.facing);
+    const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
+    const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
+    std::map<std::string, std::vector<double>> ms;
+    double evaluations = 0.0;
+    const int total = o.warmup + o.frames;
+    for (int f = 0; f < total; ++f) {
+        const float t = start + (end - start) * float(f % 16) / 16.0f;
+        in.palette = scenePalette(scene, cage, poseNodes(scene, animation, t));
+        renderer.render(in, timing);
+        if (f == 0) {
+            renderer.checkWalksComplete();
+            const std::vector<uint32_t> e = renderer.evaluations();
+            for (uint32_t c : e) evaluations += c;
+            evaluations /= std::max<size_t>(1, e.size());
+        }
+        if (f < o.warmup) continue;
+        double frame = 0.0;
+        for (const auto& s : renderer.passTimes()) {
+            ms[s.name].push_back(s.milliseconds);
+            frame += s.milliseconds;
+        }
+        ms["frame"].push_back(frame);
+        std::fprintf(stderr, "\r%s subdiv %d%s: frame %d/%d   ", name.c_str(), subdiv, brute ? " brute" : "", f + 1 - o.warmup,
+                     o.frames);
+    }
+    std::fprintf(stderr, "\n");
+    nlohmann::json r;
+    r["device"] = context.deviceName();
+    r["model"] = name;
+    r["subdiv"] = subdiv;
+    r["brute"] = brute;
+    r["disks"] = hierarchy.leafCount();
+    r["nodes"] = hierarchy.nodes.size();
+    r["frames"] = o.frames;
+    r["warmup"] = o.warmup;
+    r["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
+    r["hierarchy_build_ms"] = buildMs;
+    r["evaluations_per_receiver"] = evaluations;
+    for (const auto& [pass, v] : ms) {
+        const Stats s = statsOf(v);
+        if (pass == "frame") r["frame_ms"] = {{"median", s.median}, {"min", s.min}, {"max", s.max}};
+        else r["passes_ms"][pass] = {{"median", s.median}, {"min", s.min}, {"max", s.max}};
+    }
+    return r;
+}
+
+void printRow(const nlohmann::json& r) {
+    std::printf("%-22s %6d %5s %9u %9u %8.0f", r["model"].get<std::string>().c_str(), r["subdiv"].get<int>(),
+                r["brute"].get<bool>() ? "brute" : "tree", r["disks"].get<unsigned>(), r["nodes"].get<unsigned>(),
+                r["evaluations_per_receiver"].get<double>());
+    for (const char* p : kPasses)
+        std::printf(" %10.2f", r["passes_ms"].contains(p) ? r["passes_ms"][p]["median"].get<double>() : 0.0);
+    std::printf(" %10.2f\n", r["frame_ms"]["median"].get<double>());
+}
+
+void printHeader() {
+    std::printf("%-22s %6s %5s %9s %9s %8s", "model", "subdiv", "walk", "disks", "nodes", "evals");
+    for (const char* p : kPasses) std::printf(" %10s", p);
+    std::printf(" %10s   (ms, median)\n", "frame");
+}
+
+// Log-log plot of occlusion time against disks, hierarchy and brute force.
+void writePlot(const std::string& path, const std::vector<nlohmann::json>& points, const std::string& device) {
+    const double w = 640, h = 420, left = 70, right = 20, top = 40, bottom = 50;
+    double xmin = 1e30, xmax = 0, ymin = 1e30, ymax = 0;
+    auto occlusion = [](const nlohmann::json& r) {
+        double v = 0;
+        for (const char* p : {"occlusion1", "occlusion2"})
+            if (r["passes_ms"].contains(p)) v += r["passes_ms"][p]["median"].get<double>();
+        return std::max(v, 1e-3);
+    };
+    for (const auto& r : points) {
+        xmin = std::min(xmin, r["disks"].get<double>());
+        xmax = std::max(xmax, r["disks"].get<double>());
+        ymin = std::min(ymin, occlusion(r));
+        ymax = std::max(ymax, occlusion(r));
+    }
+    const double lx0 = std::floor(std::log10(xmin)), lx1 = std::ceil(std::log10(xmax));
+    const double ly0 = std::floor(std::log10(ymin)), ly1 = std::ceil(std::log10(ymax));
+    auto X = [&](double x) { return left + (std::log10(x) - lx0) / std::max(lx1 - lx0, 1.0) * (w - left - right); };
+    auto Y = [&](double y) { return h - bottom - (std::log10(y) - ly0) / std::max(ly1 - ly0, 1.0) * (h - top - bottom); };
+    std::ofstream f(path);
+    f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h << "' font-family='sans-serif' font-size='12'>\n";
+    f << "<rect width='100%' height='100%' fill='white'/>\n";
+    f << "<text x='" << left << "' y='22' font-size='14'>occlusion time per frame against disks (" << device << ")</text>\n";
+    for (double e = lx0; e <= lx1; ++e)
+        f << "<line x1='" << X(std::pow(10, e)) << "' y1='" << top << "' x2='" << X(std::pow(10, e)) << "' y2='" << h - bottom
+          << "' stroke='#ddd'/><text x='" << X(std::pow(10, e)) - 12 << "' y='" << h - bottom + 16 << "'>1e" << int(e) << "</text>\n";
+    for (double e = ly0; e <= ly1; ++e)
+        f << "<line x1='" << left << "' y1='" << Y(std::pow(10, e)) << "' x2='" << w - right << "' y2='" << Y(std::pow(10, e))
+          << "' stroke='#ddd'/><text x='8' y='" << Y(std::pow(10, e)) + 4 << "'>1e" << int(e) << " ms</text>\n";
+    f << "<text x='" << (w / 2) << "' y='" << h - 12 << "'>disks</text>\n";
+    const char* colors[2] = {"#1f77b4", "#d62728"};
+    for (int brute = 0; brute < 2; ++brute) {
+        std::vector<std::pair<double, double>> xy;
+        for (const auto& r : points)
+            if (r["brute"].get<bool>() == bool(brute)) xy.emplace_back(r["disks"].get<double>(), occlusion(r));
+        std::sort(xy.begin(), xy.end());
+        if (xy.empty()) continue;
+        f << "<polyline fill='none' stroke='" << colors[brute] << "' stroke-width='2' points='";
+        for (const auto& [x, y] : xy) f << X(x) << "," << Y(y) << " ";
+        f << "'/>\n";
+        for (const auto& [x, y] : xy) f << "<circle cx='" << X(x) << "' cy='" << Y(y) << "' r='3' fill='" << colors[brute] << "'/>\n";
+        f << "<text x='" << w - right - 150 << "' y='" << top + 16 + 16 * brute << "' fill='" << colors[brute] << "'>"
+          << (brute ? "brute force (every disk)" : "hierarchy walk") << "</text>\n";
+    }
+    f << "</svg>\n";
+    if (!f) throw InputError(path + ": cannot write the plot");
+}
+
+int run(const Options& o) {
+    if (o.frames < 1 || o.warmup < 0) throw InputError("--frames must be >= 1 and --warmup >= 0");
+    gpu::ContextOptions co;
+    co.device = o.device;
+    co.validate = o.validate;
+    gpu::Context context(co);
+    const bool cpuDevice = context.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    Timing timing = Timing::GpuTimestamps;
+    if (o.timing == "isolated" || (o.timing == "auto" && cpuDevice)) timing = Timing::Isolated;
+    else if (o.timing != "timestamps" && o.timing != "auto")
+        throw InputError("--timing " + o.timing + ": expected auto, timestamps or isolated");
+
+    const std::string name = o.model.empty() ? "builtin:" + (o.scene.empty() ? builtinSceneNames().front() : o.scene) : o.model;
+    const Scene scene = o.model.empty() ? builtinScene(o.scene.empty() ? builtinSceneNames().front() : o.scene) : loadGltf(o.model);
+    std::vector<nlohmann::json> points;
+    printHeader();
+    if (!o.sweep) {
+        points.push_back(measure(context, scene, name, o.subdiv, o, false, timing));
+        printRow(points.back());
+        if (o.brute) {
+            points.push_back(measure(context, scene, name, o.subdiv, o, true, timing));
+            printRow(points.back());
+            const double tree = points[0]["passes_ms"]["occlusion1"]["median"].get<double>();
+            const double brute = points[1]["passes_ms"]["occlusion1"]["median"].get<double>();
+            std::printf("occlusion: hierarchy %.2f ms, brute force %.2f ms: %.1fx faster\n", tree, brute, brute / tree);
+        }
+    } else {
+        // Subdivision levels of the scene while the disks stay under --sweep-max; brute force
+        // beside them while it stays under --brute-max.
+        const Cage cage = buildCage(scene);
+        for (int level = 0; level <= 6; ++level) {
+            const size_t disks = buildRefinement(cage, level).vertexCount();
+            if (disks > o.sweepMax) break;
+            points.push_back(measure(context, scene, name, level, o, false, timing));
+            printRow(points.back());
+            if (disks <= o.bruteMax) {
+                try {
+                    points.push_back(measure(context, scene, name, level, o, true, timing));
+                    printRow(points.back());
+                } catch (const DeviceError& e) {
+                    std::fprintf(stderr, "brute force at %zu disks skipped: %s\n", disks, e.what());
+                }
+            }
+        }
+    }
+    if (o.validate && context.validationMessageCount() > 0) {
+        std::fprintf(stderr, "error: %u Vulkan validation message(s) reported\n", context.validationMessageCount());
+        return tool::kValidation;
+    }
+    if (!o.json.empty()) {
+        // One configuration: its measurement at the top level (with the brute-force baseline inside);
+        // a sweep: every point.
+        nlohmann::json out;
+        if (o.sweep) {
+            out = {{"device", context.deviceName()}, {"points", points}};
+        } else {
+            out = points[0];
+            if (points.size() > 1) out["brute_force"] = points[1];
+        }
+        std::ofstream f(o.json);
+        f << out.dump(2) << "\n";
+        if (!f) throw InputError(o.json + ": cannot write the JSON report");
+    }
+    if (!o.plot.empty()) writePlot(o.plot, points, context.deviceName());
+    return tool::kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Options o;
+    CLI::App app{"dao-bench: per-pass timings of the dynamic ambient occlusion pipeline.\n"
+                 "Without MODEL it times a built-in scene."};
+    app.add_option("model", o.model, "glTF 2.0 model (.gltf or .glb)");
+    app.add_option("--scene", o.scene, "built-in scene when no MODEL (tube, sphere-plane, ball-bowl, hand)");
+    app.add_option("--subdiv", o.subdiv, "refinement level")->capture_default_str();
+    app.add_option("--frames", o.frames, "measured frames")->capture_default_str();
+    app.add_option("--warmup", o.warmup, "frames rendered before measuring")->capture_default_str();
+    app.add_option("--passes", o.passes, "occlusion passes, 1 or 2")->capture_default_str()->check(CLI::Range(1, 2));
+    app.add_option("--kernel", o.kernel, "formfactor | bunnell")->capture_default_str();
+    app.add_option("--facing", o.facing, "auto | back | front | both")->capture_default_str();
+    app.add_flag("--brute", o.brute, "also time the O(n^2) brute force in the same run");
+    app.add_flag("--sweep", o.sweep, "time every subdivision level up to --sweep-max disks (brute force up to --brute-max)");
+    app.add_option("--sweep-max", o.sweepMax, "largest disk count of the sweep")->capture_default_str();
+    app.add_option("--brute-max", o.bruteMax, "largest disk count timed with brute force in a sweep")->capture_default_str();
+    app.add_option("--timing", o.timing,
+                   "auto (isolated on CPU devices, whose timestamps miss compute work) | timestamps | isolated")
+        ->capture_default_str();
+    app.add_option("--json", o.json, "write the measurements as JSON");
+    app.add_option("--plot", o.plot, "write a log-log SVG plot of occlusion time against disks");
+    app.add_option("--device", o.device, "Vulkan device: index or name substring");
+    app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::Success& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "error: %s (see --help)\n", e.what());
+        return tool::kUsage;
+    }
+    return tool::run([&] { return run(o); });
+}
