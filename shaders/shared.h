@@ -178,8 +178,9 @@ DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
     float side = dot(faceNormal, p - center);  // > 0: the receiver is in front of the polygon
     if (facing == DAO_FACING_FRONT && side <= 0.0f) return vec4(0.0f);
     if (facing == DAO_FACING_BACK && side >= 0.0f) return vec4(0.0f);
-    // Clip against the receiver's tangent plane (Sutherland-Hodgman): at most count + 1 vertices.
-    vec3 c[5];
+    // Clip against the receiver's tangent plane (Sutherland-Hodgman): a triangle gives at most 4
+    // vertices, a non-planar quad whose corners alternate above and below the plane 6.
+    vec3 c[6];
     uint m = 0u;
     for (uint i = 0u; i < count; ++i) {
         vec3 a = q[i] - p;

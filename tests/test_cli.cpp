@@ -120,6 +120,31 @@ TEST(RenderTool, UnknownDeviceExitsThree) {
     EXPECT_EQ(err.rfind("error: ", 0), 0u) << err;
 }
 
+TEST(RenderTool, FailureMidRunLeavesNoFilesOrFolders) {
+    // The JSON's folder cannot be created (a file is in the way): nothing of the run may remain.
+    const fs::path root = temp("midrun");
+    fs::remove_all(root);
+    fs::create_directories(root);
+    std::ofstream(root / "blocker") << "a file, not a folder";
+    std::string err;
+    EXPECT_EQ(runRender("--size 32x32 --subdiv 0 --out " + (root / "new/sub/frame.png").string() + " --json " +
+                            (root / "blocker/report.json").string(),
+                        &err),
+              1);
+    EXPECT_EQ(err.rfind("error: ", 0), 0u) << err;
+    EXPECT_FALSE(fs::exists(root / "new")) << "created folders are removed again";
+    // A sequence whose second frame cannot be written (a folder in the way): the error starts its
+    // own line after the progress line, and the first frame is removed again.
+    const fs::path seq = root / "seq";
+    fs::create_directories(seq / "frame_0001.png");
+    EXPECT_EQ(runRender("--frames 3 --size 32x32 --subdiv 0 --out " + seq.string(), &err), 1);
+    const std::string lastLine = err.substr(err.rfind('\n', err.size() - 2) + 1);
+    EXPECT_EQ(lastLine.rfind("error: ", 0), 0u) << err;
+    EXPECT_FALSE(fs::exists(seq / "frame_0000.png"));
+    EXPECT_FALSE(fs::exists(seq / "contact_sheet.png"));
+    fs::remove_all(root);
+}
+
 TEST(RenderTool, SequenceWritesFramesAndContactSheet) {
     const std::string dir = temp("sequence");
     fs::remove_all(dir);
@@ -131,7 +156,8 @@ TEST(RenderTool, SequenceWritesFramesAndContactSheet) {
 TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
     std::vector<std::pair<std::string, Scene>> scenes;
     scenes.emplace_back("", builtinScene());
-    for (const char* name : {"RiggedSimple", "RiggedFigure", "CesiumMan", "Fox", "SimpleSkin", "RecursiveSkeletons"}) {
+    for (const char* name : {"RiggedSimple", "RiggedFigure", "CesiumMan", "Fox", "SimpleSkin", "RecursiveSkeletons",
+                             "BrainStem"}) {
         const std::string path = test::sharedModel(name);
         if (path.empty()) {
             std::printf("skipping %s: not in %s\n", name, test::modelsDir().c_str());
@@ -144,16 +170,19 @@ TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
         const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
         const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
         const Cage cage = buildCage(scene);
-        for (float f : {0.0f, 0.5f}) {
+        // BrainStem (34k cage vertices) once, at levels 0 and 1, with the cheapest occlusion settings.
+        const bool big = cage.vertices.size() > 20000;
+        const std::string cheap = big ? " --threshold 1 --near-field 0 --bins 0" : "";
+        for (float f : big ? std::vector<float>{0.3f} : std::vector<float>{0.0f, 0.5f}) {
             const float t = start + f * (end - start);
             SCOPED_TRACE((path.empty() ? "builtin" : path) + " t=" + std::to_string(t));
             const std::vector<glm::vec3> file = posedFileVertices(scene, animation, t);
             const float diag = test::diagonal(file);
             const std::vector<glm::vec3> cagePosed = skinCage(cage, scenePalette(scene, cage, poseNodes(scene, animation, t)));
-            for (int level : {0, 1, 2}) {
+            for (int level : big ? std::vector<int>{0, 1} : std::vector<int>{0, 1, 2}) {
                 const std::string ply = temp("export.ply");
                 ASSERT_EQ(runRender("\"" + path + "\" --validate --size 32x32 --time " + std::to_string(t) +
-                                    " --subdiv " + std::to_string(level) + " --out " + temp("export.png") +
+                                    " --subdiv " + std::to_string(level) + cheap + " --out " + temp("export.png") +
                                     " --export-ply " + ply),
                           0);
                 const std::vector<glm::vec3> exported = plyPositions(readPly(ply));

@@ -117,3 +117,19 @@ TEST_F(GpuOcclusion, TwoRunsOfTheSameFrameAreIdentical) {
     EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(shader::Occlusion)));
     EXPECT_EQ(pa, renderer.pixels());
 }
+
+TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
+    // Catmull-Clark level 2 of curled fingers: skewed quads, contact, the near field everywhere.
+    const SceneSetup s = makeSetup(builtinScene("hand"), 2);
+    Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    const OcclusionSettings settings;
+    renderer.render(inputs(s, 1.5f, settings));
+    const std::vector<shader::Disk> disks = renderer.disks();
+    Hierarchy cpu = s.hierarchy;
+    const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings);
+    const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
+    float worst = 0.0f;
+    for (size_t v = 0; v < disks.size(); ++v)
+        worst = std::max(worst, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
+    EXPECT_LE(worst, 1e-4f);
+}

@@ -191,7 +191,14 @@ TEST(Passes, PassTwoUsesEachEmittersOwnPassOneValue) {
         disk({0, 1.2f, 0}, {0, 1, 0}, 2.0f),     // 2: the lid over A (open sky above it)
         disk({1.5f, 0.8f, 0}, {1, 0, 0}, 0.3f),  // 3: B, shadowing R from the side (open sky)
     };
+    // Bystanders far below everyone's horizon: they cast nothing here, but they make the hierarchy
+    // cluster and permute its leaves, so a leaf index is not the receiver's vertex index.
+    for (int i = 0; i < 40; ++i) disks.push_back(disk({-5.0f + 0.25f * i, -50.0f, 3.0f * (i % 3)}, {0, -1, 0}, 0.01f));
     Hierarchy h = buildHierarchy(disks);
+    ASSERT_GE(h.levels.size(), 2u);
+    bool permuted = false;
+    for (size_t v = 0; v < disks.size(); ++v) permuted |= h.leafOfVertex[v] != v;
+    ASSERT_TRUE(permuted) << "the test needs leaves in another order than the vertices";
     OcclusionSettings s;
     s.brute = true;
     s.facing = Facing::Back;
@@ -203,7 +210,7 @@ TEST(Passes, PassTwoUsesEachEmittersOwnPassOneValue) {
     refitAccessibility(h, p1);
     const std::vector<shader::Occlusion> p2 = occlusionPass(h, noFaces, disks, s, 2);
     float expected = 0.0f;
-    for (size_t e = 1; e < disks.size(); ++e) {
+    for (size_t e = 1; e < 4; ++e) {
         const float S = shadowSum(disks[0], {disks[e]}, s.kernel, s.facing);
         expected += p1[e].bentAccessibility.w * S;
     }

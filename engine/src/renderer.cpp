@@ -199,8 +199,10 @@ void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
     push.vertexCount = refinedCount_;
     shade_->record(cmd, push);
     target_.endRenderingAndCopy(cmd);
-    // Later readbacks of the compute results copy these buffers: make the writes visible to transfers.
-    gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT);
+    // Later readbacks of the compute results copy these buffers or, when they are mapped, read them
+    // directly: make the writes visible to transfers and to the host.
+    gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_HOST_BIT,
+                       VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_HOST_READ_BIT);
     recorder.end();
 }
 

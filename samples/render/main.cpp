@@ -34,7 +34,7 @@ struct Options {
     OcclusionSettings occlusion;
     HierarchySettings hierarchy;
     uint32_t clusterLevel = 2, referenceRays = 0;
-    bool ground = false, validate = false, listDevices = false, isolate = false;
+    bool ground = false, validate = false, listDevices = false, isolate = false, timeGiven = false;
 };
 
 uint32_t modeOf(const std::string& m) {
@@ -55,22 +55,41 @@ double median(std::vector<double> v) {
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 void writeJson(const std::string& path, const nlohmann::json& report) {
+    const std::string partial = path + ".partial";
+    bool ok;
     {
-        std::ofstream f(path + ".partial");
+        std::ofstream f(partial);
         f << report.dump(2) << "\n";
-        if (!f) throw InputError(path + ": cannot write the JSON report");
+        ok = bool(f);
     }
-    if (std::rename((path + ".partial").c_str(), path.c_str()) != 0) throw InputError(path + ": cannot write the JSON report");
+    if (!ok || std::rename(partial.c_str(), path.c_str()) != 0) {
+        removeFile(partial);
+        throw InputError(path + ": cannot write the JSON report");
+    }
 }
 
-int render(Options o, std::vector<std::string>& written) {
+// Creates the folders of `dir` that do not exist yet, remembering them (outermost first) so a
+// failed run can remove them again.
+void createDirectories(const fs::path& dir, std::vector<std::string>& created) {
+    if (dir.empty() || fs::exists(dir)) return;
+    createDirectories(dir.parent_path(), created);
+    std::error_code ec;
+    if (!fs::create_directory(dir, ec) && !fs::is_directory(dir))
+        throw InputError(dir.string() + ": cannot create the folder (" + ec.message() + ")");
+    created.push_back(dir.string());
+}
+
+int render(Options o, std::vector<std::string>& written, std::vector<std::string>& folders) {
     uint32_t width = 0, height = 0;
     tool::parseSize(o.size, width, height);
     const uint32_t mode = modeOf(o.mode);
     o.occlusion.kernel = parseKernel(o.kernel);
     o.occlusion.facing = parseFacing(o.facing);
     if (o.frames < 0) throw InputError("--frames must be >= 0");
-    if (o.frames > 0 && !(o.fps > 0.0f)) throw InputError("--fps must be > 0");
+    if (o.frames > 0 && !(o.fps >= 1e-3f && o.fps <= 1e4f)) throw InputError("--fps must be in [0.001, 10000]");
+    if (o.frames > 100000) throw InputError("--frames must be at most 100000");
+    if (o.timeGiven && !(o.time >= 0.0f && o.time < 1e7f)) throw InputError("--time must be >= 0 seconds");
+    if (!(o.occlusion.nearField >= 0.0f && o.occlusion.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.occlusion.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     if (!(o.occlusion.blend >= 0.0f && o.occlusion.blend <= 1.0f)) throw InputError("--blend must be in [0, 1]");
     if (!o.model.empty() && !o.scene.empty()) throw InputError("give a MODEL or --scene, not both");
@@ -96,7 +115,7 @@ int render(Options o, std::vector<std::string>& written) {
     if (o.frames > 0)
         for (int i = 0; i < o.frames; ++i) times.push_back(start + float(i) / o.fps);
     else
-        times.push_back(o.time >= 0.0f ? o.time : start);
+        times.push_back(o.timeGiven ? o.time : start);
     const bool sequence = o.frames > 0;
     const std::string out = !o.out.empty() ? o.out : (sequence ? "out" : "out/frame.png");
 
@@ -109,9 +128,13 @@ int render(Options o, std::vector<std::string>& written) {
 
     std::map<std::string, std::vector<double>> passMs;
     std::vector<std::vector<uint8_t>> frames;
+    const uint32_t columns = static_cast<uint32_t>(std::ceil(std::sqrt(double(times.size()))));
+    const uint32_t thumbFactor = std::max(1u, (columns * width + 4095) / 4096);
+    const uint32_t thumbWidth = std::max(1u, width / thumbFactor), thumbHeight = std::max(1u, height / thumbFactor);
     nlohmann::json report;
-    if (sequence) fs::create_directories(out);
-    else if (fs::path(out).has_parent_path()) fs::create_directories(fs::path(out).parent_path());
+    createDirectories(sequence ? fs::path(out) : fs::path(out).parent_path(), folders);
+    if (!o.ply.empty()) createDirectories(fs::path(o.ply).parent_path(), folders);
+    if (!o.json.empty()) createDirectories(fs::path(o.json).parent_path(), folders);
     for (size_t i = 0; i < times.size(); ++i) {
         FrameInputs in;
         in.palette = scenePalette(scene, cage, poseNodes(scene, animation, times[i]));
@@ -121,6 +144,7 @@ int render(Options o, std::vector<std::string>& written) {
         in.clusterLevel = o.clusterLevel;
         t0 = Clock::now();
         renderer.render(in, o.isolate ? Timing::Isolated : Timing::GpuTimestamps);
+        renderer.checkWalksComplete();
         passMs["wall"].push_back(msSince(t0));
         double frameMs = 0.0;
         for (const auto& s : renderer.passTimes()) {
@@ -134,13 +158,16 @@ int render(Options o, std::vector<std::string>& written) {
             char name[32];
             std::snprintf(name, sizeof name, "frame_%04zu.png", i);
             path = (fs::path(out) / name).string();
-            std::fprintf(stderr, "\rframe %zu/%zu", i + 1, times.size());
+            tool::progress("frame " + std::to_string(i + 1) + "/" + std::to_string(times.size()));
         }
         writePng(path, width, height, pixels);
         written.push_back(path);
-        if (sequence) frames.push_back(std::move(pixels));
+        if (sequence) {
+            // Thumbnails for the contact sheet, small enough that the sheet stays within 4096 px wide.
+            uint32_t tw = 0, th = 0;
+            frames.push_back(downscaleImage(pixels, width, height, thumbFactor, tw, th));
+        }
         if (i > 0) continue;
-        renderer.checkWalksComplete();
         const std::vector<uint32_t> evaluations = renderer.evaluations();
         double evaluationSum = 0.0;
         for (uint32_t c : evaluations) evaluationSum += c;
@@ -163,10 +190,10 @@ int render(Options o, std::vector<std::string>& written) {
         if (o.referenceRays > 0) {
             ReferenceOptions ro;
             ro.rays = o.referenceRays;
-            ro.progress = [](float f) { std::fprintf(stderr, "\rreference %3d%%", int(100.0f * f)); };
+            ro.progress = [](float f) { tool::progress("reference " + std::to_string(int(100.0f * f)) + "%"); };
             t0 = Clock::now();
             const std::vector<float> truth = rayTracedAccessibility(mesh.positions, mesh.normals, refinement.triangles, ro);
-            std::fprintf(stderr, "\n");
+            tool::endProgress();
             const AccessibilityError e = compareAccessibility(mesh.accessibility, truth);
             report["reference"] = {{"rays", o.referenceRays}, {"mae", e.mae}, {"p95", e.p95}, {"bias", e.bias},
                                    {"max", e.max}, {"vertices", e.count}, {"seconds", msSince(t0) / 1000.0}};
@@ -175,10 +202,9 @@ int render(Options o, std::vector<std::string>& written) {
         }
     }
     if (sequence) {
-        std::fprintf(stderr, "\n");
+        tool::endProgress();
         uint32_t sw = 0, sh = 0;
-        const uint32_t columns = static_cast<uint32_t>(std::ceil(std::sqrt(double(frames.size()))));
-        const std::vector<uint8_t> sheet = tileImages(frames, width, height, columns, sw, sh);
+        const std::vector<uint8_t> sheet = tileImages(frames, thumbWidth, thumbHeight, columns, sw, sh);
         const std::string sheetPath = (fs::path(out) / "contact_sheet.png").string();
         writePng(sheetPath, sw, sh, sheet);
         written.push_back(sheetPath);
@@ -275,7 +301,15 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "error: %s (see --help)\n", e.what());
         return tool::kUsage;
     }
-    std::vector<std::string> written;
+    o.timeGiven = app.get_option("--time")->count() > 0;
+    std::vector<std::string> written, folders;
+    auto removeOutputs = [&] {
+        for (const std::string& f : written) removeFile(f);
+        for (auto it = folders.rbegin(); it != folders.rend(); ++it) {
+            std::error_code ec;
+            fs::remove(*it, ec);  // only removes a folder that is empty again
+        }
+    };
     return tool::run(
         [&] {
             if (o.listDevices) {
@@ -283,12 +317,9 @@ int main(int argc, char** argv) {
                 for (size_t i = 0; i < names.size(); ++i) std::printf("%zu: %s\n", i, names[i].c_str());
                 return int(tool::kOk);
             }
-            const int code = render(o, written);
-            if (code != tool::kOk)
-                for (const std::string& f : written) removeFile(f);
+            const int code = render(o, written, folders);
+            if (code != tool::kOk) removeOutputs();
             return code;
         },
-        [&] {
-            for (const std::string& f : written) removeFile(f);
-        });
+        removeOutputs);
 }

@@ -81,6 +81,7 @@ enum class MemoryUse {
     Device,    ///< device-local; filled with upload() through a staging buffer when not mappable
     Upload,    ///< host-visible, coherent, persistently mapped (per-frame CPU data)
     Readback,  ///< host-visible, cached if possible, persistently mapped
+    Staging,   ///< host-visible and coherent, never the small device-local BAR heap
 };
 
 /// A buffer with its own memory allocation. Move-only; frees itself.
@@ -140,6 +141,7 @@ public:
 
 private:
     Context& context_;
+    std::vector<VkDescriptorSet> sets_;  ///< freed with the pipeline
 };
 
 VkShaderModule createShaderModule(Context& context, const uint32_t* spirv, size_t bytes);

@@ -13,6 +13,11 @@ namespace dao {
 /// RGBA8 pixels, rows top to bottom. Throws InputError when the file cannot be written.
 void writePng(const std::string& path, uint32_t width, uint32_t height, const std::vector<uint8_t>& rgba);
 
+/// Box-filters an RGBA8 image down by an integer factor (>= 1); the result is width / factor by
+/// height / factor (at least 1x1).
+std::vector<uint8_t> downscaleImage(const std::vector<uint8_t>& rgba, uint32_t width, uint32_t height,
+                                    uint32_t factor, uint32_t& outWidth, uint32_t& outHeight);
+
 /// Tiles equally sized RGBA8 frames into one image, `columns` per row (a contact sheet).
 std::vector<uint8_t> tileImages(const std::vector<std::vector<uint8_t>>& frames, uint32_t width, uint32_t height,
                                 uint32_t columns, uint32_t& sheetWidth, uint32_t& sheetHeight);

@@ -21,6 +21,11 @@ enum ExitCode { kOk = 0, kBadInput = 1, kUsage = 2, kNoDevice = 3, kValidation =
 /// removes partial outputs).
 int run(const std::function<int()>& body, const std::function<void()>& cleanup = {});
 
+/// Rewrites the terminal's progress line on stderr ("\rframe 3/24"); endProgress() ends it with a
+/// newline. run() ends an open progress line before it prints an error, so "error:" starts a line.
+void progress(const std::string& line);
+void endProgress();
+
 /// The model at `path`, or the built-in animated sample when path is empty.
 Scene loadScene(const std::string& path);
 

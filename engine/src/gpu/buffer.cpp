@@ -30,6 +30,9 @@ Buffer::Buffer(Context& context, VkDeviceSize size, VkBufferUsageFlags usage, Me
         case MemoryUse::Readback:
             type = context.findMemoryType(req.memoryTypeBits, hostVisible | VK_MEMORY_PROPERTY_HOST_CACHED_BIT);
             break;
+        case MemoryUse::Staging:
+            type = context.findMemoryType(req.memoryTypeBits, hostVisible);
+            break;
     }
     if (type < 0) type = context.findMemoryType(req.memoryTypeBits, use == MemoryUse::Device ? 0 : hostVisible);
     if (type < 0) {
@@ -84,11 +87,14 @@ void Buffer::upload(const void* data, VkDeviceSize bytes) {
         std::memcpy(mapped_, data, bytes);
         return;
     }
-    Buffer staging(*context_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Upload);
+    Buffer staging(*context_, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUse::Staging);
     std::memcpy(staging.mapped(), data, bytes);
     context_->submitAndWait([&](VkCommandBuffer cmd) {
         VkBufferCopy region{0, 0, bytes};
         vkCmdCopyBuffer(cmd, staging.handle(), buffer_, 1, &region);
+        // Later submissions read the data in any stage (compute, vertex, index input).
+        memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_MEMORY_READ_BIT);
     });
 }
 
@@ -107,6 +113,8 @@ void Buffer::download(void* data, VkDeviceSize bytes) {
     context_->submitAndWait([&](VkCommandBuffer cmd) {
         VkBufferCopy region{0, 0, bytes};
         vkCmdCopyBuffer(cmd, buffer_, staging.handle(), 1, &region);
+        memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_HOST_BIT,
+                      VK_ACCESS_2_HOST_READ_BIT);
     });
     staging.download(data, bytes);
 }

@@ -32,6 +32,8 @@ const char* resultName(VkResult result) {
         DAO_CASE(VK_ERROR_FORMAT_NOT_SUPPORTED)
         DAO_CASE(VK_ERROR_SURFACE_LOST_KHR)
         DAO_CASE(VK_ERROR_OUT_OF_DATE_KHR)
+        DAO_CASE(VK_ERROR_OUT_OF_POOL_MEMORY)
+        DAO_CASE(VK_ERROR_FRAGMENTED_POOL)
         DAO_CASE(VK_SUBOPTIMAL_KHR)
 #undef DAO_CASE
         default:
@@ -129,7 +131,7 @@ VkPhysicalDevice selectDevice(VkInstance instance, const std::string& spec) {
     if (!spec.empty()) {
         bool numeric = std::all_of(spec.begin(), spec.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
         if (numeric) {
-            unsigned long index = std::stoul(spec);
+            const unsigned long index = spec.size() > 9 ? ~0ul : std::stoul(spec);
             if (index >= devices.size())
                 throw DeviceError("--device " + spec + ": only " + std::to_string(devices.size()) + " Vulkan device(s)");
             return devices[index];

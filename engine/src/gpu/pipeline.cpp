@@ -70,6 +70,8 @@ ComputePipeline::ComputePipeline(Context& context, const uint32_t* spirv, size_t
 }
 
 ComputePipeline::~ComputePipeline() {
+    if (!sets_.empty())
+        vkFreeDescriptorSets(context_.device, context_.descriptorPool, static_cast<uint32_t>(sets_.size()), sets_.data());
     vkDestroyPipeline(context_.device, pipeline, nullptr);
     vkDestroyPipelineLayout(context_.device, layout, nullptr);
     vkDestroyDescriptorSetLayout(context_.device, setLayout, nullptr);
@@ -77,6 +79,7 @@ ComputePipeline::~ComputePipeline() {
 
 VkDescriptorSet ComputePipeline::makeSet(const std::vector<const Buffer*>& buffers) {
     VkDescriptorSet set = context_.allocateDescriptorSet(setLayout);
+    sets_.push_back(set);
     writeStorageSet(context_, set, buffers);
     return set;
 }

@@ -24,6 +24,24 @@ void writePng(const std::string& path, uint32_t width, uint32_t height, const st
     }
 }
 
+std::vector<uint8_t> downscaleImage(const std::vector<uint8_t>& rgba, uint32_t width, uint32_t height,
+                                    uint32_t factor, uint32_t& outWidth, uint32_t& outHeight) {
+    factor = std::max(1u, factor);
+    outWidth = std::max(1u, width / factor);
+    outHeight = std::max(1u, height / factor);
+    std::vector<uint8_t> out(size_t(outWidth) * outHeight * 4);
+    for (uint32_t y = 0; y < outHeight; ++y)
+        for (uint32_t x = 0; x < outWidth; ++x)
+            for (uint32_t c = 0; c < 4; ++c) {
+                uint32_t sum = 0, count = 0;
+                for (uint32_t dy = 0; dy < factor && y * factor + dy < height; ++dy)
+                    for (uint32_t dx = 0; dx < factor && x * factor + dx < width; ++dx, ++count)
+                        sum += rgba[(size_t(y * factor + dy) * width + x * factor + dx) * 4 + c];
+                out[(size_t(y) * outWidth + x) * 4 + c] = uint8_t(count ? sum / count : 0);
+            }
+    return out;
+}
+
 std::vector<uint8_t> tileImages(const std::vector<std::vector<uint8_t>>& frames, uint32_t width, uint32_t height,
                                 uint32_t columns, uint32_t& sheetWidth, uint32_t& sheetHeight) {
     const uint32_t n = static_cast<uint32_t>(frames.size());

@@ -41,16 +41,18 @@ std::vector<std::vector<uint32_t>> groupLevel(const std::vector<BuildNode>& leve
     const uint32_t n = static_cast<uint32_t>(level.size());
     const uint32_t k = std::max(2u, s.childrenPerCluster);
     glm::vec3 lo(INFINITY), hi(-INFINITY);
-    double areaSum = 0.0;
-    for (const BuildNode& b : level) {
-        lo = glm::min(lo, b.position);
-        hi = glm::max(hi, b.position);
-        areaSum += b.area;
+    std::vector<float> areas(n);
+    for (uint32_t i = 0; i < n; ++i) {
+        lo = glm::min(lo, level[i].position);
+        hi = glm::max(hi, level[i].position);
+        areas[i] = level[i].area;
     }
     const float extent = std::max(glm::length(hi - lo), 1e-20f);
-    // A cell holds about k nodes of a surface: side sqrt(k * mean area), limited so that the grid
-    // has at most 2^20 cells per axis.
-    const float cell = std::max(float(std::sqrt(k * areaSum / std::max(n, 1u))), extent * 1e-6f);
+    // A cell holds about k nodes of a surface: side sqrt(k * typical area). The median, not the
+    // mean: one huge disk (a coarse floor) must not put most nodes into one cell. Limited so that
+    // the grid has at most about 1e6 cells per axis.
+    std::nth_element(areas.begin(), areas.begin() + n / 2, areas.end());
+    const float cell = std::max(std::sqrt(float(k) * std::max(areas[n / 2], 0.0f)), extent * 1e-6f);
     auto cellOf = [&](glm::vec3 p) { return glm::ivec3(glm::floor((p - lo) / cell)); };
 
     // Nodes sorted by cell; cell -> first index into `sorted`.

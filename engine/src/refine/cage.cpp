@@ -24,6 +24,7 @@ struct PositionKeyHash {
 };
 
 PositionKey keyOf(glm::vec3 p) {
+    p += glm::vec3(0.0f);  // -0.0 + 0.0 = +0.0: a mirrored model's seam at x = 0 welds
     PositionKey k;
     std::memcpy(&k.x, &p.x, 4);
     std::memcpy(&k.y, &p.y, 4);

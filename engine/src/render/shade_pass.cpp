@@ -86,6 +86,7 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& positions, const 
 }
 
 ShadePass::~ShadePass() {
+    if (set_) vkFreeDescriptorSets(context_.device, context_.descriptorPool, 1, &set_);
     vkDestroyPipeline(context_.device, pipeline_, nullptr);
     vkDestroyPipelineLayout(context_.device, layout_, nullptr);
     vkDestroyDescriptorSetLayout(context_.device, setLayout_, nullptr);

@@ -10,8 +10,24 @@
 
 namespace dao::tool {
 
+namespace {
+bool progressOpen = false;
+}
+
+void progress(const std::string& line) {
+    std::fprintf(stderr, "\r%s", line.c_str());
+    std::fflush(stderr);
+    progressOpen = true;
+}
+
+void endProgress() {
+    if (progressOpen) std::fputc('\n', stderr);
+    progressOpen = false;
+}
+
 int run(const std::function<int()>& body, const std::function<void()>& cleanup) {
     auto fail = [&](const char* what, int code) {
+        endProgress();
         if (cleanup) cleanup();
         std::fprintf(stderr, "error: %s\n", what);
         return code;
