@@ -5,7 +5,7 @@ include(GoogleTest)
 # validation and fails on any message (tests/gpu_fixture.h).
 file(GLOB DAO_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(dao_tests ${DAO_TEST_SOURCES})
-target_link_libraries(dao_tests PRIVATE dao_engine TinyGLTF::TinyGLTF ${OSD_CPU_LIBRARY} GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(dao_tests PRIVATE dao_engine TinyGLTF::TinyGLTF ${OSD_CPU_LIBRARY} GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json ${STB_LIBRARY})
 target_include_directories(dao_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${OSD_INCLUDE_DIR})
 target_compile_definitions(dao_tests PRIVATE
   DAO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
