@@ -41,6 +41,9 @@ public:
     std::vector<uint8_t> pixels();
 
     uint32_t width() const { return width_; }
+    /// The colour image; after a frame it is in VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL (the viewer
+    /// blits it to the swapchain; a later frame may overwrite it).
+    VkImage colorImage() const { return images_[0]; }
     uint32_t height() const { return height_; }
 
 private:

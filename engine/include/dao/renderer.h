@@ -51,6 +51,7 @@ public:
     const std::vector<gpu::Timestamps::Scope>& passTimes() const { return passTimes_; }
     /// RGBA8 image of the last frame.
     std::vector<uint8_t> pixels() { return target_.pixels(); }
+    const OffscreenTarget& target() const { return target_; }
     /// Read back the last frame's skinned cage, refined positions and disks.
     std::vector<glm::vec4> skinnedCage();
     std::vector<glm::vec4> refinedPositions();

@@ -80,8 +80,9 @@ OffscreenTarget::~OffscreenTarget() {
 }
 
 void OffscreenTarget::beginRendering(VkCommandBuffer cmd, glm::vec4 clearColor) {
-    // The previous frame's copy (transfer read) must finish before the image is cleared again.
-    imageBarrier(cmd, images_[0], VK_IMAGE_ASPECT_COLOR_BIT, VK_PIPELINE_STAGE_2_COPY_BIT,
+    // The previous frame's copy or a viewer's blit (transfer reads) must finish before the image
+    // is cleared again.
+    imageBarrier(cmd, images_[0], VK_IMAGE_ASPECT_COLOR_BIT, VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT,
                  VK_ACCESS_2_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
                  VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                  VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);

@@ -1,0 +1,362 @@
+// dao-viewer: the animated viewer. A GLFW window shows the renderer's frame with a Dear ImGui
+// panel (model facts, live settings, per-pass times with a history graph). Orbit camera: left drag
+// rotates, right/middle drag pans, wheel zooms, F frames the scene; space plays/pauses; drop a
+// .glb/.gltf on the window to open it. --frames N and --screenshot PATH for scripted use.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <memory>
+
+#define GLFW_INCLUDE_VULKAN
+#include <GLFW/glfw3.h>
+#include <CLI/CLI.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_vulkan.h>
+
+#include "dao/error.h"
+#include "dao/io.h"
+#include "dao/renderer.h"
+#include "dao/tool.h"
+#include "presenter.h"
+
+using namespace dao;
+
+namespace {
+
+struct Options {
+    std::string model, scene, screenshot, device, size = "1280x720", anim;
+    int subdiv = 1, frames = 0;
+    bool validate = false, noVsync = false;
+};
+
+// Everything that depends on the loaded scene and the structural settings; rebuilt on change.
+struct Loaded {
+    std::string name;
+    Scene source;  ///< as loaded
+    Scene drawn;   ///< with the optional ground plane
+    int animation = -1;
+    Cage cage;
+    Refinement refinement;
+    Hierarchy hierarchy;
+    std::unique_ptr<Renderer> renderer;
+    glm::vec3 lo{0.0f}, hi{0.0f};
+};
+
+struct Orbit {
+    glm::vec3 target{0.0f};
+    float distance = 3.0f, yaw = 0.42f, pitch = 0.35f;
+    void frame(glm::vec3 lo, glm::vec3 hi) {
+        target = 0.5f * (lo + hi);
+        distance = std::max(0.5f * glm::length(hi - lo), 1e-3f) / std::sin(glm::radians(20.0f)) * 1.05f;
+        yaw = 0.42f;
+        pitch = 0.35f;
+    }
+    Camera camera(float aspect) const {
+        Camera c;
+        const glm::vec3 dir(std::cos(pitch) * std::sin(yaw), std::sin(pitch), std::cos(pitch) * std::cos(yaw));
+        c.position = target + distance * dir;
+        c.view = glm::lookAt(c.position, target, glm::vec3(0, 1, 0));
+        c.projection = glm::perspectiveRH_ZO(glm::radians(40.0f), aspect, distance * 0.01f, distance * 10.0f);
+        c.projection[1][1] *= -1.0f;
+        return c;
+    }
+};
+
+std::string droppedPath;
+double scrolled = 0.0;
+
+void onDrop(GLFWwindow*, int count, const char** paths) {
+    if (count > 0) droppedPath = paths[0];
+}
+
+void onScroll(GLFWwindow* window, double x, double y) {
+    ImGui_ImplGlfw_ScrollCallback(window, x, y);
+    if (!ImGui::GetIO().WantCaptureMouse) scrolled += y;
+}
+
+void checkVk(VkResult r) {
+    if (r != VK_SUCCESS) throw DeviceError(std::string("Dear ImGui's Vulkan backend: ") + gpu::resultName(r));
+}
+
+void load(Loaded& l, const std::string& model, const std::string& sceneName, const std::string& anim) {
+    l.name = model.empty() ? "builtin:" + (sceneName.empty() ? builtinSceneNames().front() : sceneName) : model;
+    l.source = model.empty() ? builtinScene(sceneName.empty() ? builtinSceneNames().front() : sceneName) : loadGltf(model);
+    l.animation = findAnimation(l.source, anim);
+}
+
+void rebuild(Loaded& l, gpu::Context& context, int subdiv, bool ground, uint32_t width, uint32_t height) {
+    Scene drawn = l.source;
+    if (ground) {
+        glm::vec3 lo, hi;
+        tool::animationBounds(drawn, buildCage(drawn), l.animation, 8, lo, hi);
+        addGroundPlane(drawn, lo, hi);
+    }
+    l.renderer.reset();
+    vkDeviceWaitIdle(context.device);
+    l.drawn = std::move(drawn);
+    l.cage = buildCage(l.drawn);
+    l.refinement = buildRefinement(l.cage, subdiv);
+    l.hierarchy = tool::buildSceneHierarchy(l.drawn, l.cage, l.refinement, l.animation, {});
+    tool::animationBounds(l.drawn, l.cage, l.animation, 16, l.lo, l.hi);
+    l.renderer = std::make_unique<Renderer>(context, l.cage, l.refinement, l.hierarchy, width, height);
+}
+
+int run(const Options& o) {
+    uint32_t width = 0, height = 0;
+    tool::parseSize(o.size, width, height);
+    if (!glfwInit()) throw DeviceError("cannot open a window (no display? run under Xvfb: xvfb-run -a dao-viewer)");
+    struct GlfwGuard {
+        ~GlfwGuard() { glfwTerminate(); }
+    } glfwGuard;
+    if (!glfwVulkanSupported()) throw DeviceError("GLFW finds no Vulkan loader");
+    glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
+    GLFWwindow* window = glfwCreateWindow(int(width), int(height), "dao-viewer", nullptr, nullptr);
+    if (!window) throw DeviceError("cannot create the window");
+
+    uint32_t extensionCount = 0;
+    const char** extensions = glfwGetRequiredInstanceExtensions(&extensionCount);
+    gpu::ContextOptions co;
+    co.device = o.device;
+    co.validate = o.validate;
+    co.instanceExtensions.assign(extensions, extensions + extensionCount);
+    co.deviceExtensions = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
+    gpu::Context context(co);
+    VkSurfaceKHR surface = VK_NULL_HANDLE;
+    gpu::check(glfwCreateWindowSurface(context.instance, window, nullptr, &surface), "glfwCreateWindowSurface");
+    struct SurfaceGuard {
+        VkInstance instance;
+        VkSurfaceKHR surface;
+        ~SurfaceGuard() { vkDestroySurfaceKHR(instance, surface, nullptr); }
+    } surfaceGuard{context.instance, surface};
+    auto presenter = std::make_unique<viewer::Presenter>(context, window, surface, !o.noVsync);
+
+    Loaded l;
+    int subdiv = o.subdiv;
+    bool ground = false;
+    load(l, o.model, o.scene, o.anim);
+    rebuild(l, context, subdiv, ground, width, height);
+    Orbit orbit;
+    orbit.frame(l.lo, l.hi);
+
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGui::GetIO().IniFilename = nullptr;
+    ImGui_ImplGlfw_InitForVulkan(window, true);
+    glfwSetScrollCallback(window, onScroll);
+    glfwSetDropCallback(window, onDrop);
+    ImGui_ImplVulkan_InitInfo ii{};
+    ii.Instance = context.instance;
+    ii.PhysicalDevice = context.physicalDevice;
+    ii.Device = context.device;
+    ii.QueueFamily = context.queueFamily;
+    ii.Queue = context.queue;
+    ii.DescriptorPool = context.descriptorPool;
+    ii.MinImageCount = 2;
+    ii.ImageCount = std::max(2u, presenter->imageCount());
+    ii.MSAASamples = VK_SAMPLE_COUNT_1_BIT;
+    ii.CheckVkResultFn = checkVk;
+    ImGui_ImplVulkan_Init(&ii, presenter->renderPass());
+    context.submitAndWait([](VkCommandBuffer cmd) { ImGui_ImplVulkan_CreateFontsTexture(cmd); });
+    ImGui_ImplVulkan_DestroyFontUploadObjects();
+    struct ImGuiGuard {
+        ~ImGuiGuard() {
+            ImGui_ImplVulkan_Shutdown();
+            ImGui_ImplGlfw_Shutdown();
+            ImGui::DestroyContext();
+        }
+    } imguiGuard;
+
+    OcclusionSettings occlusion;
+    int mode = 0, clusterLevel = 2, kernel = 0, facing = 3;
+    const char* modeNames[] = {"shaded", "normals", "ao", "bent", "clusters"};
+    const char* kernelNames[] = {"formfactor", "bunnell"};
+    const char* facingNames[] = {"front", "back", "both", "auto"};
+    bool playing = true;
+    float time = l.animation >= 0 ? l.drawn.animations[l.animation].start : 0.0f, speed = 1.0f;
+    std::deque<float> history;
+    std::string message;
+    const Timing timing =
+        context.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? Timing::Isolated : Timing::GpuTimestamps;
+    double lastX = 0, lastY = 0;
+    glfwGetCursorPos(window, &lastX, &lastY);
+    auto last = std::chrono::steady_clock::now();
+    int shown = 0;
+    bool rebuildNeeded = false;
+
+    while (!glfwWindowShouldClose(window) && (o.frames == 0 || shown < o.frames)) {
+        glfwPollEvents();
+        int fw = 0, fh = 0;
+        glfwGetFramebufferSize(window, &fw, &fh);
+        if (fw == 0 || fh == 0) {  // minimised: nothing to draw until it comes back
+            glfwWaitEventsTimeout(0.1);
+            continue;
+        }
+        if (!droppedPath.empty()) {
+            try {
+                Loaded next;
+                load(next, droppedPath, "", "");
+                rebuild(next, context, subdiv, ground, width, height);
+                l = std::move(next);
+                orbit.frame(l.lo, l.hi);
+                time = l.animation >= 0 ? l.drawn.animations[l.animation].start : 0.0f;
+                message.clear();
+            } catch (const InputError& e) {
+                message = e.what();
+            }
+            droppedPath.clear();
+        }
+        if (rebuildNeeded) {
+            rebuild(l, context, subdiv, ground, width, height);
+            rebuildNeeded = false;
+        }
+        const auto now = std::chrono::steady_clock::now();
+        const float dt = std::chrono::duration<float>(now - last).count();
+        last = now;
+        if (l.animation >= 0) {
+            const Animation& a = l.drawn.animations[l.animation];
+            if (playing) time += dt * speed;
+            if (time > a.end) time = a.start + std::fmod(time - a.start, std::max(a.end - a.start, 1e-3f));
+        }
+
+        // Orbit camera (ignored while the mouse is over the panel).
+        double x = 0, y = 0;
+        glfwGetCursorPos(window, &x, &y);
+        const ImGuiIO& io = ImGui::GetIO();
+        if (!io.WantCaptureMouse) {
+            const float mx = float(x - lastX), my = float(y - lastY);
+            if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_LEFT) == GLFW_PRESS) {
+                orbit.yaw -= 0.005f * mx;
+                orbit.pitch = glm::clamp(orbit.pitch + 0.005f * my, -1.5f, 1.5f);
+            }
+            if (glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_RIGHT) == GLFW_PRESS ||
+                glfwGetMouseButton(window, GLFW_MOUSE_BUTTON_MIDDLE) == GLFW_PRESS) {
+                const Camera c = orbit.camera(1.0f);
+                const glm::vec3 right(c.view[0][0], c.view[1][0], c.view[2][0]);
+                const glm::vec3 up(c.view[0][1], c.view[1][1], c.view[2][1]);
+                orbit.target += orbit.distance * 0.0015f * (-mx * right + my * up);
+            }
+        }
+        lastX = x;
+        lastY = y;
+        if (scrolled != 0.0) {
+            orbit.distance *= std::pow(0.9f, float(scrolled));
+            scrolled = 0.0;
+        }
+        if (!io.WantCaptureKeyboard) {
+            static bool spaceDown = false, fDown = false;
+            const bool space = glfwGetKey(window, GLFW_KEY_SPACE) == GLFW_PRESS;
+            const bool f = glfwGetKey(window, GLFW_KEY_F) == GLFW_PRESS;
+            if (space && !spaceDown) playing = !playing;
+            if (f && !fDown) orbit.frame(l.lo, l.hi);
+            spaceDown = space;
+            fDown = f;
+        }
+
+        FrameInputs in;
+        in.palette = scenePalette(l.drawn, l.cage, poseNodes(l.drawn, l.animation, time));
+        in.camera = orbit.camera(float(width) / float(height));
+        in.mode = uint32_t(mode);
+        in.occlusion = occlusion;
+        in.occlusion.kernel = Kernel(kernel);
+        in.occlusion.facing = Facing(facing);
+        in.clusterLevel = uint32_t(clusterLevel);
+        l.renderer->render(in, timing);
+        double frameMs = 0.0;
+        for (const auto& s : l.renderer->passTimes()) frameMs += s.milliseconds;
+        history.push_back(float(frameMs));
+        if (history.size() > 120) history.pop_front();
+
+        ImGui_ImplVulkan_NewFrame();
+        ImGui_ImplGlfw_NewFrame();
+        ImGui::NewFrame();
+        ImGui::SetNextWindowPos(ImVec2(10, 10), ImGuiCond_FirstUseEver);
+        ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_FirstUseEver);
+        ImGui::Begin("dao");
+        ImGui::TextWrapped("%s", l.name.c_str());
+        ImGui::Text("meshes %zu  instances %zu  parts %zu", l.drawn.meshes.size(), l.cage.instances.size(), l.cage.parts.size());
+        ImGui::Text("cage %zu  refined %u  disks %u", l.cage.vertices.size(), l.refinement.vertexCount(), l.hierarchy.leafCount());
+        ImGui::Text("nodes %zu  levels %zu", l.hierarchy.nodes.size(), l.hierarchy.levels.size());
+        if (!message.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", message.c_str());
+        if (l.animation >= 0) {
+            const Animation& a = l.drawn.animations[l.animation];
+            if (ImGui::BeginCombo("animation", a.name.empty() ? "(unnamed)" : a.name.c_str())) {
+                for (size_t i = 0; i < l.drawn.animations.size(); ++i)
+                    if (ImGui::Selectable(l.drawn.animations[i].name.c_str(), int(i) == l.animation)) {
+                        l.animation = int(i);
+                        l.source.animations = l.drawn.animations;
+                        time = l.drawn.animations[i].start;
+                    }
+                ImGui::EndCombo();
+            }
+            ImGui::Checkbox("play (space)", &playing);
+            ImGui::SliderFloat("time", &time, a.start, a.end, "%.2f s");
+            ImGui::SliderFloat("speed", &speed, 0.0f, 3.0f);
+        }
+        if (ImGui::SliderInt("subdivision", &subdiv, 0, 4)) rebuildNeeded = true;
+        if (ImGui::Checkbox("ground plane", &ground)) rebuildNeeded = true;
+        ImGui::Combo("mode", &mode, modeNames, 5);
+        if (mode == 4) ImGui::SliderInt("cluster level", &clusterLevel, 0, int(l.hierarchy.levels.size()) - 1);
+        ImGui::SliderInt("passes", &occlusion.passes, 1, 2);
+        if (occlusion.passes == 2) ImGui::SliderFloat("blend", &occlusion.blend, 0.0f, 1.0f);
+        ImGui::Combo("kernel", &kernel, kernelNames, 2);
+        ImGui::Combo("facing", &facing, facingNames, 4);
+        ImGui::SliderFloat("tau", &occlusion.threshold, 1.0f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
+        ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
+        ImGui::Checkbox("direction bins", &occlusion.directional);
+        ImGui::Checkbox("brute force", &occlusion.brute);
+        ImGui::Separator();
+        ImGui::Text("%s timing", timing == Timing::Isolated ? "isolated (CPU device)" : "GPU timestamps");
+        for (const auto& s : l.renderer->passTimes()) ImGui::Text("%-11s %8.2f ms", s.name.c_str(), s.milliseconds);
+        std::vector<float> values(history.begin(), history.end());
+        ImGui::PlotLines("frame ms", values.data(), int(values.size()), 0, nullptr, 0.0f, FLT_MAX, ImVec2(0, 60));
+        ImGui::End();
+        ImGui::Render();
+
+        const VkExtent2D extent{l.renderer->target().width(), l.renderer->target().height()};
+        if (presenter->present(l.renderer->target().colorImage(), extent,
+                               [](VkCommandBuffer cmd) { ImGui_ImplVulkan_RenderDrawData(ImGui::GetDrawData(), cmd); }))
+            ++shown;
+    }
+    vkDeviceWaitIdle(context.device);
+    if (!o.screenshot.empty()) writePng(o.screenshot, width, height, l.renderer->pixels());
+    presenter.reset();
+    l.renderer.reset();
+    if (o.validate && context.validationMessageCount() > 0) {
+        std::fprintf(stderr, "error: %u Vulkan validation message(s) reported\n", context.validationMessageCount());
+        return tool::kValidation;
+    }
+    return tool::kOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    Options o;
+    CLI::App app{"dao-viewer: animated viewer with dynamic ambient occlusion.\n"
+                 "Left drag rotates, right/middle drag pans, wheel zooms, F frames, space plays/pauses;\n"
+                 "drop a .glb/.gltf on the window to open it. Without MODEL it shows a built-in scene."};
+    app.add_option("model", o.model, "glTF 2.0 model (.gltf or .glb)");
+    app.add_option("--scene", o.scene, "built-in scene when no MODEL (tube, sphere-plane, ball-bowl, hand)");
+    app.add_option("--anim", o.anim, "animation by name or index");
+    app.add_option("--subdiv", o.subdiv, "refinement level")->capture_default_str();
+    app.add_option("--size", o.size, "window and render size WxH")->capture_default_str();
+    app.add_option("--frames", o.frames, "exit after N shown frames (0 = run until closed)");
+    app.add_option("--screenshot", o.screenshot, "write the last frame as PNG on exit");
+    app.add_flag("--no-vsync", o.noVsync, "present without waiting for vertical sync");
+    app.add_option("--device", o.device, "Vulkan device: index or name substring");
+    app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::Success& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "error: %s (see --help)\n", e.what());
+        return tool::kUsage;
+    }
+    return tool::run([&] { return run(o); }, [&] {
+        if (!o.screenshot.empty()) removeFile(o.screenshot);
+    });
+}

@@ -1,0 +1,53 @@
+// dao-viewer: the swapchain. Each frame blits the renderer's offscreen image into the next
+// swapchain image (scaled to the window), then draws the UI on top in a render pass, and presents.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include <vulkan/vulkan.h>
+
+#include "dao/gpu.h"
+
+struct GLFWwindow;
+
+namespace dao::viewer {
+
+class Presenter {
+public:
+    Presenter(gpu::Context& context, GLFWwindow* window, VkSurfaceKHR surface, bool vsync);
+    ~Presenter();
+    Presenter(const Presenter&) = delete;
+    Presenter& operator=(const Presenter&) = delete;
+
+    /// Shows `source` (in TRANSFER_SRC_OPTIMAL) with the UI drawn by `drawUi` on top. Returns false
+    /// when nothing was shown: the window is minimised or the swapchain was out of date (it is
+    /// recreated; the next call shows again).
+    bool present(VkImage source, VkExtent2D sourceExtent, const std::function<void(VkCommandBuffer)>& drawUi);
+
+    VkRenderPass renderPass() const { return renderPass_; }
+    uint32_t imageCount() const { return static_cast<uint32_t>(images_.size()); }
+
+private:
+    void create();
+    void destroySwapchain();
+
+    gpu::Context& context_;
+    GLFWwindow* window_;
+    VkSurfaceKHR surface_;
+    bool vsync_;
+    VkSurfaceFormatKHR format_{};
+    VkSwapchainKHR swapchain_ = VK_NULL_HANDLE;
+    VkExtent2D extent_{};
+    std::vector<VkImage> images_;
+    std::vector<VkImageView> views_;
+    std::vector<VkFramebuffer> framebuffers_;
+    VkRenderPass renderPass_ = VK_NULL_HANDLE;
+    VkSemaphore acquired_ = VK_NULL_HANDLE;
+    std::vector<VkSemaphore> rendered_;  ///< one per swapchain image
+    VkFence fence_ = VK_NULL_HANDLE;
+    VkCommandBuffer cmd_ = VK_NULL_HANDLE;
+    bool outOfDate_ = false;
+};
+
+}  // namespace dao::viewer
