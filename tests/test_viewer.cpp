@@ -15,7 +15,7 @@ TEST(Viewer, RunsUnderXvfbAndWritesAScreenshot) {
     const fs::path shot = fs::path(testing::TempDir()) / "viewer_screenshot.png";
     fs::remove(shot);
     const std::string cmd = "timeout 300 xvfb-run -a -s '-screen 0 1024x768x24' " + std::string(DAO_VIEWER_EXE) +
-                            " --validate --frames 6 --size 320x240 --screenshot " + shot.string();
+                            " --validate --exercise-window --frames 8 --size 320x240 --screenshot " + shot.string();
     const int status = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(status));
     ASSERT_EQ(WEXITSTATUS(status), 0);

@@ -29,7 +29,7 @@ namespace {
 struct Options {
     std::string model, scene, screenshot, device, size = "1280x720", anim;
     int subdiv = 1, frames = 0;
-    bool validate = false, noVsync = false;
+    bool validate = false, noVsync = false, exerciseWindow = false;
 };
 
 // Everything that depends on the loaded scene and the structural settings; rebuilt on change.
@@ -187,6 +187,12 @@ int run(const Options& o) {
     bool rebuildNeeded = false;
 
     while (!glfwWindowShouldClose(window) && (o.frames == 0 || shown < o.frames)) {
+        if (o.exerciseWindow) {  // test hook: shrink, grow and iconify the window while running
+            if (shown == 2) glfwSetWindowSize(window, int(width / 2), int(height / 3));
+            if (shown == 3) glfwSetWindowSize(window, int(width + 64), int(height + 32));
+            if (shown == 4) glfwIconifyWindow(window);
+            if (shown == 4) glfwRestoreWindow(window);
+        }
         glfwPollEvents();
         int fw = 0, fh = 0;
         glfwGetFramebufferSize(window, &fw, &fh);
@@ -346,6 +352,7 @@ int main(int argc, char** argv) {
     app.add_option("--frames", o.frames, "exit after N shown frames (0 = run until closed)");
     app.add_option("--screenshot", o.screenshot, "write the last frame as PNG on exit");
     app.add_flag("--no-vsync", o.noVsync, "present without waiting for vertical sync");
+    app.add_flag("--exercise-window", o.exerciseWindow, "test hook: resize and iconify the window during the run");
     app.add_option("--device", o.device, "Vulkan device: index or name substring");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
     try {
