@@ -40,13 +40,16 @@ TEST(BadInput, AssimpCorpusRendersOrIsRefusedCleanly) {
         SCOPED_TRACE(f.string());
         fs::remove(png);
         fs::remove(ply);
-        // timeout guards against hangs; --subdiv 1 exercises OpenSubdiv on whatever loads.
-        const std::string cmd = "timeout 120 " + std::string(DAO_RENDER_EXE) + " \"" + f.string() +
-                                "\" --validate --size 48x48 --subdiv 1 --out " + png.string() + " --export-ply " +
-                                ply.string() + " >/dev/null 2>" + err.string();
+        // timeout guards against hangs; --subdiv 1 exercises OpenSubdiv on whatever loads; the
+        // cheapest occlusion settings keep the large valid models (230k disks) quick on lavapipe.
+        const std::string cmd = "timeout 300 " + std::string(DAO_RENDER_EXE) + " \"" + f.string() +
+                                "\" --validate --size 48x48 --subdiv 1 --threshold 1 --near-field 0 --bins 0 --out " +
+                                png.string() + " --export-ply " + ply.string() + " >/dev/null 2>" + err.string();
         const int status = std::system(cmd.c_str());
         ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal";
         const int code = WEXITSTATUS(status);
+        ASSERT_NE(code, 124) << "timed out (a hang?)";
+        ASSERT_LT(code, 128) << "killed by signal " << code - 128;
         std::ifstream in(err);
         const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
         if (code == 0) {
