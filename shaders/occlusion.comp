@@ -18,6 +18,7 @@ layout(std430, binding = 4) writeonly buffer Evaluations { uint evaluations[]; }
 layout(std430, binding = 5) readonly buffer Faces { uvec4 faces[]; };
 layout(std430, binding = 6) readonly buffer Ranges { AdjacencyRange ranges[]; };
 layout(std430, binding = 7) readonly buffer AdjacentFaces { uint adjacentFaces[]; };
+layout(std430, binding = 8) buffer BruteStates { BruteState states[]; };
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
@@ -80,13 +81,35 @@ void main() {
         nearBins[i] = 0.0;
     }
     if (push.brute != 0u) {
-        uint done = 0u;
-        for (uint i = 0u; i < push.leafCount; ++i) {
+        if ((push.chunkFlags & DAO_CHUNK_FIRST) == 0u) {
+            BruteState st = states[v];
+            bent = st.bentShadow.xyz;
+            shadow = st.bentShadow.w;
+            count = st.countFlags.x;
+            complete = st.countFlags.y == 0u;
+            for (int i = 0; i < DAO_BINS; ++i) {
+                farBins[i] = st.farBins[i / 4][i % 4];
+                nearBins[i] = st.nearBins[i / 4][i % 4];
+            }
+        }
+        uint done = push.emitterBegin;
+        for (uint i = push.emitterBegin; i < push.emitterEnd; ++i) {
             vec3 d = nodes[i].positionArea.xyz - p;
             accumulate(p, n, v, nodes[i], dot(d, d));
             done = i + 1u;
         }
-        complete = done == push.leafCount;
+        complete = complete && done == push.emitterEnd;
+        if ((push.chunkFlags & DAO_CHUNK_LAST) == 0u) {
+            BruteState st;
+            st.bentShadow = vec4(bent, shadow);
+            st.countFlags = uvec4(count, complete ? 0u : 1u, 0u, 0u);
+            for (int i = 0; i < DAO_BINS; ++i) {
+                st.farBins[i / 4][i % 4] = farBins[i];
+                st.nearBins[i / 4][i % 4] = nearBins[i];
+            }
+            states[v] = st;
+            return;
+        }
     } else {
         uint node = push.root;
         while (node != DAO_NO_VERTEX) {

@@ -97,6 +97,14 @@ struct DiskNode {
     uvec4 links;
 };
 
+// Partial sums of one receiver between brute-force chunks.
+struct BruteState {
+    vec4 bentShadow;   // xyz bent normal sum, w shadow
+    uvec4 countFlags;  // x evaluations, y 1 when a chunk was cut short
+    vec4 farBins[4];   // DAO_BINS = 16 floats
+    vec4 nearBins[4];
+};
+
 // Per receiver (refined vertex): xyz bent normal, w accessibility.
 struct Occlusion {
     vec4 bentAccessibility;
@@ -137,7 +145,16 @@ struct OcclusionPush {
     float blend;      // final = blend * pass2 + (1 - blend) * pass1
     float nearField;  // a leaf with d^2 < nearField * area casts through its exact faces (0: never)
     uint directional; // 1: clamp the shadow per direction bin to the bin's share of the hemisphere
+    uint emitterBegin;  // brute force: this dispatch sums emitters [emitterBegin, emitterEnd)
+    uint emitterEnd;
+    uint chunkFlags;    // brute force: DAO_CHUNK_FIRST starts the sums, DAO_CHUNK_LAST finishes them
 };
+
+// Brute force runs as several dispatches of DAO_BRUTE_CHUNK emitters, carrying each receiver's
+// partial sums in a BruteState, so that no invocation loops more than llvmpipe allows.
+#define DAO_CHUNK_FIRST 1u
+#define DAO_CHUNK_LAST 2u
+#define DAO_BRUTE_CHUNK 8192u
 
 // Direction bins of a receiver's hemisphere: DAO_BIN_RINGS rings of equal cosine-weighted measure
 // (sin^2 of the polar angle in equal steps) times DAO_BIN_SECTORS azimuth sectors, each holding

@@ -133,3 +133,26 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
         worst = std::max(worst, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
     EXPECT_LE(worst, 1e-4f);
 }
+
+TEST_F(GpuOcclusion, ChunkedBruteForceMatchesCpu) {
+    // 14k disks: brute force runs as two chunks of DAO_BRUTE_CHUNK emitters on the GPU.
+    const SceneSetup s = makeSetup(builtinScene(), 2);
+    ASSERT_GT(s.refinement.vertexCount(), DAO_BRUTE_CHUNK);
+    Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    OcclusionSettings settings;
+    settings.brute = true;
+    settings.nearField = 0.0f;  // keeps the CPU side quick
+    renderer.render(inputs(s, 2.0f, settings));
+    renderer.checkWalksComplete();
+    const std::vector<shader::Disk> disks = renderer.disks();
+    Hierarchy cpu = s.hierarchy;
+    const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings);
+    const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
+    const std::vector<uint32_t> evaluations = renderer.evaluations();
+    float worst = 0.0f;
+    for (size_t v = 0; v < disks.size(); ++v) {
+        worst = std::max(worst, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
+        ASSERT_EQ(evaluations[v], s.hierarchy.leafCount());
+    }
+    EXPECT_LE(worst, 1e-4f);
+}

@@ -100,6 +100,7 @@ private:
     std::chrono::steady_clock::time_point start_;
 };
 
+constexpr uint32_t kBruteMaxDisks = 262144;
 constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
 constexpr VkAccessFlags2 kWrite = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
 constexpr VkAccessFlags2 kRead = VK_ACCESS_2_SHADER_STORAGE_READ_BIT;
@@ -129,6 +130,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       pass1_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
       final_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
       evaluations_(gpu::storageBuffer(context, refinedCount_ * sizeof(uint32_t))),
+      bruteStates_(gpu::storageBuffer(context, refinedCount_ <= kBruteMaxDisks ? refinedCount_ * sizeof(shader::BruteState) : 16)),
       colors_(makeStorage(context, refinement.colors)),
       triangles_(makeStorage(context, refinement.triangles)),
       clusters_(makeStorage(context, clusterTable(hierarchy))),
@@ -143,7 +145,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                                              refinedCount_);
     refit_ = std::make_unique<RefitPass>(context, disks_, pass1_, nodes_, hierarchy.levels);
     occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, faces_,
-                                                 adjacencyRanges_, adjacentFaces_, hierarchy);
+                                                 adjacencyRanges_, adjacentFaces_, bruteStates_, hierarchy);
     shade_ = std::make_unique<ShadePass>(context, refined_, disks_, colors_, final_, clusters_, triangles_, indexCount_);
 }
 
@@ -209,6 +211,9 @@ void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
 void Renderer::render(const FrameInputs& in, Timing timing) {
     if (in.palette.size() != paletteSize_) throw InputError("the joint palette does not match the scene");
     if (in.occlusion.passes != 1 && in.occlusion.passes != 2) throw InputError("--passes must be 1 or 2");
+    if (in.occlusion.brute && refinedCount_ > kBruteMaxDisks)
+        throw InputError("--brute is limited to " + std::to_string(kBruteMaxDisks) + " disks (this scene has " +
+                         std::to_string(refinedCount_) + "): it is the O(n^2) baseline");
     palette_.upload(in.palette.data(), in.palette.size() * sizeof(glm::mat4));
     if (timing == Timing::Isolated) {
         IsolatedRecorder recorder(context_);

@@ -76,7 +76,7 @@ private:
     gpu::Buffer cage_, palette_, skinned_;
     gpu::Buffer stencilRanges_, stencilSources_, stencilWeights_, refined_;
     gpu::Buffer faces_, adjacencyRanges_, adjacentFaces_, disks_;
-    gpu::Buffer nodes_, pass1_, final_, evaluations_;
+    gpu::Buffer nodes_, pass1_, final_, evaluations_, bruteStates_;
     gpu::Buffer colors_, triangles_, clusters_;
     OffscreenTarget target_;
     gpu::Timestamps timestamps_;

@@ -1,4 +1,6 @@
 // Occlusion pass: shaders/occlusion.comp.
+#include <algorithm>
+
 #include "dao/passes.h"
 #include "occlusion_comp.h"
 
@@ -7,9 +9,11 @@ namespace dao {
 OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes,
                              const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& evaluations,
                              const gpu::Buffer& faces, const gpu::Buffer& adjacencyRanges,
-                             const gpu::Buffer& adjacentFaces, const Hierarchy& hierarchy)
-    : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), 8, sizeof(shader::OcclusionPush)),
-      set_(pipeline_.makeSet({&disks, &nodes, &pass1, &final, &evaluations, &faces, &adjacencyRanges, &adjacentFaces})),
+                             const gpu::Buffer& adjacentFaces, const gpu::Buffer& bruteStates,
+                             const Hierarchy& hierarchy)
+    : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), 9, sizeof(shader::OcclusionPush)),
+      set_(pipeline_.makeSet(
+          {&disks, &nodes, &pass1, &final, &evaluations, &faces, &adjacencyRanges, &adjacentFaces, &bruteStates})),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
       root_(hierarchy.root),
       leaves_(hierarchy.leafCount()) {}
@@ -28,7 +32,22 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& s, uint
     push.blend = s.blend;
     push.nearField = s.nearField;
     push.directional = s.directional ? 1u : 0u;
-    pipeline_.dispatch(cmd, set_, &push, receivers_);
+    if (!s.brute) {
+        push.chunkFlags = DAO_CHUNK_FIRST | DAO_CHUNK_LAST;
+        pipeline_.dispatch(cmd, set_, &push, receivers_);
+        return;
+    }
+    for (uint32_t begin = 0; begin < leaves_ || begin == 0; begin += DAO_BRUTE_CHUNK) {
+        push.emitterBegin = begin;
+        push.emitterEnd = std::min(leaves_, begin + DAO_BRUTE_CHUNK);
+        push.chunkFlags = (begin == 0 ? DAO_CHUNK_FIRST : 0u) | (push.emitterEnd == leaves_ ? DAO_CHUNK_LAST : 0u);
+        if (begin > 0)  // the previous chunk's partial sums
+            gpu::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+                               VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
+                               VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
+        pipeline_.dispatch(cmd, set_, &push, receivers_);
+        if (push.emitterEnd == leaves_) break;
+    }
 }
 
 }  // namespace dao
