@@ -196,9 +196,15 @@ int run(const Options& o) {
         if (o.brute) {
             points.push_back(measure(context, scene, name, o.subdiv, o, true, timing));
             printRow(points.back());
-            const double tree = points[0]["passes_ms"]["occlusion1"]["median"].get<double>();
-            const double brute = points[1]["passes_ms"]["occlusion1"]["median"].get<double>();
-            std::printf("occlusion: hierarchy %.2f ms, brute force %.2f ms: %.1fx faster\n", tree, brute, brute / tree);
+            auto occlusionMs = [](const nlohmann::json& r) {
+                double ms = 0.0;
+                for (const char* p : {"occlusion1", "occlusion2"})
+                    if (r["passes_ms"].contains(p)) ms += r["passes_ms"][p]["median"].get<double>();
+                return ms;
+            };
+            const double tree = occlusionMs(points[0]), brute = occlusionMs(points[1]);
+            std::printf("occlusion passes: hierarchy %.2f ms, brute force %.2f ms: %.1fx faster\n", tree, brute,
+                        brute / tree);
         }
     } else {
         // Subdivision levels of the scene while the disks stay under --sweep-max; brute force
