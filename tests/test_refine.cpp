@@ -152,6 +152,23 @@ TEST(Refinement, AdjacencyListsEveryFaceOfEveryVertex) {
     }
 }
 
+TEST(Refinement, RefusesSurfacesTooLargeBeforeBuildingThem) {
+    // 65,536 quads at level 6 would be 268M faces: refused at once, whatever the memory.
+    std::vector<glm::vec3> positions;
+    std::vector<uint32_t> counts, indices;
+    const uint32_t n = 256;
+    for (uint32_t y = 0; y <= n; ++y)
+        for (uint32_t x = 0; x <= n; ++x) positions.emplace_back(float(x), float(y), 0.0f);
+    for (uint32_t y = 0; y < n; ++y)
+        for (uint32_t x = 0; x < n; ++x) {
+            counts.push_back(4);
+            indices.insert(indices.end(), {y * (n + 1) + x, y * (n + 1) + x + 1, (y + 1) * (n + 1) + x + 1, (y + 1) * (n + 1) + x});
+        }
+    const Cage cage = buildCage(polygonScene(positions, counts, indices));
+    EXPECT_THROW(buildRefinement(cage, 6), InputError);
+    EXPECT_NO_THROW(buildRefinement(cage, 1));
+}
+
 TEST(Refinement, RejectsOutOfRangeLevels) {
     const Cage cage = buildCage(splitOctahedron());
     EXPECT_THROW(buildRefinement(cage, -1), InputError);

@@ -81,9 +81,13 @@ struct Refinement {
     uint32_t vertexCount() const { return static_cast<uint32_t>(stencilRanges.size()); }
 };
 
+/// Most refined faces buildRefinement accepts (about 1.6 GB of faces, stencils and adjacency).
+constexpr uint64_t kMaxRefinedFaces = 16u << 20;
+
 /// Loop for parts made only of triangles, Catmull-Clark otherwise; boundaries interpolate edges
 /// and corners. Level 0 is the cage itself (identity stencils). Throws InputError when OpenSubdiv
-/// refuses a part's topology, or when level is outside [0, 6].
+/// refuses a part's topology, when level is outside [0, 6], or when the refined surface would have
+/// more than kMaxRefinedFaces faces.
 Refinement buildRefinement(const Cage& cage, int level);
 
 /// Applies the stencils on the CPU (same sum as shaders/stencil.comp).
