@@ -14,6 +14,14 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(DAO_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DAO_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DAO_BUILD_TOOLS "Build dao-render, dao-bench, dao-viewer, dao-accuracy" ON)
+option(DAO_FUZZ "Build the libFuzzer target (needs clang; see scripts/fuzz.sh)" OFF)
+
+if(DAO_FUZZ)
+  # Coverage instrumentation and sanitizers for everything; the fuzz target links libFuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 if(DAO_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -42,9 +50,17 @@ add_subdirectory(shaders)
 add_subdirectory(engine)
 
 # ---- tools ----
-add_subdirectory(samples)
+if(DAO_BUILD_TOOLS)
+  add_subdirectory(samples)
+endif()
 
-if(DAO_BUILD_TESTS)
+if(DAO_BUILD_TESTS AND DAO_BUILD_TOOLS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(DAO_FUZZ)
+  add_executable(dao_fuzz_gltf tests/fuzz/fuzz_gltf.cpp)
+  target_link_libraries(dao_fuzz_gltf PRIVATE dao_engine)
+  target_link_options(dao_fuzz_gltf PRIVATE -fsanitize=fuzzer)
 endif()

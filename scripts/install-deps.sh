@@ -7,7 +7,7 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
   libglm-dev libglfw3-dev libosd-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
   libembree-dev libgtest-dev libcli11-dev libimgui-dev
-  xvfb xauth assimp-testmodels
+  xvfb xauth assimp-testmodels clang libclang-rt-14-dev
 )
 
 missing=()

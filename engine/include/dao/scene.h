@@ -97,6 +97,10 @@ struct Scene {
 /// primitives are skipped. A scene without a single triangle is an error.
 Scene loadGltf(const std::string& path);
 
+/// The same from bytes in memory (a .glb when they start with "glTF", else .gltf JSON); `name`
+/// prefixes the error messages. Buffers must be embedded (GLB chunk or data: URIs).
+Scene loadGltfFromMemory(const void* data, size_t size, const std::string& name);
+
 /// The built-in animated sample: a skinned capsule-shaped tube of quads, bending over joints in a
 /// chain so that it folds over itself, above a static ground plane of quads. Needs no file.
 Scene builtinScene();

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <unordered_map>
 
+#include "dao/error.h"
 #include "dao/occlusion.h"
 
 namespace dao {
@@ -149,6 +150,11 @@ BuildNode clusterOf(const std::vector<BuildNode>& children, uint32_t first, uint
 
 Hierarchy buildHierarchy(const std::vector<shader::Disk>& disks, const HierarchySettings& settings,
                          const std::vector<uint8_t>& openSheet) {
+    for (const shader::Disk& d : disks)
+        if (!std::isfinite(d.positionArea.x) || !std::isfinite(d.positionArea.y) || !std::isfinite(d.positionArea.z) ||
+            !std::isfinite(d.positionArea.w) || !std::isfinite(d.normal.x) || !std::isfinite(d.normal.y) ||
+            !std::isfinite(d.normal.z))
+            throw InputError("the posed surface has non-finite positions or areas (coordinates too large?)");
     std::vector<std::vector<BuildNode>> levels(1);
     levels[0].resize(disks.size());
     for (size_t i = 0; i < disks.size(); ++i) {

@@ -1,5 +1,7 @@
 // Control cage: welding, concatenation over instances, the scene palette and CPU skinning.
+#include <cmath>
 #include <cstring>
+#include <string>
 #include <unordered_map>
 
 #include "dao/error.h"
@@ -35,6 +37,11 @@ PositionKey keyOf(glm::vec3 p) {
 // Welds one primitive into `cage` as a new part.
 void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int primitive, uint32_t paletteBase,
              bool skinned) {
+    // 0. Coordinates whose squares overflow a float make every area and distance infinite.
+    for (const glm::vec3& p : prim.positions)
+        if (!(std::abs(p.x) <= 1e15f && std::abs(p.y) <= 1e15f && std::abs(p.z) <= 1e15f))
+            throw InputError("mesh " + std::to_string(mesh) + " primitive " + std::to_string(primitive) +
+                             " has a POSITION beyond +-1e15");
     // 1. weld: original vertex -> first vertex with the same position bits.
     const size_t n = prim.positions.size();
     std::vector<uint32_t> weldedOf(n);

@@ -307,6 +307,26 @@ void parseFile(const std::string& path, tinygltf::Model& model) {
     }
 }
 
+void parseMemory(const unsigned char* data, size_t size, const std::string& name, tinygltf::Model& model) {
+    const bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(skipImage, nullptr);
+    std::string err, warn;
+    bool ok = false;
+    try {
+        ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, static_cast<unsigned int>(size), "")
+                    : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data),
+                                                 static_cast<unsigned int>(size), "");
+    } catch (const std::exception& e) {
+        fail(name, std::string("the glTF parser failed: ") + e.what());
+    }
+    if (!ok) {
+        std::string line = err.substr(0, err.find('\n'));
+        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+        fail(name, line.empty() ? std::string("not a valid glTF file") : line);
+    }
+}
+
 size_t accessorCount(const tinygltf::Model& model, int index, const AccessorRule& rule,
                      const std::string& file) {
     return size_t(checkAccessor(model, index, rule, file).count);

@@ -26,6 +26,9 @@ namespace dao::gltf {
 /// Parses a .gltf or .glb file (chosen by extension, case-insensitive) with tinygltf into `model`,
 /// buffers loaded, images left undecoded. Any failure: InputError with tinygltf's first error line.
 void parseFile(const std::string& path, tinygltf::Model& model);
+/// The same from bytes in memory (binary when they start with the GLB magic "glTF"); external
+/// buffers cannot be resolved and are reported as missing.
+void parseMemory(const unsigned char* data, size_t size, const std::string& name, tinygltf::Model& model);
 
 /// Component types an accessor may use (bit mask).
 enum ComponentBits : unsigned {

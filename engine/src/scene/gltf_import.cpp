@@ -439,4 +439,11 @@ Scene loadGltf(const std::string& path) {
     return Importer(model, path).run();
 }
 
+Scene loadGltfFromMemory(const void* data, size_t size, const std::string& name) {
+    if (size > 0xFFFFFFFFu) throw InputError(name + ": larger than 4 GiB");
+    tinygltf::Model model;
+    gltf::parseMemory(static_cast<const unsigned char*>(data), size, name, model);
+    return Importer(model, name).run();
+}
+
 }  // namespace dao
