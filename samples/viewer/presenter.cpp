@@ -2,36 +2,13 @@
 // presentation. One frame in flight: the renderer already waits for its own work every frame.
 #include "presenter.h"
 
-#include <algorithm>
-
 #include <GLFW/glfw3.h>
+
+#include <algorithm>
 
 #include "dao/error.h"
 
 namespace dao::viewer {
-
-namespace {
-
-void barrier(VkCommandBuffer cmd, VkImage image, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
-             VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess, VkImageLayout from, VkImageLayout to) {
-    VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
-    b.srcStageMask = srcStage;
-    b.srcAccessMask = srcAccess;
-    b.dstStageMask = dstStage;
-    b.dstAccessMask = dstAccess;
-    b.oldLayout = from;
-    b.newLayout = to;
-    b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.image = image;
-    b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
-    dep.imageMemoryBarrierCount = 1;
-    dep.pImageMemoryBarriers = &b;
-    vkCmdPipelineBarrier2(cmd, &dep);
-}
-
-}  // namespace
 
 Presenter::Presenter(gpu::Context& context, GLFWwindow* window, VkSurfaceKHR surface, bool vsync)
     : context_(context), window_(window), surface_(surface), vsync_(vsync) {
@@ -208,22 +185,26 @@ bool Presenter::present(VkImage source, VkExtent2D sourceExtent, const std::func
     gpu::check(vkBeginCommandBuffer(cmd_, &begin), "vkBeginCommandBuffer");
     const VkImage target = images_[index];
     // The offscreen image was last written as a colour attachment and read by a copy.
-    barrier(cmd_, source, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_COPY_BIT,
-            VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
-            VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
-    barrier(cmd_, target, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_NONE,
-            VK_PIPELINE_STAGE_2_CLEAR_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-            VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    gpu::imageBarrier(cmd_, source, VK_IMAGE_ASPECT_COLOR_BIT,
+                      VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT | VK_PIPELINE_STAGE_2_COPY_BIT,
+                      VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_2_BLIT_BIT,
+                      VK_ACCESS_2_TRANSFER_READ_BIT, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                      VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL);
+    gpu::imageBarrier(cmd_, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, VK_ACCESS_2_NONE,
+                      VK_PIPELINE_STAGE_2_CLEAR_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
     // Scale the offscreen image into the window, keeping its aspect ratio (letterboxed).
-    const float scale = std::min(float(extent_.width) / float(sourceExtent.width),
-                                 float(extent_.height) / float(sourceExtent.height));
-    const int32_t dw = std::max(1, int32_t(sourceExtent.width * scale)), dh = std::max(1, int32_t(sourceExtent.height * scale));
+    const float scale =
+        std::min(float(extent_.width) / float(sourceExtent.width), float(extent_.height) / float(sourceExtent.height));
+    const int32_t dw = std::max(1, int32_t(sourceExtent.width * scale)),
+                  dh = std::max(1, int32_t(sourceExtent.height * scale));
     const int32_t dx = (int32_t(extent_.width) - dw) / 2, dy = (int32_t(extent_.height) - dh) / 2;
     VkClearColorValue black{{0.1f, 0.1f, 0.12f, 1.0f}};
     VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
     vkCmdClearColorImage(cmd_, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &black, 1, &range);
-    barrier(cmd_, target, VK_PIPELINE_STAGE_2_CLEAR_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_BLIT_BIT,
-            VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
+    gpu::imageBarrier(cmd_, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_PIPELINE_STAGE_2_CLEAR_BIT,
+                      VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                      VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
     VkImageBlit blit{};
     blit.srcSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     blit.srcOffsets[1] = {int32_t(sourceExtent.width), int32_t(sourceExtent.height), 1};
@@ -232,10 +213,10 @@ bool Presenter::present(VkImage source, VkExtent2D sourceExtent, const std::func
     blit.dstOffsets[1] = {dx + dw, dy + dh, 1};
     vkCmdBlitImage(cmd_, source, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1,
                    &blit, VK_FILTER_LINEAR);
-    barrier(cmd_, target, VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
-            VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
-            VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
-            VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
+    gpu::imageBarrier(cmd_, target, VK_IMAGE_ASPECT_COLOR_BIT, VK_PIPELINE_STAGE_2_BLIT_BIT,
+                      VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                      VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT,
+                      VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL);
     VkRenderPassBeginInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO};
     rp.renderPass = renderPass_;
     rp.framebuffer = framebuffers_[index];
@@ -262,10 +243,14 @@ bool Presenter::present(VkImage source, VkExtent2D sourceExtent, const std::func
     presentInfo.pSwapchains = &swapchain_;
     presentInfo.pImageIndices = &index;
     r = vkQueuePresentKHR(context_.queue, &presentInfo);
-    if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) outOfDate_ = true;
-    else if (r == VK_ERROR_SURFACE_LOST_KHR) throw DeviceError("the window's surface was lost");
-    else if (r == VK_ERROR_DEVICE_LOST) throw DeviceError("the Vulkan device was lost");
-    else gpu::check(r, "vkQueuePresentKHR");
+    if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR)
+        outOfDate_ = true;
+    else if (r == VK_ERROR_SURFACE_LOST_KHR)
+        throw DeviceError("the window's surface was lost");
+    else if (r == VK_ERROR_DEVICE_LOST)
+        throw DeviceError("the Vulkan device was lost");
+    else
+        gpu::check(r, "vkQueuePresentKHR");
     // The renderer reuses its offscreen image next frame: wait until the blit has read it.
     gpu::check(vkWaitForFences(context_.device, 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
     return true;

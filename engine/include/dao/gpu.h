@@ -154,6 +154,12 @@ void writeStorageSet(Context& context, VkDescriptorSet set,
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
                    VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
 
+/// A layout transition (or a plain dependency when the layouts are equal) of one image's first
+/// mip level and layer.
+void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkPipelineStageFlags2 srcStage,
+                  VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess,
+                  VkImageLayout oldLayout, VkImageLayout newLayout);
+
 /// Named GPU timestamp scopes. begin()/end() around each pass inside one command buffer; after the
 /// submission completed, read() returns the milliseconds of each scope in recording order.
 class Timestamps {
