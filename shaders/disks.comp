@@ -23,7 +23,7 @@ vec3 doubleVectorArea(uvec4 f) {
 }
 
 void main() {
-    uint i = gl_GlobalInvocationID.x;
+    uint i = DAO_INVOCATION_INDEX;
     if (i >= push.vertexCount) return;
     AdjacencyRange r = ranges[i];
     vec3 normalSum = vec3(0.0);

@@ -66,7 +66,7 @@ void accumulate(vec3 p, vec3 n, uint receiver, DiskNode e, float d2) {
 }
 
 void main() {
-    uint v = gl_GlobalInvocationID.x;
+    uint v = DAO_INVOCATION_INDEX;
     if (v >= push.receiverCount) return;
     // llvmpipe ends any invocation's loops after 65535 iterations in total
     // (LP_MAX_TGSI_LOOP_ITERATIONS); a walk cut short is flagged so the host can refuse the result.

@@ -14,7 +14,7 @@ layout(std430, binding = 2) buffer Nodes { DiskNode nodes[]; };
 layout(push_constant) uniform Push { RefitPush push; };
 
 void main() {
-    uint i = gl_GlobalInvocationID.x;
+    uint i = DAO_INVOCATION_INDEX;
     if (i >= push.count) return;
     uint index = push.first + i;
     uvec4 links = nodes[index].links;

@@ -32,6 +32,14 @@ using glm::normalize;
 // Workgroup size of every 1-D compute pass.
 #define DAO_GROUP_SIZE 64
 
+#ifndef __cplusplus
+// Index of this invocation in a 1-D pass. gpu::ComputePipeline::dispatch lays the groups out as a
+// 2-D grid when one row would exceed the device's maxComputeWorkGroupCount[0] (65535 on many
+// devices: 4.2M items at 64 per group), so the index folds the rows back into one line.
+#define DAO_INVOCATION_INDEX \
+    ((gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x) * DAO_GROUP_SIZE + gl_LocalInvocationID.x)
+#endif
+
 // A triangle face stored in a uvec4 has this in .w (quads use all four).
 #define DAO_NO_VERTEX 0xFFFFFFFFu
 

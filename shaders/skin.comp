@@ -12,7 +12,7 @@ layout(std430, binding = 2) writeonly buffer SkinnedCage { vec4 skinned[]; };
 layout(push_constant) uniform Push { SkinPush push; };
 
 void main() {
-    uint i = gl_GlobalInvocationID.x;
+    uint i = DAO_INVOCATION_INDEX;
     if (i >= push.vertexCount) return;
     CageVertex v = cage[i];
     vec4 p = vec4(0.0);

@@ -14,7 +14,7 @@ layout(std430, binding = 4) writeonly buffer Refined { vec4 refined[]; };
 layout(push_constant) uniform Push { StencilPush push; };
 
 void main() {
-    uint i = gl_GlobalInvocationID.x;
+    uint i = DAO_INVOCATION_INDEX;
     if (i >= push.refinedCount) return;
     StencilRange r = ranges[i];
     vec3 p = vec3(0.0);

@@ -108,7 +108,7 @@ constexpr VkAccessFlags2 kRead = VK_ACCESS_2_SHADER_STORAGE_READ_BIT;
 }  // namespace
 
 Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& refinement, const Hierarchy& hierarchy,
-                   uint32_t width, uint32_t height)
+                   uint32_t width, uint32_t height) try
     : context_(context),
       cageCount_(static_cast<uint32_t>(cage.vertices.size())),
       refinedCount_(refinement.vertexCount()),
@@ -147,6 +147,11 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
     occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, faces_,
                                                  adjacencyRanges_, adjacentFaces_, bruteStates_, hierarchy);
     shade_ = std::make_unique<ShadePass>(context, refined_, disks_, colors_, final_, clusters_, triangles_, indexCount_);
+} catch (const DeviceError& e) {
+    // The members built so far are already destroyed; say what was too large and what helps.
+    throw DeviceError("the scene (" + std::to_string(refinement.vertexCount()) + " refined vertices, " +
+                      std::to_string(hierarchy.nodes.size()) + " disk nodes) does not fit " + context.deviceName() +
+                      "; a lower --subdiv does: " + e.what());
 }
 
 Renderer::~Renderer() = default;

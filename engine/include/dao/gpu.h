@@ -3,13 +3,14 @@
 // and GPU timestamp scopes. Error checks throw and stay in release builds.
 #pragma once
 
+#include <vulkan/vulkan.h>
+
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <vulkan/vulkan.h>
 
 namespace dao::gpu {
 
@@ -53,6 +54,11 @@ public:
     VkDescriptorPool descriptorPool = VK_NULL_HANDLE;
     VkPhysicalDeviceProperties properties{};
     VkPhysicalDeviceMemoryProperties memoryProperties{};
+    /// Limits every Buffer checks before it allocates, so that a scene too large for the device
+    /// is refused with a DeviceError naming the limit instead of failing (or losing the device)
+    /// later. Tests lower them to exercise those paths.
+    VkDeviceSize maxAllocationSize = 0;  ///< VkPhysicalDeviceVulkan11Properties::maxMemoryAllocationSize
+    std::array<VkDeviceSize, VK_MAX_MEMORY_HEAPS> heapBytesInUse{};  ///< allocated by dao's Buffers
 
     std::string deviceName() const { return properties.deviceName; }
     /// Validation messages (warnings and errors) reported so far; 0 when validation is off.
@@ -102,7 +108,9 @@ public:
     /// Copies bytes to the start of the buffer (directly when mapped, else through staging).
     void upload(const void* data, VkDeviceSize bytes);
     template <class T>
-    void upload(const std::vector<T>& v) { upload(v.data(), v.size() * sizeof(T)); }
+    void upload(const std::vector<T>& v) {
+        upload(v.data(), v.size() * sizeof(T));
+    }
     /// Copies the buffer's first bytes back to the host (directly when mapped, else via staging).
     void download(void* data, VkDeviceSize bytes);
 
@@ -113,6 +121,8 @@ private:
     VkDeviceMemory memory_ = VK_NULL_HANDLE;
     VkDeviceSize size_ = 0;
     void* mapped_ = nullptr;
+    VkDeviceSize allocated_ = 0;  ///< bytes of memory_, counted in Context::heapBytesInUse[heap_]
+    uint32_t heap_ = 0;
 };
 
 /// Storage buffer usable by compute and graphics passes and as a transfer source/destination.
@@ -123,15 +133,15 @@ Buffer storageBuffer(Context& context, VkDeviceSize bytes, MemoryUse use = Memor
 /// push constants.
 class ComputePipeline {
 public:
-    ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes, uint32_t bindings,
-                    uint32_t pushBytes);
+    ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes, uint32_t bindings, uint32_t pushBytes);
     ~ComputePipeline();
     ComputePipeline(const ComputePipeline&) = delete;
     ComputePipeline& operator=(const ComputePipeline&) = delete;
 
     /// A descriptor set with buffers[i] at binding i.
     VkDescriptorSet makeSet(const std::vector<const Buffer*>& buffers);
-    /// Binds, pushes constants and dispatches ceil(count / DAO_GROUP_SIZE) groups.
+    /// Binds, pushes constants and dispatches ceil(count / DAO_GROUP_SIZE) groups, as a 2-D grid
+    /// (groupGrid) when they exceed the device's maxComputeWorkGroupCount[0].
     void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t count);
 
     VkPipeline pipeline = VK_NULL_HANDLE;
@@ -140,15 +150,23 @@ public:
     uint32_t pushBytes = 0;
 
 private:
+    void create(const uint32_t* spirv, size_t spirvBytes, uint32_t bindings);
+    void destroy();
     Context& context_;
     std::vector<VkDescriptorSet> sets_;  ///< freed with the pipeline
 };
 
+/// Workgroup counts of a 1-D pass over `count` items: one row of ceil(count / DAO_GROUP_SIZE)
+/// groups, or rows of at most maxComputeWorkGroupCount[0] (shared.h's DAO_INVOCATION_INDEX folds
+/// them back). Throws DeviceError when even maxComputeWorkGroupCount[1] rows cannot hold them.
+struct GroupGrid {
+    uint32_t x, y;
+};
+GroupGrid groupGrid(const VkPhysicalDeviceLimits& limits, uint32_t count);
+
 VkShaderModule createShaderModule(Context& context, const uint32_t* spirv, size_t bytes);
-VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings,
-                                             VkShaderStageFlags stages);
-void writeStorageSet(Context& context, VkDescriptorSet set,
-                     const std::vector<const Buffer*>& buffers);
+VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings, VkShaderStageFlags stages);
+void writeStorageSet(Context& context, VkDescriptorSet set, const std::vector<const Buffer*>& buffers);
 
 /// Makes writes of `src` stages visible to reads of `dst` stages (a global memory barrier).
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,

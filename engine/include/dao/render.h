@@ -2,9 +2,8 @@
 #pragma once
 
 #include <cstdint>
-#include <vector>
-
 #include <glm/glm.hpp>
+#include <vector>
 
 #include "dao/gpu.h"
 #include "shared.h"
@@ -47,6 +46,7 @@ public:
     uint32_t height() const { return height_; }
 
 private:
+    void destroy();
     gpu::Context& context_;
     uint32_t width_, height_;
     VkImage images_[2] = {};
@@ -59,9 +59,9 @@ private:
 /// colours, accessibility and bent normals, cluster ids), index buffer = triangles.
 class ShadePass {
 public:
-    ShadePass(gpu::Context& context, const gpu::Buffer& positions, const gpu::Buffer& disks,
-              const gpu::Buffer& colors, const gpu::Buffer& occlusion, const gpu::Buffer& clusters,
-              const gpu::Buffer& triangles, uint32_t indexCount);
+    ShadePass(gpu::Context& context, const gpu::Buffer& positions, const gpu::Buffer& disks, const gpu::Buffer& colors,
+              const gpu::Buffer& occlusion, const gpu::Buffer& clusters, const gpu::Buffer& triangles,
+              uint32_t indexCount);
     ~ShadePass();
     ShadePass(const ShadePass&) = delete;
     ShadePass& operator=(const ShadePass&) = delete;
@@ -70,6 +70,7 @@ public:
     void record(VkCommandBuffer cmd, const shader::ShadePush& push);
 
 private:
+    void destroy();
     gpu::Context& context_;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;

@@ -1,4 +1,5 @@
 // Buffers with their own allocations, and staging copies for device-local memory.
+#include <algorithm>
 #include <cstring>
 #include <utility>
 
@@ -6,6 +7,21 @@
 #include "dao/gpu.h"
 
 namespace dao::gpu {
+
+namespace {
+
+// "512 KiB", "37 MiB", "24 GiB": rounded up, so that a limit never reads as more than it is.
+std::string bytesText(VkDeviceSize bytes) {
+    const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB"};
+    int unit = 0;
+    while (unit < 4 && bytes >= (VkDeviceSize(16) << 10)) {
+        bytes = (bytes + 1023) >> 10;
+        ++unit;
+    }
+    return std::to_string(bytes) + " " + units[unit];
+}
+
+}  // namespace
 
 Buffer::Buffer(Context& context, VkDeviceSize size, VkBufferUsageFlags usage, MemoryUse use)
     : context_(&context), size_(size) {
@@ -39,24 +55,46 @@ Buffer::Buffer(Context& context, VkDeviceSize size, VkBufferUsageFlags usage, Me
         release();
         throw DeviceError("no Vulkan memory type for a buffer of " + std::to_string(size) + " bytes");
     }
+    const uint32_t heap = context.memoryProperties.memoryTypes[type].heapIndex;
+    const VkDeviceSize heapSize = context.memoryProperties.memoryHeaps[heap].size;
+    if (req.size > context.maxAllocationSize ||
+        req.size > heapSize - std::min(heapSize, context.heapBytesInUse[heap])) {
+        release();
+        throw DeviceError("the scene needs a buffer of " + bytesText(req.size) + ", more than " + context.deviceName() +
+                          " can allocate (largest allocation " + bytesText(context.maxAllocationSize) +
+                          ", memory heap " + std::to_string(heap) + ": " + bytesText(heapSize) + ", " +
+                          bytesText(context.heapBytesInUse[heap]) + " already in use)");
+    }
     VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     alloc.allocationSize = req.size;
     alloc.memoryTypeIndex = static_cast<uint32_t>(type);
     VkResult r = vkAllocateMemory(context.device, &alloc, nullptr, &memory_);
     if (r != VK_SUCCESS) {
+        memory_ = VK_NULL_HANDLE;
         release();
-        throw DeviceError("cannot allocate " + std::to_string(req.size) + " bytes of device memory (" +
-                          resultName(r) + ")");
+        throw DeviceError("cannot allocate " + bytesText(req.size) + " of device memory (" + resultName(r) + ")");
     }
-    check(vkBindBufferMemory(context.device, buffer_, memory_, 0), "vkBindBufferMemory");
-    const VkMemoryPropertyFlags flags = context.memoryProperties.memoryTypes[type].propertyFlags;
-    if ((flags & hostVisible) == hostVisible)
-        check(vkMapMemory(context.device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+    heap_ = heap;
+    allocated_ = req.size;
+    context.heapBytesInUse[heap] += req.size;
+    try {
+        check(vkBindBufferMemory(context.device, buffer_, memory_, 0), "vkBindBufferMemory");
+        const VkMemoryPropertyFlags flags = context.memoryProperties.memoryTypes[type].propertyFlags;
+        if ((flags & hostVisible) == hostVisible)
+            check(vkMapMemory(context.device, memory_, 0, VK_WHOLE_SIZE, 0, &mapped_), "vkMapMemory");
+    } catch (...) {
+        release();
+        throw;
+    }
 }
 
-Buffer::~Buffer() { release(); }
+Buffer::~Buffer() {
+    release();
+}
 
-Buffer::Buffer(Buffer&& o) noexcept { *this = std::move(o); }
+Buffer::Buffer(Buffer&& o) noexcept {
+    *this = std::move(o);
+}
 
 Buffer& Buffer::operator=(Buffer&& o) noexcept {
     if (this != &o) {
@@ -65,6 +103,8 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
         buffer_ = std::exchange(o.buffer_, VK_NULL_HANDLE);
         memory_ = std::exchange(o.memory_, VK_NULL_HANDLE);
         size_ = std::exchange(o.size_, 0);
+        allocated_ = std::exchange(o.allocated_, 0);
+        heap_ = o.heap_;
         mapped_ = std::exchange(o.mapped_, nullptr);
     }
     return *this;
@@ -73,10 +113,14 @@ Buffer& Buffer::operator=(Buffer&& o) noexcept {
 void Buffer::release() {
     if (!context_) return;
     if (buffer_) vkDestroyBuffer(context_->device, buffer_, nullptr);
-    if (memory_) vkFreeMemory(context_->device, memory_, nullptr);
+    if (memory_) {
+        vkFreeMemory(context_->device, memory_, nullptr);
+        context_->heapBytesInUse[heap_] -= allocated_;
+    }
     buffer_ = VK_NULL_HANDLE;
     memory_ = VK_NULL_HANDLE;
     mapped_ = nullptr;
+    allocated_ = 0;
     context_ = nullptr;
 }
 
@@ -123,8 +167,8 @@ Buffer storageBuffer(Context& context, VkDeviceSize bytes, MemoryUse use) {
     if (bytes == 0) bytes = 16;
     const VkDeviceSize limit = context.properties.limits.maxStorageBufferRange;
     if (bytes > limit)
-        throw DeviceError("a buffer of " + std::to_string(bytes) + " bytes exceeds the device's storage buffer range (" +
-                          std::to_string(limit) + " bytes)");
+        throw DeviceError("a buffer of " + std::to_string(bytes) +
+                          " bytes exceeds the device's storage buffer range (" + std::to_string(limit) + " bytes)");
     return Buffer(context, bytes,
                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                       VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT,

@@ -202,6 +202,11 @@ Context::Context(const ContextOptions& options) : printMessages_(options.printMe
         physicalDevice = selectDevice(instance, options.device);
         vkGetPhysicalDeviceProperties(physicalDevice, &properties);
         vkGetPhysicalDeviceMemoryProperties(physicalDevice, &memoryProperties);
+        VkPhysicalDeviceVulkan11Properties v11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_PROPERTIES};
+        VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+        p2.pNext = &v11;
+        vkGetPhysicalDeviceProperties2(physicalDevice, &p2);
+        maxAllocationSize = v11.maxMemoryAllocationSize;
         if (properties.apiVersion < VK_API_VERSION_1_3)
             throw DeviceError(std::string(properties.deviceName) + " does not support Vulkan 1.3");
 

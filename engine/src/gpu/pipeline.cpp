@@ -1,6 +1,6 @@
 // Shader modules, storage-buffer descriptor sets, compute pipelines and barriers.
+#include "dao/error.h"
 #include "dao/gpu.h"
-
 #include "shared.h"
 
 namespace dao::gpu {
@@ -45,9 +45,19 @@ void writeStorageSet(Context& context, VkDescriptorSet set, const std::vector<co
     vkUpdateDescriptorSets(context.device, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
 }
 
-ComputePipeline::ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes,
-                                 uint32_t bindings, uint32_t pushBytes_)
+ComputePipeline::ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes, uint32_t bindings,
+                                 uint32_t pushBytes_)
     : pushBytes(pushBytes_), context_(context) {
+    try {
+        create(spirv, spirvBytes, bindings);
+    } catch (...) {
+        destroy();  // what was created before the failure
+        throw;
+    }
+}
+
+void ComputePipeline::create(const uint32_t* spirv, size_t spirvBytes, uint32_t bindings) {
+    Context& context = context_;
     setLayout = createStorageSetLayout(context, bindings, VK_SHADER_STAGE_COMPUTE_BIT);
     VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -70,8 +80,13 @@ ComputePipeline::ComputePipeline(Context& context, const uint32_t* spirv, size_t
 }
 
 ComputePipeline::~ComputePipeline() {
+    destroy();
+}
+
+void ComputePipeline::destroy() {
     if (!sets_.empty())
-        vkFreeDescriptorSets(context_.device, context_.descriptorPool, static_cast<uint32_t>(sets_.size()), sets_.data());
+        vkFreeDescriptorSets(context_.device, context_.descriptorPool, static_cast<uint32_t>(sets_.size()),
+                             sets_.data());
     vkDestroyPipeline(context_.device, pipeline, nullptr);
     vkDestroyPipelineLayout(context_.device, layout, nullptr);
     vkDestroyDescriptorSetLayout(context_.device, setLayout, nullptr);
@@ -89,7 +104,20 @@ void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const v
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout, 0, 1, &set, 0, nullptr);
     if (pushBytes) vkCmdPushConstants(cmd, layout, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes, push);
-    vkCmdDispatch(cmd, (count + DAO_GROUP_SIZE - 1) / DAO_GROUP_SIZE, 1, 1);
+    const GroupGrid grid = groupGrid(context_.properties.limits, count);
+    vkCmdDispatch(cmd, grid.x, grid.y, 1);
+}
+
+GroupGrid groupGrid(const VkPhysicalDeviceLimits& limits, uint32_t count) {
+    const uint64_t groups = (uint64_t(count) + DAO_GROUP_SIZE - 1) / DAO_GROUP_SIZE;
+    const uint64_t maxX = limits.maxComputeWorkGroupCount[0], maxY = limits.maxComputeWorkGroupCount[1];
+    const uint64_t rows = (groups + maxX - 1) / maxX;
+    if (rows > maxY)
+        throw DeviceError("a compute pass over " + std::to_string(count) + " items needs " + std::to_string(groups) +
+                          " workgroups, more than the device allows (" + std::to_string(maxX) + " x " +
+                          std::to_string(maxY) + ")");
+    // Spread the groups evenly over the rows; the shaders skip the few past `count`.
+    return {uint32_t((groups + rows - 1) / rows), uint32_t(rows)};
 }
 
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,

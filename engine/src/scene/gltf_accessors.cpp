@@ -7,6 +7,9 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "dao/error.h"
@@ -18,7 +21,7 @@
 
 namespace dao::gltf {
 
-void fail(const std::string& file, const std::string& what) { throw InputError(file + ": " + what); }
+void fail(const std::string& file, const std::string& what) { throw InputError(printable(file + ": " + what)); }
 
 namespace {
 
@@ -286,45 +289,68 @@ std::vector<T> readAccessor(const tinygltf::Model& model, int index, const Acces
 
 }  // namespace
 
+namespace {
+
+// The last non-empty line of tinygltf's errors: it appends the fatal one last, after notes it
+// also writes on success (e.g. "'inverseBindMatrices' property is missing in Skin.").
+std::string lastLine(const std::string& err) {
+    std::istringstream in(err);
+    std::string line, last;
+    while (std::getline(in, line)) {
+        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+        if (!line.empty()) last = line;
+    }
+    return printable(last, 300);
+}
+
+// Parses a whole .glb (binary) or .gltf file held in memory; external files resolve against baseDir.
+void parseBytes(const unsigned char* data, size_t size, bool binary, const std::string& baseDir,
+                const std::string& name, tinygltf::Model& model) {
+    if (size > 0xFFFFFFFFu) fail(name, "larger than 4 GiB");
+    GlbLayout glb;
+    if (binary) {
+        glb = checkGlb(data, size, name);
+        size = glb.length;
+    }
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(skipImage, nullptr);
+    std::string err, warn;
+    bool ok = false;
+    try {
+        ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, static_cast<unsigned int>(size), baseDir)
+                    : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data),
+                                                 static_cast<unsigned int>(size), baseDir);
+    } catch (const std::exception& e) {
+        fail(name, std::string("the glTF parser failed: ") + e.what());
+    }
+    if (ok) return;
+    const char* json = reinterpret_cast<const char*>(data) + (binary ? 20 : 0);
+    std::string why = diagnoseRefusal(std::string(json, binary ? glb.jsonLength : size), binary, glb.binLength);
+    if (why.empty()) why = lastLine(err);
+    fail(name, why.empty() ? std::string("not a valid glTF file") : why);
+}
+
+}  // namespace
+
 void parseFile(const std::string& path, tinygltf::Model& model) {
     const bool binary = endsWithNoCase(path, ".glb");
     if (!binary && !endsWithNoCase(path, ".gltf"))
         fail(path, "not a glTF file (expected the extension .gltf or .glb)");
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(skipImage, nullptr);
-    std::string err, warn;
-    bool ok = false;
-    try {
-        ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                    : loader.LoadASCIIFromFile(&model, &err, &warn, path);
-    } catch (const std::exception& e) {
-        fail(path, std::string("the glTF parser failed: ") + e.what());
-    }
-    if (!ok) {
-        std::string line = err.substr(0, err.find('\n'));
-        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
-        fail(path, line.empty() ? std::string("not a valid glTF file") : line);
-    }
+    std::error_code ec;
+    const uintmax_t size = std::filesystem::file_size(path, ec);
+    if (ec) fail(path, "cannot read the file (" + ec.message() + ")");
+    if (size == 0) fail(path, "the file is empty");
+    if (size > 0xFFFFFFFFu) fail(path, "larger than 4 GiB");
+    std::vector<unsigned char> bytes(static_cast<size_t>(size));
+    std::ifstream in(path, std::ios::binary);
+    if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size)))
+        fail(path, "cannot read the file");
+    parseBytes(bytes.data(), bytes.size(), binary, std::filesystem::path(path).parent_path().string(), path, model);
 }
 
 void parseMemory(const unsigned char* data, size_t size, const std::string& name, tinygltf::Model& model) {
-    const bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(skipImage, nullptr);
-    std::string err, warn;
-    bool ok = false;
-    try {
-        ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, static_cast<unsigned int>(size), "")
-                    : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data),
-                                                 static_cast<unsigned int>(size), "");
-    } catch (const std::exception& e) {
-        fail(name, std::string("the glTF parser failed: ") + e.what());
-    }
-    if (!ok) {
-        std::string line = err.substr(0, err.find('\n'));
-        while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
-        fail(name, line.empty() ? std::string("not a valid glTF file") : line);
-    }
+    if (size == 0) fail(name, "no data");
+    parseBytes(data, size, size >= 4 && std::memcmp(data, "glTF", 4) == 0, "", name, model);
 }
 
 size_t accessorCount(const tinygltf::Model& model, int index, const AccessorRule& rule,

@@ -20,15 +20,43 @@ class Model;
 
 namespace dao::gltf {
 
-/// Throws InputError("<file>: <what>").
+/// Throws InputError("<file>: <what>"), made printable(): file names and strings from the file
+/// can hold newlines and bytes that are not text, and the message must stay one line.
 [[noreturn]] void fail(const std::string& file, const std::string& what);
 
+/// `text` as one printable line: control characters and bytes outside UTF-8 sequences become
+/// \xNN; beyond `limit` bytes it is cut and ends in "...".
+std::string printable(const std::string& text, size_t limit = 1000);
+
 /// Parses a .gltf or .glb file (chosen by extension, case-insensitive) with tinygltf into `model`,
-/// buffers loaded, images left undecoded. Any failure: InputError with tinygltf's first error line.
+/// buffers loaded, images left undecoded. Any failure: InputError saying what is wrong (see
+/// diagnoseRefusal), else tinygltf's last error line.
 void parseFile(const std::string& path, tinygltf::Model& model);
 /// The same from bytes in memory (binary when they start with the GLB magic "glTF"); external
 /// buffers cannot be resolved and are reported as missing.
 void parseMemory(const unsigned char* data, size_t size, const std::string& name, tinygltf::Model& model);
+
+/// Byte counts of a checked GLB container: JSON data at [20, 20 + jsonLength), BIN data (when
+/// binLength > 0) at [28 + jsonLength, 28 + jsonLength + binLength).
+struct GlbLayout {
+    size_t length = 0;  ///< the header's total length (<= the bytes given; any rest is ignored)
+    size_t jsonLength = 0;
+    size_t binLength = 0;
+};
+
+/// Checks a GLB container (glTF 2.0 "Binary glTF Layout") before tinygltf reads it: the 12-byte
+/// header (magic, version 2, a length within `size`), the JSON chunk and the optional BIN chunk,
+/// each inside that length. tinygltf ignores the version, reports the rest only as "Invalid glTF
+/// binary.", and accepts a BIN chunk whose length also covers its own 8-byte header, then reads
+/// past the end of the data. Throws InputError naming the field.
+GlbLayout checkGlb(const unsigned char* data, size_t size, const std::string& file);
+
+/// For a document tinygltf refused (`json`: its JSON text; `binLength`: the GLB's BIN chunk size,
+/// 0 for none or for .gltf): the first problem among those tinygltf reports without saying where,
+/// or not at all: invalid JSON, a missing or mistyped required property, a byteStride outside
+/// 4..252, an indices accessor out of range, a buffer larger than the BIN chunk, a data: URI that
+/// is not base64 or not byteLength bytes. "" when none of these is found.
+std::string diagnoseRefusal(const std::string& json, bool binary, size_t binLength);
 
 /// Component types an accessor may use (bit mask).
 enum ComponentBits : unsigned {

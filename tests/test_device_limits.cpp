@@ -1,0 +1,131 @@
+// Scenes larger than the device's limits. The limits a Buffer and a dispatch check are lowered in
+// the context (a smaller device, simulated): a pass with more workgroups than one row allows must
+// give the same result as one row, and a buffer over the storage range, the allocation limit or
+// the heap must be refused with a DeviceError that names the limit, before anything is lost.
+#include <gtest/gtest.h>
+
+#include "dao/error.h"
+#include "dao/renderer.h"
+#include "dao/tool.h"
+#include "test_support.h"
+
+using namespace dao;
+
+namespace {
+
+struct TubeFrame {
+    Scene scene = builtinScene();
+    Cage cage;
+    Refinement refinement;
+    Hierarchy hierarchy;
+    FrameInputs inputs;
+    explicit TubeFrame(int level) {
+        const int animation = findAnimation(scene, "");
+        cage = buildCage(scene);
+        refinement = buildRefinement(cage, level);
+        hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, {});
+        inputs.palette = scenePalette(scene, cage, poseNodes(scene, animation, 0.8f));
+        glm::vec3 lo, hi;
+        tool::animationBounds(scene, cage, animation, 2, lo, hi);
+        inputs.camera = frameBounds(lo, hi, 1.0f);
+        inputs.mode = DAO_MODE_AO;
+    }
+};
+
+std::string deviceErrorOf(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const DeviceError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+}  // namespace
+
+TEST(GroupGrid, FoldsRowsAboveTheDeviceLimit) {
+    VkPhysicalDeviceLimits limits{};
+    limits.maxComputeWorkGroupCount[0] = 65535;
+    limits.maxComputeWorkGroupCount[1] = 65535;
+    EXPECT_EQ(gpu::groupGrid(limits, 1).x, 1u);
+    EXPECT_EQ(gpu::groupGrid(limits, 65535u * DAO_GROUP_SIZE).y, 1u);
+    // One group more than a row holds: two rows, evenly filled.
+    const gpu::GroupGrid two = gpu::groupGrid(limits, 65535u * DAO_GROUP_SIZE + 1);
+    EXPECT_EQ(two.y, 2u);
+    EXPECT_EQ(two.x, 32768u);
+    // Every count: the grid covers it, each row within the limit, less than one row of slack.
+    limits.maxComputeWorkGroupCount[0] = 7;
+    for (uint32_t count = 1; count < 4000; count += 13) {
+        const gpu::GroupGrid g = gpu::groupGrid(limits, count);
+        const uint64_t groups = (count + DAO_GROUP_SIZE - 1) / DAO_GROUP_SIZE;
+        ASSERT_LE(g.x, 7u);
+        ASSERT_GE(uint64_t(g.x) * g.y, groups) << count;
+        ASSERT_LT(uint64_t(g.x) * g.y - groups, g.y) << count;
+    }
+    // The largest count a uint32 holds needs 2^26 groups: more rows than 65535 x 7 allows.
+    limits.maxComputeWorkGroupCount[1] = 65535;
+    EXPECT_THROW(gpu::groupGrid(limits, 0xFFFFFFFFu), DeviceError);
+}
+
+class DeviceLimits : public test::GpuTest {};
+
+TEST_F(DeviceLimits, PassesSplitIntoRowsMatchOneRow) {
+    const TubeFrame s(1);
+    ASSERT_GT(s.refinement.vertexCount(), 8u * DAO_GROUP_SIZE);
+    std::vector<shader::Occlusion> oneRow, rows;
+    std::vector<glm::vec4> oneRowPositions, rowsPositions;
+    {
+        Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+        renderer.render(s.inputs);
+        oneRow = renderer.occlusion();
+        oneRowPositions = renderer.refinedPositions();
+    }
+    // Three groups per row: every pass (skin, refine, disks, refit, occlusion) runs as many rows.
+    context->properties.limits.maxComputeWorkGroupCount[0] = 3;
+    {
+        Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+        renderer.render(s.inputs);
+        rows = renderer.occlusion();
+        rowsPositions = renderer.refinedPositions();
+    }
+    ASSERT_EQ(rows.size(), oneRow.size());
+    ASSERT_EQ(rowsPositions, oneRowPositions);
+    for (size_t i = 0; i < rows.size(); ++i) {
+        ASSERT_EQ(rows[i].bentAccessibility, oneRow[i].bentAccessibility) << "vertex " << i;
+    }
+}
+
+TEST_F(DeviceLimits, BufferOverStorageRangeIsRefused) {
+    const TubeFrame s(2);
+    context->properties.limits.maxStorageBufferRange = 64 * 1024;
+    const std::string e =
+        deviceErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
+    EXPECT_NE(e.find("exceeds the device's storage buffer range (65536 bytes)"), std::string::npos) << e;
+    EXPECT_NE(e.find("does not fit " + context->deviceName() + "; a lower --subdiv does"), std::string::npos) << e;
+    for (VkDeviceSize bytes : context->heapBytesInUse) EXPECT_EQ(bytes, 0u) << "memory left allocated";
+}
+
+TEST_F(DeviceLimits, BufferOverAllocationLimitIsRefused) {
+    const TubeFrame s(2);
+    context->maxAllocationSize = 100 * 1024;
+    const std::string e =
+        deviceErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
+    EXPECT_NE(e.find("more than " + context->deviceName() + " can allocate (largest allocation 100 KiB"),
+              std::string::npos)
+        << e;
+    for (VkDeviceSize bytes : context->heapBytesInUse) EXPECT_EQ(bytes, 0u) << "memory left allocated";
+}
+
+TEST_F(DeviceLimits, SceneOverTheMemoryHeapIsRefused) {
+    const TubeFrame s(2);
+    // Pretend the heaps are nearly full: 256 KiB left in each.
+    for (uint32_t h = 0; h < context->memoryProperties.memoryHeapCount; ++h)
+        context->heapBytesInUse[h] = context->memoryProperties.memoryHeaps[h].size - (256u << 10);
+    const std::vector<VkDeviceSize> before(context->heapBytesInUse.begin(), context->heapBytesInUse.end());
+    const std::string e =
+        deviceErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
+    EXPECT_NE(e.find("already in use"), std::string::npos) << e;
+    // Everything the failed construction allocated was freed again.
+    EXPECT_EQ(std::vector<VkDeviceSize>(context->heapBytesInUse.begin(), context->heapBytesInUse.end()), before);
+    context->heapBytesInUse = {};
+}
