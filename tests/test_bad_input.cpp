@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_support.h"
+
 namespace fs = std::filesystem;
 
 namespace {
@@ -23,6 +25,7 @@ std::string corpusDir() {
 }  // namespace
 
 TEST(BadInput, AssimpCorpusRendersOrIsRefusedCleanly) {
+    DAO_REQUIRE_DEVICE();
     std::error_code ec;
     if (!fs::is_directory(corpusDir(), ec)) GTEST_SKIP() << "no assimp glTF corpus at " << corpusDir();
     std::vector<fs::path> files;

@@ -38,7 +38,10 @@ int runRender(const std::string& args, std::string* err = nullptr) {
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 
-std::string temp(const std::string& name) { return (fs::path(testing::TempDir()) / name).string(); }
+// Per process: ctest runs tests (and developers run whole suites) side by side.
+std::string temp(const std::string& name) {
+    return (fs::path(testing::TempDir()) / ("dao_cli_" + std::to_string(getpid()) + "_" + name)).string();
+}
 
 std::vector<glm::vec3> plyPositions(const PlyData& ply) {
     std::vector<glm::vec3> out;
@@ -88,6 +91,7 @@ float worstNearest(const std::vector<glm::vec3>& query, const std::vector<glm::v
 }  // namespace
 
 TEST(RenderTool, HelpAndUsageErrors) {
+    DAO_REQUIRE_DEVICE();
     EXPECT_EQ(runRender("--help"), 0);
     std::string err;
     EXPECT_EQ(runRender("--no-such-flag", &err), 2);
@@ -96,6 +100,7 @@ TEST(RenderTool, HelpAndUsageErrors) {
 }
 
 TEST(RenderTool, BadInputExitsOneWithoutOutput) {
+    DAO_REQUIRE_DEVICE();
     const std::string png = temp("bad_input.png");
     const std::string ply = temp("bad_input.ply");
     fs::remove(png);
@@ -115,12 +120,14 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
 }
 
 TEST(RenderTool, UnknownDeviceExitsThree) {
+    DAO_REQUIRE_DEVICE();
     std::string err;
     EXPECT_EQ(runRender("--device no-such-gpu --out " + temp("nodev.png"), &err), 3);
     EXPECT_EQ(err.rfind("error: ", 0), 0u) << err;
 }
 
 TEST(RenderTool, FailureMidRunLeavesNoFilesOrFolders) {
+    DAO_REQUIRE_DEVICE();
     // The JSON's folder cannot be created (a file is in the way): nothing of the run may remain.
     const fs::path root = temp("midrun");
     fs::remove_all(root);
@@ -146,6 +153,7 @@ TEST(RenderTool, FailureMidRunLeavesNoFilesOrFolders) {
 }
 
 TEST(RenderTool, SequenceWritesFramesAndContactSheet) {
+    DAO_REQUIRE_DEVICE();
     const std::string dir = temp("sequence");
     fs::remove_all(dir);
     ASSERT_EQ(runRender("--validate --frames 3 --fps 4 --size 64x48 --subdiv 0 --out " + dir), 0);
@@ -154,6 +162,7 @@ TEST(RenderTool, SequenceWritesFramesAndContactSheet) {
 }
 
 TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
+    DAO_REQUIRE_DEVICE();
     std::vector<std::pair<std::string, Scene>> scenes;
     scenes.emplace_back("", builtinScene());
     for (const char* name : {"RiggedSimple", "RiggedFigure", "CesiumMan", "Fox", "SimpleSkin", "RecursiveSkeletons",
@@ -204,6 +213,7 @@ TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
 }
 
 TEST(BenchTool, ReportsEveryPassAndTheBruteForceBaseline) {
+    DAO_REQUIRE_DEVICE();
     const std::string json = temp("bench.json");
     const std::string cmd = std::string(DAO_BENCH_EXE) + " --validate --subdiv 0 --frames 2 --warmup 1 --brute --json " +
                             json + " >/dev/null 2>&1";
@@ -217,4 +227,43 @@ TEST(BenchTool, ReportsEveryPassAndTheBruteForceBaseline) {
     EXPECT_LT(r["evaluations_per_receiver"].get<double>(), r["disks"].get<double>());
     ASSERT_TRUE(r.contains("brute_force"));
     EXPECT_EQ(r["brute_force"]["evaluations_per_receiver"].get<double>(), r["disks"].get<double>());
+}
+
+TEST(RenderTool, ValidateReportsNothingOnTheBuiltinSceneAndEveryModel) {
+    DAO_REQUIRE_DEVICE();
+    std::vector<std::string> models = {""};  // "" = the built-in scene
+    for (const std::string& m : test::sharedModels()) models.push_back("\"" + m + "\"");
+    if (models.size() == 1) std::printf("no shared models in %s: the built-in scene only\n", test::modelsDir().c_str());
+    for (const std::string& model : models) {
+        SCOPED_TRACE(model.empty() ? "builtin" : model);
+        std::string err;
+        // Default settings (subdiv 1, every occlusion option on); a small image.
+        EXPECT_EQ(runRender(model + " --validate --size 64x64 --out " + temp("validate.png"), &err), 0) << err;
+        EXPECT_EQ(err, "") << "dao-render printed on stderr";
+    }
+}
+
+TEST(RenderTool, OutputIsByteIdenticalAcrossRuns) {
+    DAO_REQUIRE_DEVICE();
+    const auto bytes = [](const std::string& path) {
+        std::ifstream f(path, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+    };
+    std::vector<std::string> cases = {"--time 0.7 --subdiv 2 --passes 2", "--scene hand --mode bent"};
+    const std::string cesium = test::sharedModel("CesiumMan");
+    if (!cesium.empty()) cases.push_back("\"" + cesium + "\" --time 1.1 --ground");
+    for (const std::string& args : cases) {
+        SCOPED_TRACE(args);
+        std::string png[2], ply[2];
+        for (int run = 0; run < 2; ++run) {
+            const std::string base = temp("determinism_" + std::to_string(run));
+            ASSERT_EQ(runRender(args + " --size 96x72 --out " + base + ".png --export-ply " + base + ".ply"), 0);
+            png[run] = bytes(base + ".png");
+            ply[run] = bytes(base + ".ply");
+        }
+        ASSERT_GT(png[0].size(), 100u);
+        ASSERT_GT(ply[0].size(), 1000u);
+        EXPECT_TRUE(png[0] == png[1]) << "the PNGs of two runs differ";
+        EXPECT_TRUE(ply[0] == ply[1]) << "the PLYs of two runs differ";
+    }
 }

@@ -14,6 +14,7 @@
 
 #include "dao/error.h"
 #include "dao/scene.h"
+#include "gltf_builder.h"
 
 #ifndef DAO_SOURCE_DIR
 #define DAO_SOURCE_DIR "."
@@ -95,53 +96,10 @@ std::string loadError(const std::string& path) {
     return "";
 }
 
-std::string base64(const std::vector<uint8_t>& data) {
-    static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    for (size_t i = 0; i < data.size(); i += 3) {
-        const uint32_t b = uint32_t(data[i]) << 16 | (i + 1 < data.size() ? uint32_t(data[i + 1]) << 8 : 0) |
-                           (i + 2 < data.size() ? uint32_t(data[i + 2]) : 0);
-        out += table[b >> 18 & 63];
-        out += table[b >> 12 & 63];
-        out += i + 1 < data.size() ? table[b >> 6 & 63] : '=';
-        out += i + 2 < data.size() ? table[b & 63] : '=';
-    }
-    return out;
-}
-
-// A small glTF document built in memory: a binary buffer (embedded as base64) and JSON arrays.
-// The defaults describe a unit quad made of two triangles: 4 positions in buffer view 0 /
-// accessor 0, 6 unsigned-short indices in buffer view 1 / accessor 1, one node, one scene.
-struct Doc {
-    std::vector<uint8_t> bin;
-    std::string bufferViews, accessors, meshes, nodes, scenes = R"([{"nodes":[0]}])", extra;
-
-    template <typename T>
-    size_t append(std::initializer_list<T> values) {
-        const size_t offset = bin.size();
-        for (T v : values) {
-            uint8_t bytes[sizeof(T)];
-            std::memcpy(bytes, &v, sizeof(T));
-            bin.insert(bin.end(), bytes, bytes + sizeof(T));
-        }
-        while (bin.size() % 4) bin.push_back(0);
-        return offset;
-    }
-
-    std::string json() const {
-        std::string j = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":)" +
-                        std::to_string(bin.size()) + R"(,"uri":"data:application/octet-stream;base64,)" +
-                        base64(bin) + R"("}])";
-        for (auto [key, value] : {std::pair<const char*, const std::string&>{"bufferViews", bufferViews},
-                                  {"accessors", accessors},
-                                  {"meshes", meshes},
-                                  {"nodes", nodes},
-                                  {"scenes", scenes}})
-            if (!value.empty()) j += std::string(",\"") + key + "\":" + value;
-        return j + extra + "}";
-    }
-
-    // Writes the document to a temporary .gltf and loads it.
+// A dao::test::GltfDoc that loads itself from a temporary .gltf. The defaults of quadDoc() describe
+// a unit quad made of two triangles: 4 positions in buffer view 0 / accessor 0, 6 unsigned-short
+// indices in buffer view 1 / accessor 1, one node, one scene.
+struct Doc : dao::test::GltfDoc {
     dao::Scene load(const std::string& name) const {
         const std::string path = tempPath(name + ".gltf");
         writeFile(path, json());
@@ -664,29 +622,6 @@ TEST(GltfImport, RejectsMissingAndForeignFiles) {
     EXPECT_EQ(e.find('\n'), std::string::npos) << e;
 }
 
-// Wraps a glTF JSON (with its buffer stored in the BIN chunk) into a GLB container.
-std::vector<char> makeGlb(std::string json, const std::vector<uint8_t>& bin) {
-    while (json.size() % 4) json += ' ';
-    std::vector<uint8_t> b = bin;
-    while (b.size() % 4) b.push_back(0);
-    std::vector<char> out;
-    const auto u32 = [&](uint32_t v) {
-        char bytes[4];
-        std::memcpy(bytes, &v, 4);
-        out.insert(out.end(), bytes, bytes + 4);
-    };
-    out.insert(out.end(), {'g', 'l', 'T', 'F'});
-    u32(2);
-    u32(uint32_t(12 + 8 + json.size() + 8 + b.size()));
-    u32(uint32_t(json.size()));
-    u32(0x4E4F534A);  // JSON
-    out.insert(out.end(), json.begin(), json.end());
-    u32(uint32_t(b.size()));
-    u32(0x004E4942);  // BIN
-    out.insert(out.end(), b.begin(), b.end());
-    return out;
-}
-
 void expectTruncationsFail(const std::vector<char>& glb, const std::vector<size_t>& lengths,
                            const std::string& name) {
     size_t rejected = 0;
@@ -708,7 +643,7 @@ TEST(GltfImport, TruncatedGlbIsRejected) {
     // The same document with its buffer in the GLB's BIN chunk instead of a data URI.
     const size_t uri = json.find(R"(,"uri")");
     json.erase(uri, json.find('}', uri) - uri);
-    const std::vector<char> glb = makeGlb(json, d.bin);
+    const std::vector<char> glb = dao::test::makeGlb(json, d.bin);
     const std::string whole = tempPath("quad.glb");
     writeFile(whole, glb.data(), glb.size());
     ASSERT_EQ(loadError(whole), "");

@@ -40,16 +40,33 @@ inline std::string sharedModel(const std::string& name) {
     return {};
 }
 
+/// DAO_CPU_TESTS_ONLY=1 skips every test that needs a Vulkan device: the leak-checked ASan run
+/// (scripts/test.sh asan-cpu). LeakSanitizer cannot name the frames of drivers and layers that the
+/// Vulkan loader has already unloaded, so GPU tests run under ASan without leak checking; their
+/// Vulkan objects are checked by the validation layer instead.
+inline bool cpuTestsOnly() {
+    const char* v = std::getenv("DAO_CPU_TESTS_ONLY");
+    return v && *v && std::string(v) != "0";
+}
+
+/// First line of a test that runs a tool (which opens a Vulkan device).
+#define DAO_REQUIRE_DEVICE() \
+    do { \
+        if (::dao::test::cpuTestsOnly()) GTEST_SKIP() << "needs a Vulkan device (DAO_CPU_TESTS_ONLY is set)"; \
+    } while (0)
+
 /// A GPU test: one validated context per test, and a check that no validation message arrived.
 class GpuTest : public ::testing::Test {
 protected:
     void SetUp() override {
+        DAO_REQUIRE_DEVICE();
         gpu::ContextOptions o;
         o.validate = true;
         if (const char* d = std::getenv("DAO_DEVICE")) o.device = d;
         context = std::make_unique<gpu::Context>(o);
     }
     void TearDown() override {
+        if (!context) return;  // skipped
         const uint32_t messages = context->validationMessageCount();
         context.reset();
         EXPECT_EQ(messages, 0u) << "Vulkan validation reported messages (printed above)";

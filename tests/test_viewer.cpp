@@ -6,11 +6,14 @@
 #include <sys/wait.h>
 
 #include <gtest/gtest.h>
+
+#include "test_support.h"
 #include <stb_image.h>
 
 namespace fs = std::filesystem;
 
 TEST(Viewer, RunsUnderXvfbAndWritesAScreenshot) {
+    DAO_REQUIRE_DEVICE();
     if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run is not installed";
     const fs::path shot = fs::path(testing::TempDir()) / "viewer_screenshot.png";
     fs::remove(shot);

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <deque>
 #include <memory>
+#include <utility>
 
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
@@ -124,14 +125,7 @@ int run(const Options& o) {
     co.instanceExtensions.assign(extensions, extensions + extensionCount);
     co.deviceExtensions = {VK_KHR_SWAPCHAIN_EXTENSION_NAME};
     gpu::Context context(co);
-    VkSurfaceKHR surface = VK_NULL_HANDLE;
-    gpu::check(glfwCreateWindowSurface(context.instance, window, nullptr, &surface), "glfwCreateWindowSurface");
-    struct SurfaceGuard {
-        VkInstance instance;
-        VkSurfaceKHR surface;
-        ~SurfaceGuard() { vkDestroySurfaceKHR(instance, surface, nullptr); }
-    } surfaceGuard{context.instance, surface};
-    auto presenter = std::make_unique<viewer::Presenter>(context, window, surface, !o.noVsync);
+    auto presenter = std::make_unique<viewer::Presenter>(context, window, !o.noVsync);
 
     Loaded l;
     int subdiv = o.subdiv;
@@ -192,6 +186,9 @@ int run(const Options& o) {
             if (shown == 3) glfwSetWindowSize(window, int(width + 64), int(height + 32));
             if (shown == 4) glfwIconifyWindow(window);
             if (shown == 4) glfwRestoreWindow(window);
+            static bool surfaceReplaced = false;
+            if (shown == 5 && !std::exchange(surfaceReplaced, true))
+                presenter->recreateSurface();  // as after VK_ERROR_SURFACE_LOST_KHR
         }
         glfwPollEvents();
         int fw = 0, fh = 0;
@@ -352,7 +349,7 @@ int main(int argc, char** argv) {
     app.add_option("--frames", o.frames, "exit after N shown frames (0 = run until closed)");
     app.add_option("--screenshot", o.screenshot, "write the last frame as PNG on exit");
     app.add_flag("--no-vsync", o.noVsync, "present without waiting for vertical sync");
-    app.add_flag("--exercise-window", o.exerciseWindow, "test hook: resize and iconify the window during the run");
+    app.add_flag("--exercise-window", o.exerciseWindow, "test hook: resize and iconify the window and replace its surface during the run");
     app.add_option("--device", o.device, "Vulkan device: index or name substring");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
     try {

@@ -10,16 +10,13 @@
 
 namespace dao::viewer {
 
-Presenter::Presenter(gpu::Context& context, GLFWwindow* window, VkSurfaceKHR surface, bool vsync)
-    : context_(context), window_(window), surface_(surface), vsync_(vsync) {
-    VkBool32 supported = VK_FALSE;
-    gpu::check(vkGetPhysicalDeviceSurfaceSupportKHR(context.physicalDevice, context.queueFamily, surface, &supported),
-               "vkGetPhysicalDeviceSurfaceSupportKHR");
-    if (!supported) throw DeviceError(context.deviceName() + " cannot present to this window");
+Presenter::Presenter(gpu::Context& context, GLFWwindow* window, bool vsync)
+    : context_(context), window_(window), vsync_(vsync) {
+    createSurface();
     uint32_t count = 0;
-    vkGetPhysicalDeviceSurfaceFormatsKHR(context.physicalDevice, surface, &count, nullptr);
+    vkGetPhysicalDeviceSurfaceFormatsKHR(context.physicalDevice, surface_, &count, nullptr);
     std::vector<VkSurfaceFormatKHR> formats(count);
-    vkGetPhysicalDeviceSurfaceFormatsKHR(context.physicalDevice, surface, &count, formats.data());
+    vkGetPhysicalDeviceSurfaceFormatsKHR(context.physicalDevice, surface_, &count, formats.data());
     if (formats.empty()) throw DeviceError("the window surface offers no formats");
     format_ = formats[0];
     for (const VkSurfaceFormatKHR& f : formats)
@@ -73,10 +70,44 @@ Presenter::~Presenter() {
     vkDeviceWaitIdle(context_.device);
     destroySwapchain();
     if (swapchain_) vkDestroySwapchainKHR(context_.device, swapchain_, nullptr);
+    if (surface_) vkDestroySurfaceKHR(context_.instance, surface_, nullptr);
     vkFreeCommandBuffers(context_.device, context_.commandPool, 1, &cmd_);
     vkDestroyFence(context_.device, fence_, nullptr);
     vkDestroySemaphore(context_.device, acquired_, nullptr);
     vkDestroyRenderPass(context_.device, renderPass_, nullptr);
+}
+
+void Presenter::createSurface() {
+    gpu::check(glfwCreateWindowSurface(context_.instance, window_, nullptr, &surface_), "glfwCreateWindowSurface");
+    VkBool32 supported = VK_FALSE;
+    gpu::check(vkGetPhysicalDeviceSurfaceSupportKHR(context_.physicalDevice, context_.queueFamily, surface_, &supported),
+               "vkGetPhysicalDeviceSurfaceSupportKHR");
+    if (!supported) {
+        vkDestroySurfaceKHR(context_.instance, surface_, nullptr);
+        surface_ = VK_NULL_HANDLE;
+        throw DeviceError(context_.deviceName() + " cannot present to this window");
+    }
+}
+
+void Presenter::recreateSurface() {
+    // The swapchain belongs to the old surface: both go, then both come back.
+    vkDeviceWaitIdle(context_.device);
+    destroySwapchain();
+    if (swapchain_) vkDestroySwapchainKHR(context_.device, swapchain_, nullptr);
+    swapchain_ = VK_NULL_HANDLE;
+    vkDestroySurfaceKHR(context_.instance, surface_, nullptr);
+    surface_ = VK_NULL_HANDLE;
+    createSurface();
+    uint32_t count = 0;
+    vkGetPhysicalDeviceSurfaceFormatsKHR(context_.physicalDevice, surface_, &count, nullptr);
+    std::vector<VkSurfaceFormatKHR> formats(count);
+    vkGetPhysicalDeviceSurfaceFormatsKHR(context_.physicalDevice, surface_, &count, formats.data());
+    const bool same = std::any_of(formats.begin(), formats.end(), [&](const VkSurfaceFormatKHR& f) {
+        return f.format == format_.format && f.colorSpace == format_.colorSpace;
+    });
+    // The render pass (and Dear ImGui's pipeline) were made for the old format.
+    if (!same) throw DeviceError("the window's surface was lost and its replacement offers another format");
+    create();
 }
 
 void Presenter::destroySwapchain() {
@@ -175,7 +206,10 @@ bool Presenter::present(VkImage source, VkExtent2D sourceExtent, const std::func
         outOfDate_ = true;
         return false;
     }
-    if (r == VK_ERROR_SURFACE_LOST_KHR) throw DeviceError("the window's surface was lost");
+    if (r == VK_ERROR_SURFACE_LOST_KHR) {
+        recreateSurface();
+        return false;
+    }
     if (r != VK_SUBOPTIMAL_KHR) gpu::check(r, "vkAcquireNextImageKHR");
     gpu::check(vkResetFences(context_.device, 1, &fence_), "vkResetFences");
 
@@ -245,14 +279,14 @@ bool Presenter::present(VkImage source, VkExtent2D sourceExtent, const std::func
     r = vkQueuePresentKHR(context_.queue, &presentInfo);
     if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR)
         outOfDate_ = true;
-    else if (r == VK_ERROR_SURFACE_LOST_KHR)
-        throw DeviceError("the window's surface was lost");
-    else if (r == VK_ERROR_DEVICE_LOST)
-        throw DeviceError("the Vulkan device was lost");
-    else
-        gpu::check(r, "vkQueuePresentKHR");
+    else if (r != VK_ERROR_SURFACE_LOST_KHR)
+        gpu::check(r, "vkQueuePresentKHR");  // VK_ERROR_DEVICE_LOST among others: a DeviceError
     // The renderer reuses its offscreen image next frame: wait until the blit has read it.
     gpu::check(vkWaitForFences(context_.device, 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
+    if (r == VK_ERROR_SURFACE_LOST_KHR) {
+        recreateSurface();
+        return false;
+    }
     return true;
 }
 

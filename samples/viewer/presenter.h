@@ -15,26 +15,32 @@ namespace dao::viewer {
 
 class Presenter {
 public:
-    Presenter(gpu::Context& context, GLFWwindow* window, VkSurfaceKHR surface, bool vsync);
+    /// Creates the window's surface (and owns it) and a swapchain for it.
+    Presenter(gpu::Context& context, GLFWwindow* window, bool vsync);
     ~Presenter();
     Presenter(const Presenter&) = delete;
     Presenter& operator=(const Presenter&) = delete;
 
     /// Shows `source` (in TRANSFER_SRC_OPTIMAL) with the UI drawn by `drawUi` on top. Returns false
-    /// when nothing was shown: the window is minimised or the swapchain was out of date (it is
-    /// recreated; the next call shows again).
+    /// when nothing was shown: the window is minimised, or the swapchain was out of date or its
+    /// surface lost (they are recreated; the next call shows again).
     bool present(VkImage source, VkExtent2D sourceExtent, const std::function<void(VkCommandBuffer)>& drawUi);
 
     VkRenderPass renderPass() const { return renderPass_; }
     uint32_t imageCount() const { return static_cast<uint32_t>(images_.size()); }
 
+    /// Replaces the surface and its swapchain: what present() does on VK_ERROR_SURFACE_LOST_KHR
+    /// (public for the viewer's --exercise-window test hook).
+    void recreateSurface();
+
 private:
+    void createSurface();
     void create();
     void destroySwapchain();
 
     gpu::Context& context_;
     GLFWwindow* window_;
-    VkSurfaceKHR surface_;
+    VkSurfaceKHR surface_ = VK_NULL_HANDLE;
     bool vsync_;
     VkSurfaceFormatKHR format_{};
     VkSwapchainKHR swapchain_ = VK_NULL_HANDLE;

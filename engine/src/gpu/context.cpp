@@ -42,6 +42,8 @@ const char* resultName(VkResult result) {
 }
 
 void check(VkResult result, const char* what) {
+    if (result == VK_ERROR_DEVICE_LOST)
+        throw DeviceError(std::string("the Vulkan device was lost (a driver crash or GPU reset) in ") + what);
     if (result != VK_SUCCESS) {
         throw DeviceError(std::string(what) + " failed: " + resultName(result));
     }

@@ -148,15 +148,16 @@ struct Layout {
     size_t componentBytes = 0;
 };
 
-Layout checkAccessor(const tinygltf::Model& model, int index, const AccessorRule& rule,
+Layout checkAccessor(const tinygltf::Model& model, int index, const AccessorRule& rule, const std::string& owner,
                      const std::string& file) {
+    const std::string usage = std::string(rule.usage) + " of " + owner;  // "POSITION of mesh 0 primitive 1"
     if (index < 0 || size_t(index) >= model.accessors.size())
-        fail(file, std::string(rule.usage) + " refers to accessor " + std::to_string(index) +
-                       ", but there are " + str(model.accessors.size()));
+        fail(file, usage + " refers to accessor " + std::to_string(index) + ", but there are " +
+                       str(model.accessors.size()));
     const tinygltf::Accessor& a = model.accessors[size_t(index)];
     Layout l;
     l.accessor = &a;
-    l.who = "accessor " + std::to_string(index) + " (" + rule.usage + ")";
+    l.who = "accessor " + std::to_string(index) + " (" + usage + ")";
     if (a.type != rule.type)
         fail(file, l.who + " has type " + typeName(a.type) + ", expected " + typeName(rule.type));
     if ((componentBit(a.componentType) & rule.components) == 0)
@@ -238,8 +239,9 @@ uint32_t decodeUint(const uint8_t* p, int componentType, bool /*normalized*/) {
 
 template <typename T>
 std::vector<T> readAccessor(const tinygltf::Model& model, int index, const AccessorRule& rule,
-                            const std::string& file, T (*decode)(const uint8_t*, int, bool)) {
-    const Layout l = checkAccessor(model, index, rule, file);
+                            const std::string& owner, const std::string& file,
+                            T (*decode)(const uint8_t*, int, bool)) {
+    const Layout l = checkAccessor(model, index, rule, owner, file);
     const tinygltf::Accessor& a = *l.accessor;
     const size_t n = size_t(l.count) * size_t(l.components);
     std::vector<T> out(n, T(0));
@@ -287,10 +289,6 @@ std::vector<T> readAccessor(const tinygltf::Model& model, int index, const Acces
     return out;
 }
 
-}  // namespace
-
-namespace {
-
 // The last non-empty line of tinygltf's errors: it appends the fatal one last, after notes it
 // also writes on success (e.g. "'inverseBindMatrices' property is missing in Skin.").
 std::string lastLine(const std::string& err) {
@@ -312,6 +310,9 @@ void parseBytes(const unsigned char* data, size_t size, bool binary, const std::
         glb = checkGlb(data, size, name);
         size = glb.length;
     }
+    const char* json = reinterpret_cast<const char*>(data) + (binary ? 20 : 0);
+    const size_t jsonLength = binary ? glb.jsonLength : size;
+    checkJsonDepth(json, jsonLength, name);
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(skipImage, nullptr);
     std::string err, warn;
@@ -324,8 +325,7 @@ void parseBytes(const unsigned char* data, size_t size, bool binary, const std::
         fail(name, std::string("the glTF parser failed: ") + e.what());
     }
     if (ok) return;
-    const char* json = reinterpret_cast<const char*>(data) + (binary ? 20 : 0);
-    std::string why = diagnoseRefusal(std::string(json, binary ? glb.jsonLength : size), binary, glb.binLength);
+    std::string why = diagnoseRefusal(std::string(json, jsonLength), binary, glb.binLength);
     if (why.empty()) why = lastLine(err);
     fail(name, why.empty() ? std::string("not a valid glTF file") : why);
 }
@@ -343,8 +343,7 @@ void parseFile(const std::string& path, tinygltf::Model& model) {
     if (size > 0xFFFFFFFFu) fail(path, "larger than 4 GiB");
     std::vector<unsigned char> bytes(static_cast<size_t>(size));
     std::ifstream in(path, std::ios::binary);
-    if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size)))
-        fail(path, "cannot read the file");
+    if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size))) fail(path, "cannot read the file");
     parseBytes(bytes.data(), bytes.size(), binary, std::filesystem::path(path).parent_path().string(), path, model);
 }
 
@@ -353,18 +352,18 @@ void parseMemory(const unsigned char* data, size_t size, const std::string& name
     parseBytes(data, size, size >= 4 && std::memcmp(data, "glTF", 4) == 0, "", name, model);
 }
 
-size_t accessorCount(const tinygltf::Model& model, int index, const AccessorRule& rule,
+size_t accessorCount(const tinygltf::Model& model, int index, const AccessorRule& rule, const std::string& owner,
                      const std::string& file) {
-    return size_t(checkAccessor(model, index, rule, file).count);
+    return size_t(checkAccessor(model, index, rule, owner, file).count);
 }
 
 std::vector<float> readFloats(const tinygltf::Model& model, int index, const AccessorRule& rule,
-                              const std::string& file) {
-    const Layout l = checkAccessor(model, index, rule, file);
+                              const std::string& owner, const std::string& file) {
+    const Layout l = checkAccessor(model, index, rule, owner, file);
     if (l.accessor->componentType != TINYGLTF_COMPONENT_TYPE_FLOAT && rule.normalizedIntegers &&
         !l.accessor->normalized)
         fail(file, l.who + " holds integers that are not marked normalized");
-    std::vector<float> values = readAccessor<float>(model, index, rule, file, decodeFloat);
+    std::vector<float> values = readAccessor<float>(model, index, rule, owner, file, decodeFloat);
     for (size_t i = 0; i < values.size(); ++i)
         if (!std::isfinite(values[i]))
             fail(file, l.who + " holds a non-finite value in element " + str(i / size_t(l.components)));
@@ -372,12 +371,12 @@ std::vector<float> readFloats(const tinygltf::Model& model, int index, const Acc
 }
 
 std::vector<uint32_t> readUints(const tinygltf::Model& model, int index, const AccessorRule& rule,
-                                const std::string& file) {
+                                const std::string& owner, const std::string& file) {
     // decodeUint knows only the unsigned types; a rule admitting others is a bug in the caller.
     if ((rule.components & ~unsigned(kUnsignedByte | kUnsignedShort | kUnsignedInt)) != 0)
         throw std::logic_error("readUints: rule for " + std::string(rule.usage) +
                                " admits non-integer components");
-    return readAccessor<uint32_t>(model, index, rule, file, decodeUint);
+    return readAccessor<uint32_t>(model, index, rule, owner, file, decodeUint);
 }
 
 void appendTriangles(int mode, const std::vector<uint32_t>& idx, Primitive& out) {

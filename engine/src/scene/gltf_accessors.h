@@ -51,6 +51,11 @@ struct GlbLayout {
 /// past the end of the data. Throws InputError naming the field.
 GlbLayout checkGlb(const unsigned char* data, size_t size, const std::string& file);
 
+/// Throws InputError when arrays and objects in the JSON text nest more than 512 deep: tinygltf
+/// converts "extras" recursively and overflows the stack on a deep enough nesting. Strings are
+/// skipped; the text need not be valid JSON.
+void checkJsonDepth(const char* json, size_t size, const std::string& file);
+
 /// For a document tinygltf refused (`json`: its JSON text; `binLength`: the GLB's BIN chunk size,
 /// 0 for none or for .gltf): the first problem among those tinygltf reports without saying where,
 /// or not at all: invalid JSON, a missing or mistyped required property, a byteStride outside
@@ -78,18 +83,21 @@ struct AccessorRule {
     bool normalizedIntegers = true;
 };
 
+// In the three readers, `owner` names what uses the accessor, for messages: with the rule's usage
+// it makes "accessor 3 (POSITION of mesh 0 primitive 1)".
+
 /// Number of elements of accessor `index` (checked to be a valid index).
-size_t accessorCount(const tinygltf::Model& model, int index, const AccessorRule& rule,
+size_t accessorCount(const tinygltf::Model& model, int index, const AccessorRule& rule, const std::string& owner,
                      const std::string& file);
 
 /// Reads accessor `index` as count * N floats (N components per element, matrices column-major),
 /// applying sparse substitution. Every value is checked to be finite.
 std::vector<float> readFloats(const tinygltf::Model& model, int index, const AccessorRule& rule,
-                              const std::string& file);
+                              const std::string& owner, const std::string& file);
 
 /// Reads accessor `index` as count * N unsigned integers (unsigned component types only).
 std::vector<uint32_t> readUints(const tinygltf::Model& model, int index, const AccessorRule& rule,
-                                const std::string& file);
+                                const std::string& owner, const std::string& file);
 
 // ---- primitive repairs ----
 

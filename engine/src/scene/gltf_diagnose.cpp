@@ -1,11 +1,11 @@
 // dao: the GLB container check, and messages for the documents tinygltf refuses without naming
 // what is wrong. See gltf_accessors.h.
-#include <nlohmann/json.hpp>
-
 #include <cctype>
 #include <cstdio>
 #include <cstring>
 #include <functional>
+
+#include <nlohmann/json.hpp>
 
 #include "gltf_accessors.h"
 
@@ -154,29 +154,52 @@ GlbLayout checkGlb(const unsigned char* data, size_t size, const std::string& fi
     GlbLayout layout{size_t(length), size_t(json), 0};
     const uint64_t rest = length - 20 - json;
     if (rest == 0) return layout;
-    if (rest < 8)
-        fail(file, "the GLB has " + str(rest) + " bytes after its JSON chunk, too few for a chunk header");
+    if (rest < 8) fail(file, "the GLB has " + str(rest) + " bytes after its JSON chunk, too few for a chunk header");
     const uint64_t bin = u32(20 + json), binType = u32(24 + json);
+    if (bin == 0) fail(file, "the GLB's BIN chunk is empty");
     // Each chunk is its 8-byte header, then its data: the data must fit in what follows the header.
     if (bin > rest - 8)
         fail(file, "the GLB's BIN chunk (" + str(bin) + " bytes at offset " + str(28 + json) + ") runs " +
                        str(bin - (rest - 8)) + " bytes past the end of the GLB (" + str(length) + " bytes)");
-    if (binType != 0x004E4942)
-        fail(file, "the second GLB chunk has type " + hex32(uint32_t(binType)) + ", not BIN");
+    if (binType != 0x004E4942) fail(file, "the second GLB chunk has type " + hex32(uint32_t(binType)) + ", not BIN");
     layout.binLength = size_t(bin);
     return layout;
 }
 
+void checkJsonDepth(const char* json, size_t size, const std::string& file) {
+    constexpr size_t kMaxDepth = 512;
+    size_t depth = 0;
+    bool inString = false;
+    for (size_t i = 0; i < size; ++i) {
+        const char c = json[i];
+        if (inString) {
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                inString = false;
+        } else if (c == '"') {
+            inString = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > kMaxDepth)
+                fail(file, "the JSON nests arrays and objects more than " + str(kMaxDepth) + " deep (at byte " +
+                               str(i) + " of the JSON)");
+        } else if ((c == ']' || c == '}') && depth > 0) {
+            --depth;
+        }
+    }
+}
+
 std::string diagnoseRefusal(const std::string& text, bool binary, size_t binLength) {
-    Json doc;
+    Json parsed;
     try {
-        doc = Json::parse(text);
+        parsed = Json::parse(text);
     } catch (const Json::exception& e) {
         // "[json.exception.parse_error.101] parse error at line 1, column 7: ..." without the tag.
         const std::string what = e.what();
         const size_t tag = what.find("] ");
         return "invalid JSON: " + (tag == std::string::npos ? what : what.substr(tag + 2));
     }
+    const Json& doc = parsed;
     if (!doc.is_object()) return "the JSON document is not an object";
 
     // Required properties (glTF 2.0 schema) of the objects tinygltf reports without an index or
@@ -218,12 +241,14 @@ std::string diagnoseRefusal(const std::string& text, bool binary, size_t binLeng
                 const Json& prim = o["primitives"][p];
                 const std::string pwho = who + " primitive " + str(p);
                 w = missing(prim, pwho, {{"attributes", Kind::Object}});
+                // Draco data has no buffer view of its own; tinygltf then reports the indices.
+                if (w.empty() && !member(member(prim, "extensions"), "KHR_draco_mesh_compression").is_null())
+                    w = pwho + " is Draco-compressed (KHR_draco_mesh_compression), which dao does not support";
                 const Json& indices = member(prim, "indices");
                 if (!w.empty() || !indices.is_number_integer()) continue;
                 const int64_t i = indices.get<int64_t>();
                 if (i < 0 || uint64_t(i) >= accessors)
-                    w = pwho + " refers to indices accessor " + std::to_string(i) + ", but there are " +
-                        str(accessors);
+                    w = pwho + " refers to indices accessor " + std::to_string(i) + ", but there are " + str(accessors);
                 else if (member(doc["accessors"][size_t(i)], "bufferView").is_null())
                     w = "accessor " + std::to_string(i) + " (indices of " + pwho + ") has no buffer view";
             }

@@ -73,15 +73,31 @@ public:
         importAnimations();
         chooseRoots();
         size_t faces = 0;
-        for (const Instance& inst : sceneInstances(s_))
+        const std::vector<Instance> instances = sceneInstances(s_);
+        for (const Instance& inst : instances)
             for (const Primitive& p : s_.meshes[size_t(inst.mesh)].primitives)
                 faces += p.faceVertexCounts.size();
-        if (faces == 0) error("the scene contains no triangles");
+        if (faces == 0) error("the scene contains no triangles" + whyNoTriangles(instances));
         return std::move(s_);
     }
 
 private:
     [[noreturn]] void error(const std::string& what) const { fail(file_, what); }
+
+    // ": <why>" for a scene without triangles: no mesh drawn, or why each drawn mesh has none.
+    std::string whyNoTriangles(const std::vector<Instance>& instances) const {
+        if (instances.empty()) return ": none of its nodes has a mesh";
+        std::vector<std::string> why;
+        std::vector<bool> seen(s_.meshes.size(), false);
+        for (const Instance& inst : instances) {
+            const size_t mesh = size_t(inst.mesh);
+            if (seen[mesh]) continue;
+            seen[mesh] = true;
+            if (m_.meshes[mesh].primitives.empty()) why.push_back("mesh " + str(mesh) + " has no primitives");
+            why.insert(why.end(), skipped_[mesh].begin(), skipped_[mesh].end());
+        }
+        return ": " + why.front() + (why.size() > 1 ? " (and " + str(why.size() - 1) + " more like it)" : "");
+    }
 
     void checkRange(int index, size_t size, const std::string& who, const char* what) const {
         if (index < 0 || size_t(index) >= size)
@@ -176,10 +192,10 @@ private:
             if (src.inverseBindMatrices == -1) {
                 dst.inverseBindMatrices.assign(count, glm::mat4(1.0f));
             } else {
-                if (gltf::accessorCount(m_, src.inverseBindMatrices, kInverseBindRule, file_) < count)
+                if (gltf::accessorCount(m_, src.inverseBindMatrices, kInverseBindRule, who, file_) < count)
                     error(who + " has fewer inverse bind matrices than its " + str(count) + " joints");
                 const std::vector<float> f =
-                    gltf::readFloats(m_, src.inverseBindMatrices, kInverseBindRule, file_);
+                    gltf::readFloats(m_, src.inverseBindMatrices, kInverseBindRule, who, file_);
                 dst.inverseBindMatrices.resize(count);
                 for (size_t j = 0; j < count; ++j)
                     for (int e = 0; e < 16; ++e)
@@ -200,10 +216,14 @@ private:
             Mesh mesh;
             mesh.name = m_.meshes[mi].name;
             const bool skinned = smallestSkin[mi] != std::numeric_limits<int>::max();
+            skipped_.emplace_back();
             for (size_t pi = 0; pi < m_.meshes[mi].primitives.size(); ++pi) {
                 Primitive p;
                 const std::string who = "mesh " + str(mi) + " primitive " + str(pi);
-                if (importPrimitive(m_.meshes[mi].primitives[pi], who, skinned, p)) {
+                std::string skipped;
+                if (!importPrimitive(m_.meshes[mi].primitives[pi], who, skinned, p, skipped)) {
+                    skipped_.back().push_back(who + " " + skipped);
+                } else {
                     for (const glm::uvec4& j : p.joints)
                         for (int c = 0; c < 4; ++c)
                             if (j[c] >= uint32_t(smallestSkin[mi]))
@@ -217,9 +237,9 @@ private:
         }
     }
 
-    // Fills `out`; returns false when the primitive has no triangles to draw.
-    bool importPrimitive(const tinygltf::Primitive& src, const std::string& who, bool skinned,
-                         Primitive& out) {
+    // Fills `out`; returns false when the primitive has no triangles to draw, saying why in `skipped`.
+    bool importPrimitive(const tinygltf::Primitive& src, const std::string& who, bool skinned, Primitive& out,
+                         std::string& skipped) {
         const auto attribute = [&](const char* name) {
             const auto it = src.attributes.find(name);
             return it == src.attributes.end() ? -1 : it->second;
@@ -230,21 +250,28 @@ private:
             error(who + " is Draco-compressed (KHR_draco_mesh_compression), which dao does not support");
         if (src.mode < TINYGLTF_MODE_POINTS || src.mode > TINYGLTF_MODE_TRIANGLE_FAN)
             error(who + " has unknown mode " + std::to_string(src.mode));
-        if (src.mode < TINYGLTF_MODE_TRIANGLES) return false;  // points and lines
+        if (src.mode < TINYGLTF_MODE_TRIANGLES) {
+            skipped = std::string("draws ") + (src.mode == TINYGLTF_MODE_POINTS ? "points" : "lines") + " (mode " +
+                      std::to_string(src.mode) + "), which dao skips";
+            return false;
+        }
 
         const std::vector<float> pos =
-            gltf::readFloats(m_, position, quantized_ ? kQuantizedPositionRule : kPositionRule, file_);
+            gltf::readFloats(m_, position, quantized_ ? kQuantizedPositionRule : kPositionRule, who, file_);
         const size_t n = pos.size() / 3;
         out.positions.resize(n);
         for (size_t v = 0; v < n; ++v)
             out.positions[v] = glm::vec3(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
         const auto sameCount = [&](int accessor, const AccessorRule& rule) {
-            if (gltf::accessorCount(m_, accessor, rule, file_) != n)
+            if (gltf::accessorCount(m_, accessor, rule, who, file_) != n)
                 error(who + ": " + rule.usage + " has a different count than POSITION (" + str(n) + ")");
         };
 
         readTriangles(src, who, n, out);
-        if (out.faceVertexCounts.empty()) return false;
+        if (out.faceVertexCounts.empty()) {
+            skipped = "has only degenerate triangles (a corner repeated), which dao drops";
+            return false;
+        }
 
         // Normals: given ones renormalised; missing or zero ones area-weighted from the faces.
         const int normal = attribute("NORMAL");
@@ -253,7 +280,7 @@ private:
         if (normal >= 0) {
             const AccessorRule& rule = quantized_ ? kQuantizedNormalRule : kNormalRule;
             sameCount(normal, rule);
-            const std::vector<float> f = gltf::readFloats(m_, normal, rule, file_);
+            const std::vector<float> f = gltf::readFloats(m_, normal, rule, who, file_);
             for (size_t v = 0; v < n; ++v) {
                 const glm::vec3 d(f[3 * v], f[3 * v + 1], f[3 * v + 2]);
                 const float len = glm::length(d);
@@ -270,8 +297,8 @@ private:
         if (joints >= 0) {
             sameCount(joints, kJointsRule);
             sameCount(weights, kWeightsRule);
-            const std::vector<uint32_t> j = gltf::readUints(m_, joints, kJointsRule, file_);
-            const std::vector<float> w = gltf::readFloats(m_, weights, kWeightsRule, file_);
+            const std::vector<uint32_t> j = gltf::readUints(m_, joints, kJointsRule, who, file_);
+            const std::vector<float> w = gltf::readFloats(m_, weights, kWeightsRule, who, file_);
             out.joints.resize(n);
             out.weights.resize(n);
             for (size_t v = 0; v < n; ++v) {
@@ -304,7 +331,7 @@ private:
             idx.resize(n);
             std::iota(idx.begin(), idx.end(), 0u);
         } else {
-            idx = gltf::readUints(m_, src.indices, kIndicesRule, file_);
+            idx = gltf::readUints(m_, src.indices, kIndicesRule, who, file_);
             for (size_t i = 0; i < idx.size(); ++i)
                 if (idx[i] >= n)
                     error(who + ": index " + std::to_string(idx[i]) + " (at " + str(i) +
@@ -371,12 +398,12 @@ private:
             out.interpolation = Interpolation::CubicSpline;
         else
             error(who + " has unknown interpolation '" + src.interpolation + "'");
-        out.times = gltf::readFloats(m_, src.input, kTimesRule, file_);
+        out.times = gltf::readFloats(m_, src.input, kTimesRule, who, file_);
         for (size_t k = 1; k < out.times.size(); ++k)
             if (out.times[k] < out.times[k - 1]) error(who + " has decreasing key times at key " + str(k));
         const bool cubic = out.interpolation == Interpolation::CubicSpline;
         const std::vector<float> f =
-            gltf::readFloats(m_, src.output, comps == 4 ? kRotationOutputRule : kVec3OutputRule, file_);
+            gltf::readFloats(m_, src.output, comps == 4 ? kRotationOutputRule : kVec3OutputRule, who, file_);
         const size_t expected = out.times.size() * (cubic ? 3 : 1);
         if (f.size() != expected * size_t(comps))
             error(who + " has " + str(f.size() / size_t(comps)) + " output values for " +
@@ -428,6 +455,7 @@ private:
     const tinygltf::Model& m_;
     const std::string& file_;
     bool quantized_ = false;
+    std::vector<std::vector<std::string>> skipped_;  // per mesh: why each skipped primitive was skipped
     Scene s_;
 };
 
