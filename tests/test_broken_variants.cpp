@@ -26,7 +26,10 @@
 #include <random>
 #include <set>
 
+#include "dao/error.h"
+#include "dao/geometry.h"
 #include "dao/scene.h"
+#include "dao/tool.h"
 #include "arm_model.h"
 #include "test_support.h"
 
@@ -650,4 +653,39 @@ TEST(BrokenVariants, StructuralDefectsAreRefusedOrRepaired) {
          {bufferVariants, containerVariants, jsonVariants, indexVariants, skinVariants, weightVariants, nodeVariants,
           geometryVariants, topologyVariants, primitiveVariants, animationVariants})
         for (const Variant& v : family()) runner.check(v);
+}
+
+// The CPU half of the same pipeline in this process (loader, cage, OpenSubdiv, hierarchy), so the
+// leak-checked ASan run (DAO_CPU_TESTS_ONLY) covers the loader's refusals and repairs too.
+TEST(BrokenVariants, CpuPipelineRefusesOrRepairsEveryVariantInProcess) {
+    std::vector<Variant> all;
+    for (const auto& family :
+         {bufferVariants, containerVariants, jsonVariants, indexVariants, skinVariants, weightVariants, nodeVariants,
+          geometryVariants, topologyVariants, primitiveVariants, animationVariants})
+        for (Variant& v : family()) all.push_back(std::move(v));
+    const std::vector<char> glb = baseGlb();
+    for (size_t n = 24; n < glb.size(); n += 97)  // past the magic: recognisably a GLB
+        all.push_back({"truncated to " + std::to_string(n), Expect::Reject, "truncated GLB",
+                       std::vector<char>(glb.begin(), glb.begin() + std::ptrdiff_t(n))});
+    size_t refused = 0;
+    for (const Variant& v : all) {
+        std::string error;
+        try {
+            const dao::Scene scene = dao::loadGltfFromMemory(v.file.data(), v.file.size(), "model" + v.extension);
+            const dao::Cage cage = dao::buildCage(scene);
+            const dao::Refinement refinement = dao::buildRefinement(cage, v.subdiv);
+            dao::tool::buildSceneHierarchy(scene, cage, refinement, dao::findAnimation(scene, ""), {});
+        } catch (const dao::InputError& e) {
+            error = e.what();
+        }
+        refused += !error.empty();
+        if (v.expect == Expect::Reject && v.message.find("File not found") == 0) continue;  // a path beside the file
+        if (v.expect == Expect::Reject) {
+            EXPECT_NE(error.find(v.message), std::string::npos) << v.name << ": " << error;
+        } else if (v.expect == Expect::Render) {
+            EXPECT_EQ(error, "") << v.name;
+        }
+        EXPECT_EQ(error.find('\n'), std::string::npos) << v.name << ": " << error;
+    }
+    std::printf("[          ] in process: %zu variants, %zu refused\n", all.size(), refused);
 }

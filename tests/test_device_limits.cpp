@@ -32,10 +32,11 @@ struct TubeFrame {
     }
 };
 
-std::string deviceErrorOf(const std::function<void()>& f) {
+// The message of the DeviceLimitError f throws ("" if none; any other exception fails the test).
+std::string limitErrorOf(const std::function<void()>& f) {
     try {
         f();
-    } catch (const DeviceError& e) {
+    } catch (const DeviceLimitError& e) {
         return e.what();
     }
     return "";
@@ -47,6 +48,7 @@ TEST(GroupGrid, FoldsRowsAboveTheDeviceLimit) {
     VkPhysicalDeviceLimits limits{};
     limits.maxComputeWorkGroupCount[0] = 65535;
     limits.maxComputeWorkGroupCount[1] = 65535;
+    EXPECT_EQ(gpu::groupGrid(limits, 0).x, 0u);
     EXPECT_EQ(gpu::groupGrid(limits, 1).x, 1u);
     EXPECT_EQ(gpu::groupGrid(limits, 65535u * DAO_GROUP_SIZE).y, 1u);
     // One group more than a row holds: two rows, evenly filled.
@@ -64,7 +66,7 @@ TEST(GroupGrid, FoldsRowsAboveTheDeviceLimit) {
     }
     // The largest count a uint32 holds needs 2^26 groups: more rows than 65535 x 7 allows.
     limits.maxComputeWorkGroupCount[1] = 65535;
-    EXPECT_THROW(gpu::groupGrid(limits, 0xFFFFFFFFu), DeviceError);
+    EXPECT_THROW(gpu::groupGrid(limits, 0xFFFFFFFFu), DeviceLimitError);
 }
 
 class DeviceLimits : public test::GpuTest {};
@@ -72,22 +74,18 @@ class DeviceLimits : public test::GpuTest {};
 TEST_F(DeviceLimits, PassesSplitIntoRowsMatchOneRow) {
     const TubeFrame s(1);
     ASSERT_GT(s.refinement.vertexCount(), 8u * DAO_GROUP_SIZE);
-    std::vector<shader::Occlusion> oneRow, rows;
-    std::vector<glm::vec4> oneRowPositions, rowsPositions;
-    {
-        Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
-        renderer.render(s.inputs);
-        oneRow = renderer.occlusion();
-        oneRowPositions = renderer.refinedPositions();
-    }
+    // Both renderers live at once, so the second cannot find the first one's results in
+    // recycled memory.
+    Renderer oneRowRenderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    oneRowRenderer.render(s.inputs);
+    const std::vector<shader::Occlusion> oneRow = oneRowRenderer.occlusion();
+    const std::vector<glm::vec4> oneRowPositions = oneRowRenderer.refinedPositions();
     // Three groups per row: every pass (skin, refine, disks, refit, occlusion) runs as many rows.
     context->properties.limits.maxComputeWorkGroupCount[0] = 3;
-    {
-        Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
-        renderer.render(s.inputs);
-        rows = renderer.occlusion();
-        rowsPositions = renderer.refinedPositions();
-    }
+    Renderer rowsRenderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    rowsRenderer.render(s.inputs);
+    const std::vector<shader::Occlusion> rows = rowsRenderer.occlusion();
+    const std::vector<glm::vec4> rowsPositions = rowsRenderer.refinedPositions();
     ASSERT_EQ(rows.size(), oneRow.size());
     ASSERT_EQ(rowsPositions, oneRowPositions);
     for (size_t i = 0; i < rows.size(); ++i) {
@@ -98,8 +96,7 @@ TEST_F(DeviceLimits, PassesSplitIntoRowsMatchOneRow) {
 TEST_F(DeviceLimits, BufferOverStorageRangeIsRefused) {
     const TubeFrame s(2);
     context->properties.limits.maxStorageBufferRange = 64 * 1024;
-    const std::string e =
-        deviceErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
+    const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
     EXPECT_NE(e.find("exceeds the device's storage buffer range (65536 bytes)"), std::string::npos) << e;
     EXPECT_NE(e.find("does not fit " + context->deviceName() + "; a lower --subdiv does"), std::string::npos) << e;
     for (VkDeviceSize bytes : context->heapBytesInUse) EXPECT_EQ(bytes, 0u) << "memory left allocated";
@@ -108,8 +105,7 @@ TEST_F(DeviceLimits, BufferOverStorageRangeIsRefused) {
 TEST_F(DeviceLimits, BufferOverAllocationLimitIsRefused) {
     const TubeFrame s(2);
     context->maxAllocationSize = 100 * 1024;
-    const std::string e =
-        deviceErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
+    const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
     EXPECT_NE(e.find("more than " + context->deviceName() + " can allocate (largest allocation 100 KiB"),
               std::string::npos)
         << e;
@@ -122,9 +118,8 @@ TEST_F(DeviceLimits, SceneOverTheMemoryHeapIsRefused) {
     for (uint32_t h = 0; h < context->memoryProperties.memoryHeapCount; ++h)
         context->heapBytesInUse[h] = context->memoryProperties.memoryHeaps[h].size - (256u << 10);
     const std::vector<VkDeviceSize> before(context->heapBytesInUse.begin(), context->heapBytesInUse.end());
-    const std::string e =
-        deviceErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
-    EXPECT_NE(e.find("already in use"), std::string::npos) << e;
+    const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
+    EXPECT_NE(e.find("already in dao's buffers"), std::string::npos) << e;
     // Everything the failed construction allocated was freed again.
     EXPECT_EQ(std::vector<VkDeviceSize>(context->heapBytesInUse.begin(), context->heapBytesInUse.end()), before);
     context->heapBytesInUse = {};

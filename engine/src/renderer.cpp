@@ -147,9 +147,9 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
     occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, faces_,
                                                  adjacencyRanges_, adjacentFaces_, bruteStates_, hierarchy);
     shade_ = std::make_unique<ShadePass>(context, refined_, disks_, colors_, final_, clusters_, triangles_, indexCount_);
-} catch (const DeviceError& e) {
+} catch (const DeviceLimitError& e) {
     // The members built so far are already destroyed; say what was too large and what helps.
-    throw DeviceError("the scene (" + std::to_string(refinement.vertexCount()) + " refined vertices, " +
+    throw DeviceLimitError("the scene (" + std::to_string(refinement.vertexCount()) + " refined vertices, " +
                       std::to_string(hierarchy.nodes.size()) + " disk nodes) does not fit " + context.deviceName() +
                       "; a lower --subdiv does: " + e.what());
 }

@@ -12,66 +12,75 @@ namespace dao::viewer {
 
 Presenter::Presenter(gpu::Context& context, GLFWwindow* window, bool vsync)
     : context_(context), window_(window), vsync_(vsync) {
-    createSurface();
-    uint32_t count = 0;
-    vkGetPhysicalDeviceSurfaceFormatsKHR(context.physicalDevice, surface_, &count, nullptr);
-    std::vector<VkSurfaceFormatKHR> formats(count);
-    vkGetPhysicalDeviceSurfaceFormatsKHR(context.physicalDevice, surface_, &count, formats.data());
-    if (formats.empty()) throw DeviceError("the window surface offers no formats");
-    format_ = formats[0];
-    for (const VkSurfaceFormatKHR& f : formats)
-        if (f.format == VK_FORMAT_B8G8R8A8_SRGB || f.format == VK_FORMAT_R8G8B8A8_SRGB) format_ = f;
+    try {
+        createSurface();
+        uint32_t count = 0;
+        vkGetPhysicalDeviceSurfaceFormatsKHR(context.physicalDevice, surface_, &count, nullptr);
+        std::vector<VkSurfaceFormatKHR> formats(count);
+        vkGetPhysicalDeviceSurfaceFormatsKHR(context.physicalDevice, surface_, &count, formats.data());
+        if (formats.empty()) throw DeviceError("the window surface offers no formats");
+        format_ = formats[0];
+        for (const VkSurfaceFormatKHR& f : formats)
+            if (f.format == VK_FORMAT_B8G8R8A8_SRGB || f.format == VK_FORMAT_R8G8B8A8_SRGB) format_ = f;
 
-    // The UI pass draws over the blitted image: load it, leave it ready to present.
-    VkAttachmentDescription attachment{};
-    attachment.format = format_.format;
-    attachment.samples = VK_SAMPLE_COUNT_1_BIT;
-    attachment.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
-    attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-    attachment.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
-    attachment.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
-    attachment.initialLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    attachment.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
-    VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
-    VkSubpassDescription subpass{};
-    subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
-    subpass.colorAttachmentCount = 1;
-    subpass.pColorAttachments = &ref;
-    VkSubpassDependency dependency{};
-    dependency.srcSubpass = VK_SUBPASS_EXTERNAL;
-    dependency.dstSubpass = 0;
-    dependency.srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
-    dependency.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    dependency.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
-    dependency.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
-    VkRenderPassCreateInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
-    rp.attachmentCount = 1;
-    rp.pAttachments = &attachment;
-    rp.subpassCount = 1;
-    rp.pSubpasses = &subpass;
-    rp.dependencyCount = 1;
-    rp.pDependencies = &dependency;
-    gpu::check(vkCreateRenderPass(context.device, &rp, nullptr, &renderPass_), "vkCreateRenderPass");
+        // The UI pass draws over the blitted image: load it, leave it ready to present.
+        VkAttachmentDescription attachment{};
+        attachment.format = format_.format;
+        attachment.samples = VK_SAMPLE_COUNT_1_BIT;
+        attachment.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+        attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+        attachment.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+        attachment.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+        attachment.initialLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        attachment.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+        VkAttachmentReference ref{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+        VkSubpassDescription subpass{};
+        subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+        subpass.colorAttachmentCount = 1;
+        subpass.pColorAttachments = &ref;
+        VkSubpassDependency dependency{};
+        dependency.srcSubpass = VK_SUBPASS_EXTERNAL;
+        dependency.dstSubpass = 0;
+        dependency.srcStageMask = VK_PIPELINE_STAGE_TRANSFER_BIT;
+        dependency.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        dependency.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+        dependency.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+        VkRenderPassCreateInfo rp{VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO};
+        rp.attachmentCount = 1;
+        rp.pAttachments = &attachment;
+        rp.subpassCount = 1;
+        rp.pSubpasses = &subpass;
+        rp.dependencyCount = 1;
+        rp.pDependencies = &dependency;
+        gpu::check(vkCreateRenderPass(context.device, &rp, nullptr, &renderPass_), "vkCreateRenderPass");
 
-    VkSemaphoreCreateInfo semInfo{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-    gpu::check(vkCreateSemaphore(context.device, &semInfo, nullptr, &acquired_), "vkCreateSemaphore");
-    VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-    fenceInfo.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-    gpu::check(vkCreateFence(context.device, &fenceInfo, nullptr, &fence_), "vkCreateFence");
-    VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
-    alloc.commandPool = context.commandPool;
-    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    alloc.commandBufferCount = 1;
-    gpu::check(vkAllocateCommandBuffers(context.device, &alloc, &cmd_), "vkAllocateCommandBuffers");
-    create();
+        VkSemaphoreCreateInfo semInfo{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
+        gpu::check(vkCreateSemaphore(context.device, &semInfo, nullptr, &acquired_), "vkCreateSemaphore");
+        VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
+        fenceInfo.flags = VK_FENCE_CREATE_SIGNALED_BIT;
+        gpu::check(vkCreateFence(context.device, &fenceInfo, nullptr, &fence_), "vkCreateFence");
+        VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
+        alloc.commandPool = context.commandPool;
+        alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+        alloc.commandBufferCount = 1;
+        gpu::check(vkAllocateCommandBuffers(context.device, &alloc, &cmd_), "vkAllocateCommandBuffers");
+        create();
+    } catch (...) {
+        destroy();  // what was created before the failure
+        throw;
+    }
 }
 
 Presenter::~Presenter() {
+    destroy();
+}
+
+void Presenter::destroy() {
     vkDeviceWaitIdle(context_.device);
     destroySwapchain();
     if (swapchain_) vkDestroySwapchainKHR(context_.device, swapchain_, nullptr);
     if (surface_) vkDestroySurfaceKHR(context_.instance, surface_, nullptr);
-    vkFreeCommandBuffers(context_.device, context_.commandPool, 1, &cmd_);
+    if (cmd_) vkFreeCommandBuffers(context_.device, context_.commandPool, 1, &cmd_);
     vkDestroyFence(context_.device, fence_, nullptr);
     vkDestroySemaphore(context_.device, acquired_, nullptr);
     vkDestroyRenderPass(context_.device, renderPass_, nullptr);
@@ -80,8 +89,9 @@ Presenter::~Presenter() {
 void Presenter::createSurface() {
     gpu::check(glfwCreateWindowSurface(context_.instance, window_, nullptr, &surface_), "glfwCreateWindowSurface");
     VkBool32 supported = VK_FALSE;
-    gpu::check(vkGetPhysicalDeviceSurfaceSupportKHR(context_.physicalDevice, context_.queueFamily, surface_, &supported),
-               "vkGetPhysicalDeviceSurfaceSupportKHR");
+    gpu::check(
+        vkGetPhysicalDeviceSurfaceSupportKHR(context_.physicalDevice, context_.queueFamily, surface_, &supported),
+        "vkGetPhysicalDeviceSurfaceSupportKHR");
     if (!supported) {
         vkDestroySurfaceKHR(context_.instance, surface_, nullptr);
         surface_ = VK_NULL_HANDLE;
@@ -97,6 +107,7 @@ void Presenter::recreateSurface() {
     swapchain_ = VK_NULL_HANDLE;
     vkDestroySurfaceKHR(context_.instance, surface_, nullptr);
     surface_ = VK_NULL_HANDLE;
+    surfaceLost_ = false;
     createSurface();
     uint32_t count = 0;
     vkGetPhysicalDeviceSurfaceFormatsKHR(context_.physicalDevice, surface_, &count, nullptr);
@@ -123,8 +134,12 @@ void Presenter::destroySwapchain() {
 void Presenter::create() {
     vkDeviceWaitIdle(context_.device);
     VkSurfaceCapabilitiesKHR caps;
-    gpu::check(vkGetPhysicalDeviceSurfaceCapabilitiesKHR(context_.physicalDevice, surface_, &caps),
-               "vkGetPhysicalDeviceSurfaceCapabilitiesKHR");
+    VkResult r = vkGetPhysicalDeviceSurfaceCapabilitiesKHR(context_.physicalDevice, surface_, &caps);
+    if (r == VK_ERROR_SURFACE_LOST_KHR) {
+        surfaceLost_ = true;  // present() replaces the surface and calls create() again
+        return;
+    }
+    gpu::check(r, "vkGetPhysicalDeviceSurfaceCapabilitiesKHR");
     int w = 0, h = 0;
     glfwGetFramebufferSize(window_, &w, &h);
     extent_ = caps.currentExtent.width != UINT32_MAX
@@ -158,7 +173,12 @@ void Presenter::create() {
     info.clipped = VK_TRUE;
     info.oldSwapchain = swapchain_;
     VkSwapchainKHR fresh = VK_NULL_HANDLE;
-    gpu::check(vkCreateSwapchainKHR(context_.device, &info, nullptr, &fresh), "vkCreateSwapchainKHR");
+    r = vkCreateSwapchainKHR(context_.device, &info, nullptr, &fresh);
+    if (r == VK_ERROR_SURFACE_LOST_KHR) {
+        surfaceLost_ = true;
+        return;
+    }
+    gpu::check(r, "vkCreateSwapchainKHR");
     destroySwapchain();
     if (swapchain_) vkDestroySwapchainKHR(context_.device, swapchain_, nullptr);
     swapchain_ = fresh;
@@ -197,6 +217,10 @@ bool Presenter::present(VkImage source, VkExtent2D sourceExtent, const std::func
     int w = 0, h = 0;
     glfwGetFramebufferSize(window_, &w, &h);
     if (w == 0 || h == 0) return false;  // minimised
+    if (surfaceLost_) {
+        recreateSurface();
+        if (surfaceLost_) return false;  // lost again: try next frame
+    }
     if (outOfDate_ || images_.empty() || uint32_t(w) != extent_.width || uint32_t(h) != extent_.height) create();
     if (images_.empty()) return false;
     gpu::check(vkWaitForFences(context_.device, 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
@@ -207,7 +231,7 @@ bool Presenter::present(VkImage source, VkExtent2D sourceExtent, const std::func
         return false;
     }
     if (r == VK_ERROR_SURFACE_LOST_KHR) {
-        recreateSurface();
+        surfaceLost_ = true;  // replaced at the next call
         return false;
     }
     if (r != VK_SUBOPTIMAL_KHR) gpu::check(r, "vkAcquireNextImageKHR");
@@ -284,7 +308,7 @@ bool Presenter::present(VkImage source, VkExtent2D sourceExtent, const std::func
     // The renderer reuses its offscreen image next frame: wait until the blit has read it.
     gpu::check(vkWaitForFences(context_.device, 1, &fence_, VK_TRUE, UINT64_MAX), "vkWaitForFences");
     if (r == VK_ERROR_SURFACE_LOST_KHR) {
-        recreateSurface();
+        surfaceLost_ = true;  // replaced at the next call
         return false;
     }
     return true;

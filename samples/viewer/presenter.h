@@ -29,13 +29,14 @@ public:
     VkRenderPass renderPass() const { return renderPass_; }
     uint32_t imageCount() const { return static_cast<uint32_t>(images_.size()); }
 
-    /// Replaces the surface and its swapchain: what present() does on VK_ERROR_SURFACE_LOST_KHR
+    /// Replaces the surface and its swapchain: what present() does after VK_ERROR_SURFACE_LOST_KHR
     /// (public for the viewer's --exercise-window test hook).
     void recreateSurface();
 
 private:
     void createSurface();
     void create();
+    void destroy();
     void destroySwapchain();
 
     gpu::Context& context_;
@@ -54,6 +55,7 @@ private:
     VkFence fence_ = VK_NULL_HANDLE;
     VkCommandBuffer cmd_ = VK_NULL_HANDLE;
     bool outOfDate_ = false;
+    bool surfaceLost_ = false;  ///< replace the surface before the next frame
 };
 
 }  // namespace dao::viewer

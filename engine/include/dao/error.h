@@ -15,9 +15,15 @@ struct InputError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-/// No usable Vulkan device, a missing feature, or a device limit exceeded. Exit code 3.
+/// No usable Vulkan device, a missing feature, a lost device, or a device limit exceeded. Exit code 3.
 struct DeviceError : std::runtime_error {
     using std::runtime_error::runtime_error;
+};
+
+/// The scene needs more than the device allows (storage buffer range, allocation size, memory
+/// heap, workgroup count): refused before anything is submitted. Exit code 3.
+struct DeviceLimitError : DeviceError {
+    using DeviceError::DeviceError;
 };
 
 }  // namespace dao

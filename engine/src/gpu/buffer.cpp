@@ -10,15 +10,22 @@ namespace dao::gpu {
 
 namespace {
 
-// "512 KiB", "37 MiB", "24 GiB": rounded up, so that a limit never reads as more than it is.
-std::string bytesText(VkDeviceSize bytes) {
+// "512 KiB", "37 MiB", "24 GiB". Needs round up and limits round down, so that a need that
+// exceeds a limit never reads as fitting it.
+std::string bytesText(VkDeviceSize bytes, bool roundUp) {
     const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB"};
     int unit = 0;
     while (unit < 4 && bytes >= (VkDeviceSize(16) << 10)) {
-        bytes = (bytes + 1023) >> 10;
+        bytes = (bytes + (roundUp ? 1023 : 0)) >> 10;
         ++unit;
     }
     return std::to_string(bytes) + " " + units[unit];
+}
+std::string needText(VkDeviceSize bytes) {
+    return bytesText(bytes, true);
+}
+std::string limitText(VkDeviceSize bytes) {
+    return bytesText(bytes, false);
 }
 
 }  // namespace
@@ -60,10 +67,11 @@ Buffer::Buffer(Context& context, VkDeviceSize size, VkBufferUsageFlags usage, Me
     if (req.size > context.maxAllocationSize ||
         req.size > heapSize - std::min(heapSize, context.heapBytesInUse[heap])) {
         release();
-        throw DeviceError("the scene needs a buffer of " + bytesText(req.size) + ", more than " + context.deviceName() +
-                          " can allocate (largest allocation " + bytesText(context.maxAllocationSize) +
-                          ", memory heap " + std::to_string(heap) + ": " + bytesText(heapSize) + ", " +
-                          bytesText(context.heapBytesInUse[heap]) + " already in use)");
+        throw DeviceLimitError("the scene needs a buffer of " + needText(req.size) + ", more than " +
+                               context.deviceName() + " can allocate (largest allocation " +
+                               limitText(context.maxAllocationSize) + ", memory heap " + std::to_string(heap) + ": " +
+                               limitText(heapSize) + ", " + needText(context.heapBytesInUse[heap]) +
+                               " already in dao's buffers)");
     }
     VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
     alloc.allocationSize = req.size;
@@ -72,7 +80,7 @@ Buffer::Buffer(Context& context, VkDeviceSize size, VkBufferUsageFlags usage, Me
     if (r != VK_SUCCESS) {
         memory_ = VK_NULL_HANDLE;
         release();
-        throw DeviceError("cannot allocate " + bytesText(req.size) + " of device memory (" + resultName(r) + ")");
+        throw DeviceError("cannot allocate " + needText(req.size) + " of device memory (" + resultName(r) + ")");
     }
     heap_ = heap;
     allocated_ = req.size;
@@ -167,8 +175,9 @@ Buffer storageBuffer(Context& context, VkDeviceSize bytes, MemoryUse use) {
     if (bytes == 0) bytes = 16;
     const VkDeviceSize limit = context.properties.limits.maxStorageBufferRange;
     if (bytes > limit)
-        throw DeviceError("a buffer of " + std::to_string(bytes) +
-                          " bytes exceeds the device's storage buffer range (" + std::to_string(limit) + " bytes)");
+        throw DeviceLimitError("a buffer of " + std::to_string(bytes) +
+                               " bytes exceeds the device's storage buffer range (" + std::to_string(limit) +
+                               " bytes)");
     return Buffer(context, bytes,
                   VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT |
                       VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_INDEX_BUFFER_BIT,

@@ -204,13 +204,13 @@ Context::Context(const ContextOptions& options) : printMessages_(options.printMe
         physicalDevice = selectDevice(instance, options.device);
         vkGetPhysicalDeviceProperties(physicalDevice, &properties);
         vkGetPhysicalDeviceMemoryProperties(physicalDevice, &memoryProperties);
+        if (properties.apiVersion < VK_API_VERSION_1_3)
+            throw DeviceError(std::string(properties.deviceName) + " does not support Vulkan 1.3");
         VkPhysicalDeviceVulkan11Properties v11{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_1_PROPERTIES};
         VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
         p2.pNext = &v11;
         vkGetPhysicalDeviceProperties2(physicalDevice, &p2);
         maxAllocationSize = v11.maxMemoryAllocationSize;
-        if (properties.apiVersion < VK_API_VERSION_1_3)
-            throw DeviceError(std::string(properties.deviceName) + " does not support Vulkan 1.3");
 
         uint32_t familyCount = 0;
         vkGetPhysicalDeviceQueueFamilyProperties(physicalDevice, &familyCount, nullptr);

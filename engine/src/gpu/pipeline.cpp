@@ -111,11 +111,12 @@ void ComputePipeline::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const v
 GroupGrid groupGrid(const VkPhysicalDeviceLimits& limits, uint32_t count) {
     const uint64_t groups = (uint64_t(count) + DAO_GROUP_SIZE - 1) / DAO_GROUP_SIZE;
     const uint64_t maxX = limits.maxComputeWorkGroupCount[0], maxY = limits.maxComputeWorkGroupCount[1];
+    if (groups == 0) return {0, 1};
     const uint64_t rows = (groups + maxX - 1) / maxX;
     if (rows > maxY)
-        throw DeviceError("a compute pass over " + std::to_string(count) + " items needs " + std::to_string(groups) +
-                          " workgroups, more than the device allows (" + std::to_string(maxX) + " x " +
-                          std::to_string(maxY) + ")");
+        throw DeviceLimitError("a compute pass over " + std::to_string(count) + " items needs " +
+                               std::to_string(groups) + " workgroups, more than the device allows (" +
+                               std::to_string(maxX) + " x " + std::to_string(maxY) + ")");
     // Spread the groups evenly over the rows; the shaders skip the few past `count`.
     return {uint32_t((groups + rows - 1) / rows), uint32_t(rows)};
 }

@@ -21,7 +21,10 @@
 
 namespace dao::gltf {
 
-void fail(const std::string& file, const std::string& what) { throw InputError(printable(file + ": " + what)); }
+// A long path must not push the reason out of the message: each gets its own share.
+void fail(const std::string& file, const std::string& what) {
+    throw InputError(printable(file, 300) + ": " + printable(what, 700));
+}
 
 namespace {
 

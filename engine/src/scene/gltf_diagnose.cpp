@@ -29,6 +29,11 @@ size_t utf8Length(const std::string& s, size_t i) {
     if (n == 0 || i + n > s.size()) return 0;
     for (size_t k = 1; k < n; ++k)
         if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return 0;
+    const unsigned char c1 = static_cast<unsigned char>(s[i + 1]);
+    // C1 controls (U+0080-U+009F: NEL, CSI, ...) and the line/paragraph separators U+2028/U+2029
+    // move a terminal's cursor like control characters do.
+    if (n == 2 && c == 0xC2 && c1 < 0xA0) return 0;
+    if (n == 3 && c == 0xE2 && c1 == 0x80 && (static_cast<unsigned char>(s[i + 2]) & 0xFE) == 0xA8) return 0;
     return n;
 }
 

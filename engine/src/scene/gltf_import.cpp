@@ -267,9 +267,10 @@ private:
                 error(who + ": " + rule.usage + " has a different count than POSITION (" + str(n) + ")");
         };
 
-        readTriangles(src, who, n, out);
+        const size_t indices = readTriangles(src, who, n, out);
         if (out.faceVertexCounts.empty()) {
-            skipped = "has only degenerate triangles (a corner repeated), which dao drops";
+            skipped = indices < 3 ? "has " + str(indices) + " indices, too few for a triangle"
+                                  : "has only degenerate triangles (a corner repeated), which dao drops";
             return false;
         }
 
@@ -325,7 +326,8 @@ private:
         return true;
     }
 
-    void readTriangles(const tinygltf::Primitive& src, const std::string& who, size_t n, Primitive& out) {
+    // Returns the number of indices read (the vertex count when the primitive has none).
+    size_t readTriangles(const tinygltf::Primitive& src, const std::string& who, size_t n, Primitive& out) {
         std::vector<uint32_t> idx;
         if (src.indices == -1) {
             idx.resize(n);
@@ -340,6 +342,7 @@ private:
         if (src.mode == TINYGLTF_MODE_TRIANGLES && idx.size() % 3 != 0)
             error(who + " has " + str(idx.size()) + " triangle indices, not a multiple of 3");
         gltf::appendTriangles(src.mode, idx, out);
+        return idx.size();
     }
 
     void importAnimations() {
@@ -468,7 +471,7 @@ Scene loadGltf(const std::string& path) {
 }
 
 Scene loadGltfFromMemory(const void* data, size_t size, const std::string& name) {
-    if (size > 0xFFFFFFFFu) throw InputError(name + ": larger than 4 GiB");
+    if (size > 0xFFFFFFFFu) gltf::fail(name, "larger than 4 GiB");
     tinygltf::Model model;
     gltf::parseMemory(static_cast<const unsigned char*>(data), size, name, model);
     return Importer(model, name).run();
