@@ -28,6 +28,6 @@ if [ "$ci" = 1 ]; then
 else
   echo "fuzz: $(ls build/fuzz/seeds | wc -l) seeds, ${seconds} s"
 fi
-ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
   build/fuzz/bin/dao_fuzz_gltf "$corpus" build/fuzz/seeds "${limit[@]}" -max_len=2097152 \
   -rss_limit_mb=4096 -timeout=30 -artifact_prefix=build/fuzz/crashes/ -print_final_stats=1

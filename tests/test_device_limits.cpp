@@ -4,6 +4,8 @@
 // the heap must be refused with a DeviceError that names the limit, before anything is lost.
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 #include "dao/error.h"
 #include "dao/renderer.h"
 #include "dao/tool.h"
@@ -97,6 +99,7 @@ TEST_F(DeviceLimits, BufferOverStorageRangeIsRefused) {
     const TubeFrame s(2);
     context->properties.limits.maxStorageBufferRange = 64 * 1024;
     const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
+    std::printf("[          ] %s\n", e.c_str());
     EXPECT_NE(e.find("exceeds the device's storage buffer range (65536 bytes)"), std::string::npos) << e;
     EXPECT_NE(e.find("does not fit " + context->deviceName() + "; a lower --subdiv does"), std::string::npos) << e;
     for (VkDeviceSize bytes : context->heapBytesInUse) EXPECT_EQ(bytes, 0u) << "memory left allocated";

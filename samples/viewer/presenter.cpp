@@ -52,18 +52,18 @@ Presenter::Presenter(gpu::Context& context, GLFWwindow* window, bool vsync)
         rp.pSubpasses = &subpass;
         rp.dependencyCount = 1;
         rp.pDependencies = &dependency;
-        gpu::check(vkCreateRenderPass(context.device, &rp, nullptr, &renderPass_), "vkCreateRenderPass");
+        gpu::checkCreate(vkCreateRenderPass(context.device, &rp, nullptr, &renderPass_), renderPass_, "vkCreateRenderPass");
 
         VkSemaphoreCreateInfo semInfo{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
-        gpu::check(vkCreateSemaphore(context.device, &semInfo, nullptr, &acquired_), "vkCreateSemaphore");
+        gpu::checkCreate(vkCreateSemaphore(context.device, &semInfo, nullptr, &acquired_), acquired_, "vkCreateSemaphore");
         VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
         fenceInfo.flags = VK_FENCE_CREATE_SIGNALED_BIT;
-        gpu::check(vkCreateFence(context.device, &fenceInfo, nullptr, &fence_), "vkCreateFence");
+        gpu::checkCreate(vkCreateFence(context.device, &fenceInfo, nullptr, &fence_), fence_, "vkCreateFence");
         VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
         alloc.commandPool = context.commandPool;
         alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
         alloc.commandBufferCount = 1;
-        gpu::check(vkAllocateCommandBuffers(context.device, &alloc, &cmd_), "vkAllocateCommandBuffers");
+        gpu::checkCreate(vkAllocateCommandBuffers(context.device, &alloc, &cmd_), cmd_, "vkAllocateCommandBuffers");
         create();
     } catch (...) {
         destroy();  // what was created before the failure
@@ -193,7 +193,7 @@ void Presenter::create() {
         view.format = format_.format;
         view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
         VkImageView v = VK_NULL_HANDLE;
-        gpu::check(vkCreateImageView(context_.device, &view, nullptr, &v), "vkCreateImageView");
+        gpu::checkCreate(vkCreateImageView(context_.device, &view, nullptr, &v), v, "vkCreateImageView");
         views_.push_back(v);
         VkFramebufferCreateInfo fb{VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO};
         fb.renderPass = renderPass_;
@@ -203,11 +203,11 @@ void Presenter::create() {
         fb.height = extent_.height;
         fb.layers = 1;
         VkFramebuffer f = VK_NULL_HANDLE;
-        gpu::check(vkCreateFramebuffer(context_.device, &fb, nullptr, &f), "vkCreateFramebuffer");
+        gpu::checkCreate(vkCreateFramebuffer(context_.device, &fb, nullptr, &f), f, "vkCreateFramebuffer");
         framebuffers_.push_back(f);
         VkSemaphoreCreateInfo semInfo{VK_STRUCTURE_TYPE_SEMAPHORE_CREATE_INFO};
         VkSemaphore s = VK_NULL_HANDLE;
-        gpu::check(vkCreateSemaphore(context_.device, &semInfo, nullptr, &s), "vkCreateSemaphore");
+        gpu::checkCreate(vkCreateSemaphore(context_.device, &semInfo, nullptr, &s), s, "vkCreateSemaphore");
         rendered_.push_back(s);
     }
     outOfDate_ = false;

@@ -16,6 +16,15 @@ namespace dao::gpu {
 
 /// Throws DeviceError "what failed: VK_ERROR_..." when result is not VK_SUCCESS.
 void check(VkResult result, const char* what);
+
+/// check() for a vkCreate*/vkAllocate* call that wrote `handle`: on failure the handle is reset to
+/// VK_NULL_HANDLE first (the specification leaves it undefined), so cleanup code that destroys
+/// every non-null handle stays safe.
+template <class Handle>
+void checkCreate(VkResult result, Handle& handle, const char* what) {
+    if (result != VK_SUCCESS) handle = VK_NULL_HANDLE;
+    check(result, what);
+}
 #define DAO_VK(call) ::dao::gpu::check((call), #call)
 
 const char* resultName(VkResult result);

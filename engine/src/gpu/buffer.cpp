@@ -36,7 +36,7 @@ Buffer::Buffer(Context& context, VkDeviceSize size, VkBufferUsageFlags usage, Me
     info.size = size;
     info.usage = usage;
     info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    check(vkCreateBuffer(context.device, &info, nullptr, &buffer_), "vkCreateBuffer");
+    checkCreate(vkCreateBuffer(context.device, &info, nullptr, &buffer_), buffer_, "vkCreateBuffer");
 
     VkMemoryRequirements req;
     vkGetBufferMemoryRequirements(context.device, buffer_, &req);

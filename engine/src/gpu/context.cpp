@@ -251,13 +251,13 @@ Context::Context(const ContextOptions& options) : printMessages_(options.printMe
         deviceInfo.pQueueCreateInfos = &queueInfo;
         deviceInfo.enabledExtensionCount = static_cast<uint32_t>(options.deviceExtensions.size());
         deviceInfo.ppEnabledExtensionNames = options.deviceExtensions.data();
-        check(vkCreateDevice(physicalDevice, &deviceInfo, nullptr, &device), "vkCreateDevice");
+        checkCreate(vkCreateDevice(physicalDevice, &deviceInfo, nullptr, &device), device, "vkCreateDevice");
         vkGetDeviceQueue(device, queueFamily, 0, &queue);
 
         VkCommandPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO};
         poolInfo.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
         poolInfo.queueFamilyIndex = queueFamily;
-        check(vkCreateCommandPool(device, &poolInfo, nullptr, &commandPool), "vkCreateCommandPool");
+        checkCreate(vkCreateCommandPool(device, &poolInfo, nullptr, &commandPool), commandPool, "vkCreateCommandPool");
 
         VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1024},
                                         {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 64}};
@@ -266,7 +266,7 @@ Context::Context(const ContextOptions& options) : printMessages_(options.printMe
         dpInfo.maxSets = 256;
         dpInfo.poolSizeCount = 2;
         dpInfo.pPoolSizes = sizes;
-        check(vkCreateDescriptorPool(device, &dpInfo, nullptr, &descriptorPool), "vkCreateDescriptorPool");
+        checkCreate(vkCreateDescriptorPool(device, &dpInfo, nullptr, &descriptorPool), descriptorPool, "vkCreateDescriptorPool");
     } catch (...) {
         destroy();
         throw;
@@ -309,7 +309,7 @@ void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record) 
     alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
     alloc.commandBufferCount = 1;
     VkCommandBuffer cmd = VK_NULL_HANDLE;
-    check(vkAllocateCommandBuffers(device, &alloc, &cmd), "vkAllocateCommandBuffers");
+    checkCreate(vkAllocateCommandBuffers(device, &alloc, &cmd), cmd, "vkAllocateCommandBuffers");
     VkFence fence = VK_NULL_HANDLE;
     try {
         VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
@@ -318,7 +318,7 @@ void Context::submitAndWait(const std::function<void(VkCommandBuffer)>& record) 
         record(cmd);
         check(vkEndCommandBuffer(cmd), "vkEndCommandBuffer");
         VkFenceCreateInfo fenceInfo{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
-        check(vkCreateFence(device, &fenceInfo, nullptr, &fence), "vkCreateFence");
+        checkCreate(vkCreateFence(device, &fenceInfo, nullptr, &fence), fence, "vkCreateFence");
         VkSubmitInfo submit{VK_STRUCTURE_TYPE_SUBMIT_INFO};
         submit.commandBufferCount = 1;
         submit.pCommandBuffers = &cmd;
@@ -341,7 +341,7 @@ VkDescriptorSet Context::allocateDescriptorSet(VkDescriptorSetLayout layout) {
     info.descriptorSetCount = 1;
     info.pSetLayouts = &layout;
     VkDescriptorSet set = VK_NULL_HANDLE;
-    check(vkAllocateDescriptorSets(device, &info, &set), "vkAllocateDescriptorSets");
+    checkCreate(vkAllocateDescriptorSets(device, &info, &set), set, "vkAllocateDescriptorSets");
     return set;
 }
 

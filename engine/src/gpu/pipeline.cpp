@@ -10,7 +10,7 @@ VkShaderModule createShaderModule(Context& context, const uint32_t* spirv, size_
     info.codeSize = bytes;
     info.pCode = spirv;
     VkShaderModule module = VK_NULL_HANDLE;
-    check(vkCreateShaderModule(context.device, &info, nullptr, &module), "vkCreateShaderModule");
+    checkCreate(vkCreateShaderModule(context.device, &info, nullptr, &module), module, "vkCreateShaderModule");
     return module;
 }
 
@@ -26,7 +26,7 @@ VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings
     info.bindingCount = bindings;
     info.pBindings = b.data();
     VkDescriptorSetLayout layout = VK_NULL_HANDLE;
-    check(vkCreateDescriptorSetLayout(context.device, &info, nullptr, &layout), "vkCreateDescriptorSetLayout");
+    checkCreate(vkCreateDescriptorSetLayout(context.device, &info, nullptr, &layout), layout, "vkCreateDescriptorSetLayout");
     return layout;
 }
 
@@ -65,7 +65,7 @@ void ComputePipeline::create(const uint32_t* spirv, size_t spirvBytes, uint32_t 
     layoutInfo.pSetLayouts = &setLayout;
     layoutInfo.pushConstantRangeCount = pushBytes ? 1 : 0;
     layoutInfo.pPushConstantRanges = &range;
-    check(vkCreatePipelineLayout(context.device, &layoutInfo, nullptr, &layout), "vkCreatePipelineLayout");
+    checkCreate(vkCreatePipelineLayout(context.device, &layoutInfo, nullptr, &layout), layout, "vkCreatePipelineLayout");
 
     VkShaderModule module = createShaderModule(context, spirv, spirvBytes);
     VkComputePipelineCreateInfo info{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
@@ -76,7 +76,7 @@ void ComputePipeline::create(const uint32_t* spirv, size_t spirvBytes, uint32_t 
     info.layout = layout;
     VkResult r = vkCreateComputePipelines(context.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
     vkDestroyShaderModule(context.device, module, nullptr);
-    check(r, "vkCreateComputePipelines");
+    checkCreate(r, pipeline, "vkCreateComputePipelines");
 }
 
 ComputePipeline::~ComputePipeline() {

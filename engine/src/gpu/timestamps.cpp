@@ -15,7 +15,7 @@ Timestamps::Timestamps(Context& context, uint32_t maxScopes) : context_(context)
     VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     info.queryType = VK_QUERY_TYPE_TIMESTAMP;
     info.queryCount = 2 * maxScopes;
-    check(vkCreateQueryPool(context.device, &info, nullptr, &pool_), "vkCreateQueryPool");
+    checkCreate(vkCreateQueryPool(context.device, &info, nullptr, &pool_), pool_, "vkCreateQueryPool");
 }
 
 Timestamps::~Timestamps() {

@@ -27,7 +27,7 @@ OffscreenTarget::OffscreenTarget(gpu::Context& context, uint32_t width, uint32_t
             info.tiling = VK_IMAGE_TILING_OPTIMAL;
             info.usage = usages[i];
             info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-            gpu::check(vkCreateImage(context.device, &info, nullptr, &images_[i]), "vkCreateImage");
+            gpu::checkCreate(vkCreateImage(context.device, &info, nullptr, &images_[i]), images_[i], "vkCreateImage");
             VkMemoryRequirements req;
             vkGetImageMemoryRequirements(context.device, images_[i], &req);
             int type = context.findMemoryType(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
@@ -36,14 +36,14 @@ OffscreenTarget::OffscreenTarget(gpu::Context& context, uint32_t width, uint32_t
             VkMemoryAllocateInfo alloc{VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO};
             alloc.allocationSize = req.size;
             alloc.memoryTypeIndex = static_cast<uint32_t>(type);
-            gpu::check(vkAllocateMemory(context.device, &alloc, nullptr, &memory_[i]), "vkAllocateMemory (image)");
+            gpu::checkCreate(vkAllocateMemory(context.device, &alloc, nullptr, &memory_[i]), memory_[i], "vkAllocateMemory (image)");
             gpu::check(vkBindImageMemory(context.device, images_[i], memory_[i], 0), "vkBindImageMemory");
             VkImageViewCreateInfo view{VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO};
             view.image = images_[i];
             view.viewType = VK_IMAGE_VIEW_TYPE_2D;
             view.format = formats[i];
             view.subresourceRange = {aspects[i], 0, 1, 0, 1};
-            gpu::check(vkCreateImageView(context.device, &view, nullptr, &views_[i]), "vkCreateImageView");
+            gpu::checkCreate(vkCreateImageView(context.device, &view, nullptr, &views_[i]), views_[i], "vkCreateImageView");
         }
         readback_ = gpu::Buffer(context, VkDeviceSize(width) * height * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT,
                                 gpu::MemoryUse::Readback);

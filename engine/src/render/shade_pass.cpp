@@ -18,7 +18,7 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& positions, const 
         layoutInfo.pSetLayouts = &setLayout_;
         layoutInfo.pushConstantRangeCount = 1;
         layoutInfo.pPushConstantRanges = &range;
-        gpu::check(vkCreatePipelineLayout(context.device, &layoutInfo, nullptr, &layout_), "vkCreatePipelineLayout");
+        gpu::checkCreate(vkCreatePipelineLayout(context.device, &layoutInfo, nullptr, &layout_), layout_, "vkCreatePipelineLayout");
 
         VkShaderModule vert = gpu::createShaderModule(context, shade_vert_spv, sizeof(shade_vert_spv));
         VkShaderModule frag = VK_NULL_HANDLE;
@@ -87,7 +87,7 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& positions, const 
         VkResult r = vkCreateGraphicsPipelines(context.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline_);
         vkDestroyShaderModule(context.device, vert, nullptr);
         vkDestroyShaderModule(context.device, frag, nullptr);
-        gpu::check(r, "vkCreateGraphicsPipelines");
+        gpu::checkCreate(r, pipeline_, "vkCreateGraphicsPipelines");
 
         set_ = context.allocateDescriptorSet(setLayout_);
         gpu::writeStorageSet(context, set_, {&positions, &disks, &colors, &occlusion, &clusters});
