@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Fuzzes the glTF import path with libFuzzer for SECONDS (default 60): clang build in build/fuzz,
-# seed corpus from the shared sample models, Debian's assimp glTF corpus and the fuzzer's own
-# findings (build/fuzz/corpus, kept between runs). Crashes land in build/fuzz/crashes/ and the
-# script exits non-zero; turn each into a regression test.
+# seed corpus from the shared sample models, Debian's assimp glTF corpus, earlier findings
+# (tests/data/fuzz) and the fuzzer's own corpus (build/fuzz/corpus, kept between runs). Crashes
+# land in build/fuzz/crashes/ and the script exits non-zero; turn each into a regression test.
 # Usage: scripts/fuzz.sh [SECONDS]        explore for SECONDS, keeping the corpus
 #        scripts/fuzz.sh --ci [RUNS]        reproducible bounded run for CI: fixed seed, RUNS inputs
 #                                           (default 3000), fresh corpus
@@ -19,6 +19,7 @@ mkdir -p build/fuzz/corpus build/fuzz/seeds build/fuzz/crashes
 models="${DAO_MODELS_DIR:-../shared/models}"
 find "$models" /usr/share/assimp/models/glTF2 \( -name '*.glb' -o -name '*.gltf' \) -size -2M 2>/dev/null |
   while read -r f; do cp "$f" "build/fuzz/seeds/$(echo "$f" | md5sum | cut -c1-12)$(basename "$f" | sed 's/.*\(\.gl.*\)/\1/')"; done
+cp tests/data/fuzz/* build/fuzz/seeds/  # earlier findings, so their neighbourhood is explored again
 corpus=build/fuzz/corpus
 limit=(-max_total_time="$seconds")
 if [ "$ci" = 1 ]; then
