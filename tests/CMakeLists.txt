@@ -14,8 +14,9 @@ target_include_directories(dao_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${OSD_I
 target_compile_definitions(dao_tests PRIVATE
   DAO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DAO_RENDER_EXE="$<TARGET_FILE:dao-render>"
-  DAO_BENCH_EXE="$<TARGET_FILE:dao-bench>")
-add_dependencies(dao_tests dao-render dao-bench)
+  DAO_BENCH_EXE="$<TARGET_FILE:dao-bench>"
+  DAO_ACCURACY_EXE="$<TARGET_FILE:dao-accuracy>")
+add_dependencies(dao_tests dao-render dao-bench dao-accuracy)
 if(TARGET dao-viewer)
   target_compile_definitions(dao_tests PRIVATE DAO_VIEWER_EXE="$<TARGET_FILE:dao-viewer>")
   add_dependencies(dao_tests dao-viewer)

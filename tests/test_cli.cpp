@@ -231,11 +231,12 @@ TEST(BenchTool, ReportsEveryPassAndTheBruteForceBaseline) {
 
 TEST(RenderTool, ValidateReportsNothingOnTheBuiltinSceneAndEveryModel) {
     DAO_REQUIRE_DEVICE();
-    std::vector<std::string> models = {""};  // "" = the built-in scene
+    // "" = the default built-in scene; then the other built-in scenes, then every shared model.
+    std::vector<std::string> models = {"", "--scene sphere-plane", "--scene ball-bowl", "--scene hand"};
     for (const std::string& m : test::sharedModels()) models.push_back("\"" + m + "\"");
-    if (models.size() == 1) std::printf("no shared models in %s: the built-in scene only\n", test::modelsDir().c_str());
+    if (models.size() == 4) std::printf("no shared models in %s: the built-in scenes only\n", test::modelsDir().c_str());
     for (const std::string& model : models) {
-        SCOPED_TRACE(model.empty() ? "builtin" : model);
+        SCOPED_TRACE(model.empty() ? "tube" : model);
         std::string err;
         // Default settings (subdiv 1, every occlusion option on); a small image.
         EXPECT_EQ(runRender(model + " --validate --size 64x64 --out " + temp("validate.png"), &err), 0) << err;
@@ -265,5 +266,39 @@ TEST(RenderTool, OutputIsByteIdenticalAcrossRuns) {
         ASSERT_GT(ply[0].size(), 1000u);
         EXPECT_TRUE(png[0] == png[1]) << "the PNGs of two runs differ";
         EXPECT_TRUE(ply[0] == ply[1]) << "the PLYs of two runs differ";
+    }
+}
+
+TEST(EveryTool, HelpUsageErrorsAndBrokenModelsFollowTheContract) {
+    DAO_REQUIRE_DEVICE();
+    std::vector<std::string> tools = {DAO_RENDER_EXE, DAO_BENCH_EXE, DAO_ACCURACY_EXE};
+#ifdef DAO_VIEWER_EXE
+    tools.push_back(DAO_VIEWER_EXE);  // --help and usage errors need no display
+#endif
+    const std::string broken = temp("broken.glb");
+    std::ofstream(broken, std::ios::binary) << "glTF\x02";
+    const auto run = [](const std::string& cmd, std::string& err) {
+        const std::string errFile = temp("every_tool_stderr.txt");
+        const int status = std::system((cmd + " >/dev/null 2>" + errFile).c_str());
+        std::ifstream f(errFile);
+        err.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
+        return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+    };
+    for (const std::string& tool : tools) {
+        SCOPED_TRACE(tool);
+        std::string err;
+        EXPECT_EQ(run(tool + " --help", err), 0);
+        for (const std::string& args : {std::string("--no-such-flag"), std::string("one two three four")}) {
+            EXPECT_EQ(run(tool + " " + args, err), 2) << args;
+            EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;
+            EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << ": " << err;
+        }
+    }
+    // The tools that take a model refuse a broken one with one line and exit 1.
+    for (const std::string& tool : {std::string(DAO_RENDER_EXE), std::string(DAO_BENCH_EXE)}) {
+        std::string err;
+        EXPECT_EQ(run(tool + " " + broken, err), 1) << tool;
+        EXPECT_EQ(err.rfind("error: " + broken + ": truncated GLB", 0), 0u) << tool << ": " << err;
+        EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << tool << ": " << err;
     }
 }

@@ -15,6 +15,7 @@
 #include "dao/occlusion.h"
 #include "dao/reference.h"
 #include "dao/tool.h"
+#include "command_line.h"
 
 namespace fs = std::filesystem;
 using namespace dao;
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
     app.add_option("--directional", directionals, "directional bins off (0) and/or on (1)")->capture_default_str();
     app.add_option("--markdown", markdown, "write the table as Markdown");
     app.add_option("--json", json, "write the results as JSON");
-    CLI11_PARSE(app, argc, argv);
+    if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
 
     return tool::run([&] {
         std::vector<Case> cases;

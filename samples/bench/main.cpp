@@ -14,6 +14,7 @@
 #include "dao/error.h"
 #include "dao/renderer.h"
 #include "dao/tool.h"
+#include "command_line.h"
 
 using namespace dao;
 
@@ -272,13 +273,6 @@ int main(int argc, char** argv) {
     app.add_option("--plot", o.plot, "write a log-log SVG plot of occlusion time against disks");
     app.add_option("--device", o.device, "Vulkan device: index or name substring");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::Success& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "error: %s (see --help)\n", e.what());
-        return tool::kUsage;
-    }
+    if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
     return tool::run([&] { return run(o); });
 }

@@ -19,6 +19,7 @@
 #include "dao/reference.h"
 #include "dao/renderer.h"
 #include "dao/tool.h"
+#include "command_line.h"
 
 namespace fs = std::filesystem;
 using namespace dao;
@@ -293,14 +294,7 @@ int main(int argc, char** argv) {
     app.add_flag("--list-devices", o.listDevices, "print the Vulkan devices and exit");
     app.add_flag("--isolate-passes", o.isolate,
                  "time each pass in its own submission on the host (for drivers whose timestamps miss compute work)");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::Success& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "error: %s (see --help)\n", e.what());
-        return tool::kUsage;
-    }
+    if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
     o.timeGiven = app.get_option("--time")->count() > 0;
     std::vector<std::string> written, folders;
     auto removeOutputs = [&] {

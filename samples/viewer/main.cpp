@@ -22,6 +22,7 @@
 #include "dao/renderer.h"
 #include "dao/tool.h"
 #include "presenter.h"
+#include "command_line.h"
 
 using namespace dao;
 
@@ -352,14 +353,7 @@ int main(int argc, char** argv) {
     app.add_flag("--exercise-window", o.exerciseWindow, "test hook: resize and iconify the window and replace its surface during the run");
     app.add_option("--device", o.device, "Vulkan device: index or name substring");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
-    try {
-        app.parse(argc, argv);
-    } catch (const CLI::Success& e) {
-        return app.exit(e);
-    } catch (const CLI::ParseError& e) {
-        std::fprintf(stderr, "error: %s (see --help)\n", e.what());
-        return tool::kUsage;
-    }
+    if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
     return tool::run([&] { return run(o); }, [&] {
         if (!o.screenshot.empty()) removeFile(o.screenshot);
     });

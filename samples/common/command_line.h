@@ -1,0 +1,28 @@
+// What every dao tool does with its command line (DESIGN.md's contract): --help prints the usage
+// and exits 0; a usage error prints one line "error: ... (see --help)" and exits 2.
+#pragma once
+
+#include <cstdio>
+#include <optional>
+
+#include <CLI/CLI.hpp>
+
+#include "dao/tool.h"
+
+namespace dao::tool {
+
+/// Parses argv into `app`. Returns the exit code when the tool is done (help shown, or a usage
+/// error reported), nothing when it should go on.
+inline std::optional<int> parseCommandLine(CLI::App& app, int argc, char** argv) {
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::Success& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "error: %s (see --help)\n", e.what());
+        return kUsage;
+    }
+    return std::nullopt;
+}
+
+}  // namespace dao::tool
