@@ -109,7 +109,10 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
     std::ofstream(notGltf) << "this is not json";
     for (const std::string& args : {std::string("/no/such/file.glb"), notGltf, std::string("--size 0x0"),
                                     std::string("--subdiv 9"), std::string("--mode banana"),
-                                    std::string("--anim no-such-clip")}) {
+                                    std::string("--anim no-such-clip"), std::string("--threshold nan"),
+                                    std::string("--blend inf"), std::string("--time 1e30"), std::string("--near-field -1"),
+                                    std::string("--cluster-size 0"), std::string("--normal-threshold nan"),
+                                    std::string("--frames 2 --fps 0")}) {
         std::string err;
         EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
         EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;

@@ -89,7 +89,11 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     if (o.frames < 0) throw InputError("--frames must be >= 0");
     if (o.frames > 0 && !(o.fps >= 1e-3f && o.fps <= 1e4f)) throw InputError("--fps must be in [0.001, 10000]");
     if (o.frames > 100000) throw InputError("--frames must be at most 100000");
-    if (o.timeGiven && !(o.time >= 0.0f && o.time < 1e7f)) throw InputError("--time must be >= 0 seconds");
+    if (o.timeGiven && !(o.time >= 0.0f && o.time < 1e7f)) throw InputError("--time must be in [0, 1e7) seconds");
+    if (o.hierarchy.childrenPerCluster < 2 || o.hierarchy.childrenPerCluster > 256)
+        throw InputError("--cluster-size must be in [2, 256]");
+    if (!(o.hierarchy.normalThreshold >= -1.0f && o.hierarchy.normalThreshold <= 1.0f))
+        throw InputError("--normal-threshold must be in [-1, 1]");
     if (!(o.occlusion.nearField >= 0.0f && o.occlusion.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.occlusion.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     if (!(o.occlusion.blend >= 0.0f && o.occlusion.blend <= 1.0f)) throw InputError("--blend must be in [0, 1]");
