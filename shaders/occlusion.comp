@@ -1,11 +1,25 @@
 #version 450
-// Occlusion pass (1 or 2): for every receiver, a stackless walk of the disk hierarchy sums the
-// shadow of the emitters (emitterShadow in shared.h). A cluster with d^2 > tau * area stands in
-// for its subtree; leaves always count. Pass 2 scales each emitter's shadow by that emitter's own
-// pass-1 accessibility (normalAccessibility.w, refitted) and blends with the receiver's pass 1.
-// In the near field (d^2 < nearField * area) a leaf casts through the exact faces around its vertex
-// (polygonShadow, each face weighted 1/n like the disk's area), not through its disk.
+// Occlusion pass (1 or 2): for every receiver, the shadow of the emitters of the disk hierarchy
+// (emitterShadow in shared.h). A cluster with d^2 > tau * area stands in for its subtree; leaves
+// always count. Pass 2 scales each emitter's shadow by that emitter's own pass-1 accessibility
+// (normalAccessibility.w, refitted) and blends with the receiver's pass 1. In the near field
+// (d^2 < nearField * area) a leaf casts through the exact faces around its vertex (polygonShadow,
+// each face weighted 1/n like the disk's area), not through its disk.
+//
+// Coherent walk: invocation i is the receiver of leaf i, so a subgroup holds neighbouring
+// receivers (the leaves of a cluster are contiguous). The subgroup walks the hierarchy once, in
+// lockstep: it loads a run of sibling nodes with one load per lane and passes each node to every
+// lane with subgroupShuffle (on llvmpipe the per-lane storage-buffer load is what costs, not the
+// arithmetic). It descends into a cluster when any of its receivers needs the children; a receiver
+// that accepts that cluster evaluates it and waits, idle, until the walk reaches the cluster's next
+// node. Each receiver therefore evaluates exactly the nodes of its own stackless walk, in the same
+// order, as the CPU reference does.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_vote : require
+#extension GL_KHR_shader_subgroup_ballot : require
+#extension GL_KHR_shader_subgroup_shuffle : require
+#extension GL_KHR_shader_subgroup_shuffle_relative : require
 #include "shared.h"
 
 layout(local_size_x = DAO_GROUP_SIZE) in;
@@ -25,112 +39,233 @@ layout(push_constant) uniform Push { OcclusionPush push; };
 float shadow = 0.0;
 vec3 bent;
 uint count = 0u;
-// Directional mode: far-field (disk) and near-field (face) shadow per direction bin.
+// Directional mode: far-field (disk) and near-field (face) shadow per direction bin, bin b in
+// component b % 4 of vector b / 4. Named vectors and selects instead of an array indexed by the
+// bin: on llvmpipe a dynamically indexed local array is a per-lane scatter through memory.
 vec3 frameT, frameB;
-float farBins[DAO_BINS];
-float nearBins[DAO_BINS];
+vec4 far0 = vec4(0.0), far1 = vec4(0.0), far2 = vec4(0.0), far3 = vec4(0.0);
+vec4 near0 = vec4(0.0), near1 = vec4(0.0), near2 = vec4(0.0), near3 = vec4(0.0);
 
 void addShadow(vec3 n, vec3 v, float s, bool near) {
     bent -= s * v;
     if (push.directional == 0u) {
         shadow += s;
-    } else if (near) {
-        nearBins[directionBin(frameT, frameB, n, v)] += s;
-    } else {
-        farBins[directionBin(frameT, frameB, n, v)] += s;
+        return;
+    }
+    uint bin = directionBin(frameT, frameB, n, v);
+    vec4 add = s * vec4(equal(uvec4(bin & 3u), uvec4(0u, 1u, 2u, 3u)));
+    vec4 none = vec4(0.0);
+    uint q = bin >> 2u;
+    vec4 toNear = near ? add : none;
+    vec4 toFar = near ? none : add;
+    near0 += q == 0u ? toNear : none;
+    near1 += q == 1u ? toNear : none;
+    near2 += q == 2u ? toNear : none;
+    near3 += q == 3u ? toNear : none;
+    far0 += q == 0u ? toFar : none;
+    far1 += q == 1u ? toFar : none;
+    far2 += q == 2u ? toFar : none;
+    far3 += q == 3u ? toFar : none;
+}
+
+// Near faces are the first layer in their bins and always count; far shadow fills the rest of a
+// bin up to its share of the hemisphere. Summed bin by bin in order, like the CPU reference.
+void addBins(vec4 nearBins, vec4 farBins) {
+    vec4 b = max(nearBins, min(nearBins + farBins, vec4(1.0 / float(DAO_BINS))));
+    shadow += b.x;
+    shadow += b.y;
+    shadow += b.z;
+    shadow += b.w;
+}
+
+// Shadow of leaf e through the exact faces around its vertex (the near field).
+void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e) {
+    float weight = push.pass == 2u ? e.normalAccessibility.w : 1.0;
+    uint facing = emitterFacing(push.facing, e.links.w);
+    AdjacencyRange r = ranges[e.links.w & DAO_VERTEX_MASK];
+    for (uint k = r.begin; k < r.begin + r.count; ++k) {
+        uvec4 f = faces[adjacentFaces[k]];
+        if (f.x == receiver || f.y == receiver || f.z == receiver || f.w == receiver) continue;
+        uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
+        vec3 q[4];
+        q[0] = disks[f.x].positionArea.xyz;
+        q[1] = disks[f.y].positionArea.xyz;
+        q[2] = disks[f.z].positionArea.xyz;
+        q[3] = corners == 4u ? disks[f.w].positionArea.xyz : q[2];
+        vec4 s = polygonShadow(p, n, q, corners, facing);
+        if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w / float(corners), true);
     }
 }
 
-void accumulate(vec3 p, vec3 n, uint receiver, DiskNode e, float d2) {
+// The faces of the listed near-field leaves, in one flat loop over (leaf, face) pairs: on llvmpipe
+// every loop runs its body at least once (masked), so a loop over faces nested in a loop over
+// leaves would pay for an empty face loop per leaf.
+void nearFaces(vec3 p, vec3 n, uint receiver, uint nearLeaves[DAO_NEAR_LEAVES], uint nearCount) {
+    uint i = 0u;
+    uint k = 0u, end = 0u;  // faces adjacentFaces[k .. end) of leaf i
+    float weight = 1.0;
+    uint facing = 0u;
+    while (i < nearCount) {
+        if (k == end) {  // the next leaf
+            uint leaf = nearLeaves[i];
+            uint w = nodes[leaf].links.w;
+            weight = push.pass == 2u ? nodes[leaf].normalAccessibility.w : 1.0;
+            facing = emitterFacing(push.facing, w);
+            AdjacencyRange r = ranges[w & DAO_VERTEX_MASK];
+            k = r.begin;
+            end = r.begin + r.count;
+            if (k == end) {
+                ++i;
+                continue;
+            }
+        }
+        uvec4 f = faces[adjacentFaces[k]];
+        ++k;
+        if (k == end) ++i;
+        if (f.x == receiver || f.y == receiver || f.z == receiver || f.w == receiver) continue;
+        uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
+        vec3 q[4];
+        q[0] = disks[f.x].positionArea.xyz;
+        q[1] = disks[f.y].positionArea.xyz;
+        q[2] = disks[f.z].positionArea.xyz;
+        q[3] = corners == 4u ? disks[f.w].positionArea.xyz : q[2];
+        vec4 s = polygonShadow(p, n, q, corners, facing);
+        if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w / float(corners), true);
+    }
+}
+
+// Shadow of emitter node e through its disk.
+void diskShadow(vec3 p, vec3 n, DiskNode e) {
     float weight = push.pass == 2u ? e.normalAccessibility.w : 1.0;
     uint facing = emitterFacing(push.facing, e.links.w);
-    count++;
-    if (e.links.x == DAO_NO_VERTEX && d2 < push.nearField * e.positionArea.w) {
-        AdjacencyRange r = ranges[e.links.w & DAO_VERTEX_MASK];
-        for (uint k = r.begin; k < r.begin + r.count; ++k) {
-            uvec4 f = faces[adjacentFaces[k]];
-            if (f.x == receiver || f.y == receiver || f.z == receiver || f.w == receiver) continue;
-            uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
-            vec3 q[4];
-            q[0] = disks[f.x].positionArea.xyz;
-            q[1] = disks[f.y].positionArea.xyz;
-            q[2] = disks[f.z].positionArea.xyz;
-            q[3] = corners == 4u ? disks[f.w].positionArea.xyz : q[2];
-            vec4 s = polygonShadow(p, n, q, corners, facing);
-            if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w / float(corners), true);
-        }
-        return;
-    }
     vec4 s = emitterShadow(p, n, e.positionArea.xyz, e.normalAccessibility.xyz, e.positionArea.w, push.kernel, facing);
     if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w, false);
 }
 
+bool isNear(DiskNode e, float d2) {
+    return e.links.x == DAO_NO_VERTEX && d2 < push.nearField * e.positionArea.w;
+}
+
+// The brute-force baseline: every leaf in [emitterBegin, emitterEnd), each lane on its own.
+// Returns false when the device ended the loop early.
+bool bruteForce(vec3 p, vec3 n, uint receiver) {
+    uint done = push.emitterBegin;
+    for (uint i = push.emitterBegin; i < push.emitterEnd; ++i) {
+        DiskNode e = nodes[i];
+        vec3 d = e.positionArea.xyz - p;
+        count++;
+        if (isNear(e, dot(d, d))) faceShadow(p, n, receiver, e);
+        else diskShadow(p, n, e);
+        done = i + 1u;
+    }
+    return done == push.emitterEnd;
+}
+
+// The subgroup's lockstep walk (see the top of the file). `hasReceiver` is false for lanes past
+// the last receiver; they take part in the subgroup operations and evaluate nothing. Near-field
+// leaves are listed during the walk and their faces evaluated after it: llvmpipe runs the code of
+// an untaken branch too (masked), so face code inside the walk would cost on every step. Returns
+// false when the device ended the walk early.
+bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
+    uint nodeCount = uint(nodes.length());
+    uint lane = gl_SubgroupInvocationID;
+    bool waiting = !hasReceiver;  // idle until the walk reaches node `resume`
+    uint resume = DAO_NO_VERTEX;  // never reached: a lane past the end stays idle
+    uint node = push.root;        // the same in every lane
+    uint nearLeaves[DAO_NEAR_LEAVES];
+    uint nearCount = 0u;
+    while (node != DAO_NO_VERTEX) {
+        // A run of siblings starting at `node`, one per lane: lane l holds node + l while each
+        // node's next is the node after it (a last child's next lies on a higher level).
+        uint mine = min(node + lane, nodeCount - 1u);
+        vec4 runPositionArea = nodes[mine].positionArea;
+        vec4 runNormalAccessibility = nodes[mine].normalAccessibility;
+        uvec4 runLinks = nodes[mine].links;
+        uint previousNext = subgroupShuffleUp(runLinks.y, 1u);
+        bool inRun = lane == 0u || (node + lane < nodeCount && previousNext == node + lane);
+        uvec4 breaks = subgroupBallot(!inRun);
+        uint run = breaks == uvec4(0u) ? gl_SubgroupSize : subgroupBallotFindLSB(breaks);
+        uint following = DAO_NO_VERTEX;
+        for (uint c = 0u; c < run; ++c) {
+            DiskNode e;
+            e.positionArea = subgroupShuffle(runPositionArea, c);
+            e.normalAccessibility = subgroupShuffle(runNormalAccessibility, c);
+            e.links = subgroupShuffle(runLinks, c);
+            if (waiting && node + c == resume) waiting = false;
+            vec3 d = e.positionArea.xyz - p;
+            float d2 = dot(d, d);
+            bool accept = e.links.x == DAO_NO_VERTEX || d2 > push.threshold * e.positionArea.w;
+            if (!waiting && accept) {
+                count++;
+                if (isNear(e, d2) && nearCount < DAO_NEAR_LEAVES) {
+                    nearLeaves[nearCount] = node + c;
+                    nearCount++;
+                } else {
+                    diskShadow(p, n, e);
+                }
+            }
+            bool open = !waiting && !accept;
+            if (subgroupAny(open)) {
+                // Some receiver needs the children: the others have evaluated this cluster and
+                // skip its subtree.
+                if (!waiting && !open) {
+                    waiting = true;
+                    resume = e.links.y;
+                }
+                following = e.links.x;
+                break;
+            }
+            following = e.links.y;
+        }
+        node = following;
+    }
+    nearFaces(p, n, receiver, nearLeaves, nearCount);
+    return node == DAO_NO_VERTEX;
+}
+
 void main() {
-    uint v = DAO_INVOCATION_INDEX;
-    if (v >= push.receiverCount) return;
-    // llvmpipe ends any invocation's loops after 65535 iterations in total
-    // (LP_MAX_TGSI_LOOP_ITERATIONS); a walk cut short is flagged so the host can refuse the result.
-    bool complete = true;
+    uint leaf = DAO_INVOCATION_INDEX;
+    bool hasReceiver = leaf < push.receiverCount;
+    // Receiver = the vertex of leaf `leaf` (leaves are the first nodes).
+    uint v = hasReceiver ? nodes[leaf].links.w & DAO_VERTEX_MASK : 0u;
     vec3 p = disks[v].positionArea.xyz;
     vec3 n = disks[v].normal.xyz;
     bent = n;
     frameT = tangentOf(n);
     frameB = bitangentOf(n);
-    for (int i = 0; i < DAO_BINS; ++i) {
-        farBins[i] = 0.0;
-        nearBins[i] = 0.0;
-    }
+    // llvmpipe ends any invocation's loops after 65535 iterations in total
+    // (LP_MAX_TGSI_LOOP_ITERATIONS); a walk cut short is flagged so the host can refuse the result.
+    bool complete = true;
     if (push.brute != 0u) {
+        if (!hasReceiver) return;
         if ((push.chunkFlags & DAO_CHUNK_FIRST) == 0u) {
             BruteState st = states[v];
             bent = st.bentShadow.xyz;
             shadow = st.bentShadow.w;
             count = st.countFlags.x;
             complete = st.countFlags.y == 0u;
-            for (int i = 0; i < DAO_BINS; ++i) {
-                farBins[i] = st.farBins[i / 4][i % 4];
-                nearBins[i] = st.nearBins[i / 4][i % 4];
-            }
+            near0 = st.nearBins[0]; near1 = st.nearBins[1]; near2 = st.nearBins[2]; near3 = st.nearBins[3];
+            far0 = st.farBins[0]; far1 = st.farBins[1]; far2 = st.farBins[2]; far3 = st.farBins[3];
         }
-        uint done = push.emitterBegin;
-        for (uint i = push.emitterBegin; i < push.emitterEnd; ++i) {
-            vec3 d = nodes[i].positionArea.xyz - p;
-            accumulate(p, n, v, nodes[i], dot(d, d));
-            done = i + 1u;
-        }
-        complete = complete && done == push.emitterEnd;
+        complete = bruteForce(p, n, v) && complete;
         if ((push.chunkFlags & DAO_CHUNK_LAST) == 0u) {
             BruteState st;
             st.bentShadow = vec4(bent, shadow);
             st.countFlags = uvec4(count, complete ? 0u : 1u, 0u, 0u);
-            for (int i = 0; i < DAO_BINS; ++i) {
-                st.farBins[i / 4][i % 4] = farBins[i];
-                st.nearBins[i / 4][i % 4] = nearBins[i];
-            }
+            st.nearBins[0] = near0; st.nearBins[1] = near1; st.nearBins[2] = near2; st.nearBins[3] = near3;
+            st.farBins[0] = far0; st.farBins[1] = far1; st.farBins[2] = far2; st.farBins[3] = far3;
             states[v] = st;
             return;
         }
     } else {
-        uint node = push.root;
-        while (node != DAO_NO_VERTEX) {
-            DiskNode e = nodes[node];
-            vec3 d = e.positionArea.xyz - p;
-            float d2 = dot(d, d);
-            if (e.links.x == DAO_NO_VERTEX || d2 > push.threshold * e.positionArea.w) {
-                accumulate(p, n, v, e, d2);
-                node = e.links.y;
-            } else {
-                node = e.links.x;
-            }
-        }
-        complete = node == DAO_NO_VERTEX;
+        complete = coherentWalk(p, n, v, hasReceiver);
+        if (!hasReceiver) return;
     }
     if (push.directional != 0u) {
-        // Near faces are the first layer in their bins and always count; far shadow fills the
-        // rest of a bin up to its share of the hemisphere.
-        for (int i = 0; i < DAO_BINS; ++i) {
-            shadow += max(nearBins[i], min(nearBins[i] + farBins[i], 1.0 / float(DAO_BINS)));
-        }
+        addBins(near0, far0);
+        addBins(near1, far1);
+        addBins(near2, far2);
+        addBins(near3, far3);
     }
     float len = length(bent);
     Occlusion o;

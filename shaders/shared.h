@@ -22,6 +22,7 @@ using glm::cross;
 using glm::dot;
 using glm::inversesqrt;
 using glm::length;
+using glm::max;
 using glm::min;
 using glm::normalize;
 #define DAO_FN inline
@@ -104,6 +105,11 @@ struct DiskNode {
     vec4 normalAccessibility;  // xyz area-weighted unit normal, w pass-1 accessibility (for pass 2)
     uvec4 links;
 };
+
+// The hierarchy walk lists up to this many near-field leaves per receiver and evaluates their
+// faces after the walk; a near-field leaf past the list casts through its disk instead (the CPU
+// reference does the same).
+#define DAO_NEAR_LEAVES 64u
 
 // Partial sums of one receiver between brute-force chunks.
 struct BruteState {
@@ -192,50 +198,83 @@ DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint ker
     return vec4(v, s);
 }
 
+#ifdef __cplusplus
+#define DAO_INOUT(T) T&
+#else
+#define DAO_INOUT(T) inout T
+#endif
+
+// Lambert's term of one edge (a, b) of a polygon seen from the origin, projected on n: the signed
+// angle of the edge times the cosine of its plane's normal. The angle as atan(|a x b|, a . b):
+// acos of a dot product near 1 loses half the digits.
+DAO_FN float lambertEdge(vec3 n, vec3 a, vec3 b) {
+    vec3 an = normalize(a);
+    vec3 bn = normalize(b);
+    vec3 g = cross(an, bn);
+    float s = length(g);
+    return s > 1e-12f ? atan(s, dot(an, bn)) * dot(n, g) / s : 0.0f;
+}
+
+// A polygon clipped to a receiver's hemisphere, built one vertex at a time (no array: on llvmpipe
+// a dynamically indexed local array goes through memory lane by lane).
+struct ClippedPolygon {
+    vec3 first;   // first vertex, for the closing edge
+    vec3 last;    // latest vertex
+    vec3 middle;  // sum of the vertices
+    float sum;    // Lambert's sum over the edges so far
+    uint count;   // vertices so far
+    uint corner;  // 1: a vertex sits on the receiver
+};
+
+DAO_FN void addClippedVertex(DAO_INOUT(ClippedPolygon) c, vec3 n, vec3 v) {
+    if (dot(v, v) <= 1e-24f) c.corner = 1u;
+    if (c.count == 0u) c.first = v;
+    else c.sum += lambertEdge(n, c.last, v);
+    c.last = v;
+    c.middle += v;
+    c.count++;
+}
+
+// One edge (a, b) of the polygon, relative to the receiver, against the tangent plane of n
+// (Sutherland-Hodgman): keeps a when it is above, and the crossing point when the edge crosses.
+DAO_FN void clipEdge(DAO_INOUT(ClippedPolygon) c, vec3 n, vec3 a, vec3 b) {
+    float da = dot(n, a);
+    float db = dot(n, b);
+    if (da >= 0.0f) addClippedVertex(c, n, a);
+    if ((da >= 0.0f) != (db >= 0.0f)) addClippedVertex(c, n, a + (da / (da - db)) * (b - a));
+}
+
 // Form factor from a receiver point (p, unit normal n) to the polygon q[0 .. count) (count 3 or
 // 4), clipped to the receiver's upper hemisphere (Lambert's formula): the exact cosine-weighted
 // share of the hemisphere the polygon covers. Only polygons whose chosen face (see `facing`) is
 // turned to the receiver count. Returns (unit vector towards the clipped polygon, F). Used in the
-// near field, where a disk is a poor stand-in for the surface it samples.
+// near field, where a disk is a poor stand-in for the surface it samples. A clipped triangle has at
+// most 4 vertices, a non-planar quad whose corners alternate above and below the plane 6.
 DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
     vec3 faceNormal = count == 3u ? cross(q[1] - q[0], q[2] - q[0]) : cross(q[2] - q[0], q[3] - q[1]);
     vec3 center = count == 3u ? (q[0] + q[1] + q[2]) / 3.0f : 0.25f * (q[0] + q[1] + q[2] + q[3]);
     float side = dot(faceNormal, p - center);  // > 0: the receiver is in front of the polygon
     if (facing == DAO_FACING_FRONT && side <= 0.0f) return vec4(0.0f);
     if (facing == DAO_FACING_BACK && side >= 0.0f) return vec4(0.0f);
-    // Clip against the receiver's tangent plane (Sutherland-Hodgman): a triangle gives at most 4
-    // vertices, a non-planar quad whose corners alternate above and below the plane 6.
-    vec3 c[6];
-    uint m = 0u;
-    for (uint i = 0u; i < count; ++i) {
-        vec3 a = q[i] - p;
-        vec3 b = q[(i + 1u) % count] - p;
-        float da = dot(n, a);
-        float db = dot(n, b);
-        if (da >= 0.0f) {
-            c[m] = a;
-            m++;
-        }
-        if ((da >= 0.0f) != (db >= 0.0f)) {
-            c[m] = a + (da / (da - db)) * (b - a);
-            m++;
-        }
+    ClippedPolygon c;
+    c.first = vec3(0.0f);
+    c.last = vec3(0.0f);
+    c.middle = vec3(0.0f);
+    c.sum = 0.0f;
+    c.count = 0u;
+    c.corner = 0u;
+    clipEdge(c, n, q[0] - p, q[1] - p);
+    clipEdge(c, n, q[1] - p, q[2] - p);
+    if (count == 3u) {
+        clipEdge(c, n, q[2] - p, q[0] - p);
+    } else {
+        clipEdge(c, n, q[2] - p, q[3] - p);
+        clipEdge(c, n, q[3] - p, q[0] - p);
     }
-    if (m < 3u) return vec4(0.0f);
-    float sum = 0.0f;
-    vec3 middle = vec3(0.0f);
-    for (uint i = 0u; i < m; ++i) {
-        if (dot(c[i], c[i]) <= 1e-24f) return vec4(0.0f);  // the receiver sits on a corner
-        vec3 a = normalize(c[i]);
-        vec3 b = normalize(c[(i + 1u) % m]);
-        vec3 g = cross(a, b);
-        float s = length(g);
-        // The edge's angle as atan(|a x b|, a . b): acos of a dot product near 1 loses half the digits.
-        if (s > 1e-12f) sum += atan(s, dot(a, b)) * dot(n, g) / s;
-        middle += c[i];
-    }
-    float ml = length(middle);
-    return vec4(ml > 0.0f ? middle / ml : n, min(abs(sum) / (2.0f * DAO_PI), 1.0f));
+    if (c.count < 3u || c.corner != 0u) return vec4(0.0f);
+    c.sum += lambertEdge(n, c.last, c.first);
+    float ml = length(c.middle);
+    return vec4(ml > 0.0f ? c.middle / ml : n, min(abs(c.sum) / (2.0f * DAO_PI), 1.0f));
 }
 
 // An orthonormal tangent frame (t, b) around the unit normal n (Duff et al. 2017), turned about

@@ -132,6 +132,10 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     for (size_t v = 0; v < disks.size(); ++v)
         worst = std::max(worst, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
     EXPECT_LE(worst, 1e-4f);
+    // The subgroup's lockstep walk evaluates exactly the emitters of each receiver's own walk.
+    std::vector<uint32_t> cpuEvaluations;
+    occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations);
+    EXPECT_EQ(cpuEvaluations, renderer.evaluations());
 }
 
 TEST_F(GpuOcclusion, ChunkedBruteForceMatchesCpu) {

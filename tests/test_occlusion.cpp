@@ -130,6 +130,7 @@ TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
     refitGeometry(h, disks);
     OcclusionSettings walk;
     walk.threshold = 1e30f;
+    walk.nearField = 0.0f;  // the walk's near-field list is capped (next test)
     OcclusionSettings brute = walk;
     brute.brute = true;
     std::vector<uint32_t> evaluations;
@@ -139,6 +140,40 @@ TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
         ASSERT_EQ(evaluations[v], h.leafCount());
         EXPECT_NEAR(a[v].bentAccessibility.w, b[v].bentAccessibility.w, 1e-4f);
     }
+}
+
+TEST(Hierarchy, NearFieldLeavesPastTheWalksListCastThroughTheirDisks) {
+    // Every leaf visited, near field on: brute force casts every near leaf through its faces, the
+    // walk only the first DAO_NEAR_LEAVES of each receiver. The floor's big disks put more near
+    // leaves than that around some receivers; the rest agree with brute force.
+    Refinement r;
+    const std::vector<shader::Disk> disks = builtinDisks(1, &r);
+    Hierarchy h = buildHierarchy(disks);
+    refitGeometry(h, disks);
+    OcclusionSettings walk;
+    walk.threshold = 1e30f;
+    OcclusionSettings brute = walk;
+    brute.brute = true;
+    OcclusionSettings bruteDisks = brute;
+    bruteDisks.nearField = 0.0f;
+    std::vector<uint32_t> evaluations;
+    const auto a = occlusionPass(h, r, disks, walk, 1, &evaluations);
+    const auto b = occlusionPass(h, r, disks, brute, 1);
+    const auto c = occlusionPass(h, r, disks, bruteDisks, 1);
+    size_t capped = 0, same = 0;
+    for (size_t v = 0; v < disks.size(); ++v) {
+        ASSERT_EQ(evaluations[v], h.leafCount());
+        const float walked = a[v].bentAccessibility.w, exact = b[v].bentAccessibility.w;
+        if (std::abs(walked - exact) <= 1e-4f) {
+            ++same;
+            continue;
+        }
+        ++capped;
+        // Some near leaves through faces, the rest through disks: close to either.
+        EXPECT_LE(std::abs(walked - exact), std::abs(c[v].bentAccessibility.w - exact) + 0.01f) << "vertex " << v;
+    }
+    EXPECT_GT(capped, 0u);
+    EXPECT_GT(same, disks.size() * 3 / 4);
 }
 
 TEST(Hierarchy, StaysCloseToBruteForce) {

@@ -67,6 +67,7 @@ public:
     /// is refused with a DeviceError naming the limit instead of failing (or losing the device)
     /// later. Tests lower them to exercise those paths.
     VkDeviceSize maxAllocationSize = 0;  ///< VkPhysicalDeviceVulkan11Properties::maxMemoryAllocationSize
+    uint32_t subgroupSize = 0;  ///< lanes that run in lockstep (8 on llvmpipe with AVX2, 32 on NVIDIA)
     std::array<VkDeviceSize, VK_MAX_MEMORY_HEAPS> heapBytesInUse{};  ///< allocated by dao's Buffers
 
     std::string deviceName() const { return properties.deviceName; }

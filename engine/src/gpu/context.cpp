@@ -211,6 +211,15 @@ Context::Context(const ContextOptions& options) : printMessages_(options.printMe
         p2.pNext = &v11;
         vkGetPhysicalDeviceProperties2(physicalDevice, &p2);
         maxAllocationSize = v11.maxMemoryAllocationSize;
+        // The occlusion walk runs a subgroup of receivers in lockstep (shaders/occlusion.comp).
+        const VkSubgroupFeatureFlags subgroupNeeds = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_VOTE_BIT |
+                                                     VK_SUBGROUP_FEATURE_BALLOT_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT |
+                                                     VK_SUBGROUP_FEATURE_SHUFFLE_RELATIVE_BIT;
+        if ((v11.subgroupSupportedStages & VK_SHADER_STAGE_COMPUTE_BIT) == 0 ||
+            (v11.subgroupSupportedOperations & subgroupNeeds) != subgroupNeeds)
+            throw DeviceError(std::string(properties.deviceName) +
+                              " lacks subgroup vote, ballot or shuffle operations in compute shaders");
+        subgroupSize = v11.subgroupSize;
 
         uint32_t familyCount = 0;
         vkGetPhysicalDeviceQueueFamilyProperties(physicalDevice, &familyCount, nullptr);

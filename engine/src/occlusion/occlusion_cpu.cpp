@@ -106,46 +106,58 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinemen
             else if (near) nearBins[shader::directionBin(frameT, frameB, n, dir)] += amount;
             else farBins[shader::directionBin(frameT, frameB, n, dir)] += amount;
         };
-        auto accumulate = [&](const shader::DiskNode& e, float d2) {
+        auto faceShadow = [&](const shader::DiskNode& e) {  // the near field: the faces around a leaf's vertex
             const float weight = pass == 2 ? e.normalAccessibility.w : 1.0f;
             const uint32_t f = shader::emitterFacing(facing, e.links.w);
-            ++count;
-            if (e.links.x == DAO_NO_VERTEX && d2 < s.nearField * e.positionArea.w) {
-                const shader::AdjacencyRange range = r.adjacencyRanges[e.links.w & DAO_VERTEX_MASK];
-                for (uint32_t k = range.begin; k < range.begin + range.count; ++k) {
-                    const glm::uvec4 face = r.faces[r.adjacentFaces[k]];
-                    if (face.x == receiver || face.y == receiver || face.z == receiver || face.w == receiver) continue;
-                    const uint32_t corners = face.w == DAO_NO_VERTEX ? 3u : 4u;
-                    glm::vec3 q[4];
-                    for (uint32_t c = 0; c < 4; ++c) q[c] = glm::vec3(disks[face[c < corners ? c : 2]].positionArea);
-                    const glm::vec4 sv = shader::polygonShadow(p, n, q, corners, f);
-                    if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w / float(corners), true);
-                }
-                return;
+            const shader::AdjacencyRange range = r.adjacencyRanges[e.links.w & DAO_VERTEX_MASK];
+            for (uint32_t k = range.begin; k < range.begin + range.count; ++k) {
+                const glm::uvec4 face = r.faces[r.adjacentFaces[k]];
+                if (face.x == receiver || face.y == receiver || face.z == receiver || face.w == receiver) continue;
+                const uint32_t corners = face.w == DAO_NO_VERTEX ? 3u : 4u;
+                glm::vec3 q[4];
+                for (uint32_t c = 0; c < 4; ++c) q[c] = glm::vec3(disks[face[c < corners ? c : 2]].positionArea);
+                const glm::vec4 sv = shader::polygonShadow(p, n, q, corners, f);
+                if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w / float(corners), true);
             }
+        };
+        auto diskShadow = [&](const shader::DiskNode& e) {
+            const float weight = pass == 2 ? e.normalAccessibility.w : 1.0f;
+            const uint32_t f = shader::emitterFacing(facing, e.links.w);
             const glm::vec4 sv = shader::emitterShadow(p, n, glm::vec3(e.positionArea), glm::vec3(e.normalAccessibility),
                                                        e.positionArea.w, kernel, f);
             if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w, false);
+        };
+        auto isNear = [&](const shader::DiskNode& e, float d2) {
+            return e.links.x == DAO_NO_VERTEX && d2 < s.nearField * e.positionArea.w;
         };
         if (s.brute) {
             for (uint32_t i = 0; i < h.levels[0].count; ++i) {
                 const shader::DiskNode& e = h.nodes[h.levels[0].first + i];
                 const glm::vec3 d = glm::vec3(e.positionArea) - p;
-                accumulate(e, glm::dot(d, d));
+                ++count;
+                if (isNear(e, glm::dot(d, d))) faceShadow(e);
+                else diskShadow(e);
             }
         } else {
+            // The walk lists up to DAO_NEAR_LEAVES near-field leaves and casts their faces after it,
+            // in the order met (as the shader does); further near leaves cast through their disks.
+            uint32_t nearLeaves[DAO_NEAR_LEAVES];
+            uint32_t nearCount = 0;
             uint32_t node = h.root;
             while (node != DAO_NO_VERTEX) {
                 const shader::DiskNode& e = h.nodes[node];
                 const glm::vec3 d = glm::vec3(e.positionArea) - p;
                 const float d2 = glm::dot(d, d);
                 if (e.links.x == DAO_NO_VERTEX || d2 > s.threshold * e.positionArea.w) {
-                    accumulate(e, d2);
+                    ++count;
+                    if (isNear(e, d2) && nearCount < DAO_NEAR_LEAVES) nearLeaves[nearCount++] = node;
+                    else diskShadow(e);
                     node = e.links.y;
                 } else {
                     node = e.links.x;
                 }
             }
+            for (uint32_t i = 0; i < nearCount; ++i) faceShadow(h.nodes[nearLeaves[i]]);
         }
         if (s.directional)
             for (int i = 0; i < int(DAO_BINS); ++i)
