@@ -100,28 +100,32 @@ void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e) {
 // The faces of the listed near-field leaves, in one flat loop over (leaf, face) pairs: on llvmpipe
 // every loop runs its body at least once (masked), so a loop over faces nested in a loop over
 // leaves would pay for an empty face loop per leaf.
-void nearFaces(vec3 p, vec3 n, uint receiver, uint nearLeaves[DAO_NEAR_LEAVES], uint nearCount) {
-    uint i = 0u;
-    uint k = 0u, end = 0u;  // faces adjacentFaces[k .. end) of leaf i
+void nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint masks[DAO_NEAR_BLOCKS], uint blockCount) {
+    uint i = 0u;            // next block
+    uint base = 0u, bits = 0u;  // leaves of the current block still to do
+    uint k = 0u, end = 0u;  // faces adjacentFaces[k .. end) of the current leaf
     float weight = 1.0;
     uint facing = 0u;
-    while (i < nearCount) {
+    while (true) {
         if (k == end) {  // the next leaf
-            uint leaf = nearLeaves[i];
+            if (bits == 0u) {
+                if (i == blockCount) break;
+                base = blocks[i] << 5u;
+                bits = masks[i];
+                i++;
+            }
+            uint leaf = base + uint(findLSB(bits));
+            bits &= bits - 1u;
             uint w = nodes[leaf].links.w;
             weight = push.pass == 2u ? nodes[leaf].normalAccessibility.w : 1.0;
             facing = emitterFacing(push.facing, w);
             AdjacencyRange r = ranges[w & DAO_VERTEX_MASK];
             k = r.begin;
             end = r.begin + r.count;
-            if (k == end) {
-                ++i;
-                continue;
-            }
+            if (k == end) continue;
         }
         uvec4 f = faces[adjacentFaces[k]];
         ++k;
-        if (k == end) ++i;
         if (f.x == receiver || f.y == receiver || f.z == receiver || f.w == receiver) continue;
         uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
         vec3 q[4];
@@ -172,8 +176,11 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
     bool waiting = !hasReceiver;  // idle until the walk reaches node `resume`
     uint resume = DAO_NO_VERTEX;  // never reached: a lane past the end stays idle
     uint node = push.root;        // the same in every lane
-    uint nearLeaves[DAO_NEAR_LEAVES];
+    // The near-field list (DAO_NEAR_BLOCKS in shared.h): stored blocks, and the open block.
+    uint nearBlocks[DAO_NEAR_BLOCKS];
+    uint nearMasks[DAO_NEAR_BLOCKS];
     uint nearCount = 0u;
+    uint openBlock = 0u, openMask = 0u;
     while (node != DAO_NO_VERTEX) {
         // A run of siblings starting at `node`, one per lane: lane l holds node + l while each
         // node's next is the node after it (a last child's next lies on a higher level).
@@ -197,12 +204,25 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             bool accept = e.links.x == DAO_NO_VERTEX || d2 > push.threshold * e.positionArea.w;
             if (!waiting && accept) {
                 count++;
-                if (isNear(e, d2) && nearCount < DAO_NEAR_LEAVES) {
-                    nearLeaves[nearCount] = node + c;
-                    nearCount++;
-                } else {
-                    diskShadow(p, n, e);
+                bool listed = false;
+                if (isNear(e, d2)) {
+                    uint block = (node + c) >> 5u;
+                    uint bit = 1u << ((node + c) & 31u);
+                    if (openMask != 0u && block == openBlock) {
+                        openMask |= bit;
+                        listed = true;
+                    } else if (openMask == 0u || nearCount + 1u < DAO_NEAR_BLOCKS) {
+                        if (openMask != 0u) {
+                            nearBlocks[nearCount] = openBlock;
+                            nearMasks[nearCount] = openMask;
+                            nearCount++;
+                        }
+                        openBlock = block;
+                        openMask = bit;
+                        listed = true;
+                    }
                 }
+                if (!listed) diskShadow(p, n, e);
             }
             bool open = !waiting && !accept;
             if (subgroupAny(open)) {
@@ -219,7 +239,12 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         }
         node = following;
     }
-    nearFaces(p, n, receiver, nearLeaves, nearCount);
+    if (openMask != 0u) {
+        nearBlocks[nearCount] = openBlock;
+        nearMasks[nearCount] = openMask;
+        nearCount++;
+    }
+    nearFaces(p, n, receiver, nearBlocks, nearMasks, nearCount);
     return node == DAO_NO_VERTEX;
 }
 

@@ -106,11 +106,6 @@ struct DiskNode {
     uvec4 links;
 };
 
-// The hierarchy walk lists up to this many near-field leaves per receiver and evaluates their
-// faces after the walk; a near-field leaf past the list casts through its disk instead (the CPU
-// reference does the same).
-#define DAO_NEAR_LEAVES 64u
-
 // Partial sums of one receiver between brute-force chunks.
 struct BruteState {
     vec4 bentShadow;   // xyz bent normal sum, w shadow
@@ -319,6 +314,13 @@ DAO_FN uint directionBin(vec3 t, vec3 b, vec3 n, vec3 v) {
     if (y > x) sector += 1u;
     return ring * DAO_BIN_SECTORS + sector;
 }
+
+// The near-field leaves a receiver's walk meets are listed, and their faces cast after the walk
+// (shaders/occlusion.comp says why; the CPU reference lists them the same way). The list holds
+// blocks of 32 node indices with a bit mask each, in the order met: the walk meets siblings one
+// after another and siblings are contiguous, so a block usually holds several. A leaf that would
+// open block DAO_NEAR_BLOCKS + 1 casts through its disk instead.
+#define DAO_NEAR_BLOCKS 32u
 
 // The face convention an emitter node casts with under the chosen setting.
 DAO_FN uint emitterFacing(uint facing, uint linksW) {

@@ -232,6 +232,43 @@ TEST(BenchTool, ReportsEveryPassAndTheBruteForceBaseline) {
     EXPECT_EQ(r["brute_force"]["evaluations_per_receiver"].get<double>(), r["disks"].get<double>());
 }
 
+TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
+    DAO_REQUIRE_DEVICE();
+    const auto bench = [](const std::string& args) {
+        const std::string json = temp("bench_versus.json");
+        const std::string cmd = std::string(DAO_BENCH_EXE) + " --validate --subdiv 0 --frames 1 --warmup 0 " + args +
+                                " --json " + json + " >/dev/null 2>&1";
+        EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+        std::ifstream in(json);
+        return nlohmann::json::parse(in);
+    };
+    const nlohmann::json r = bench("--versus-rays --popping 3 --dt 0.05 --time 0.5");
+    ASSERT_TRUE(r.contains("versus_rays"));
+    const nlohmann::json& v = r["versus_rays"];
+    const double daoMs = v["dao_ms"].get<double>(), daoMae = v["dao_mae"].get<double>();
+    EXPECT_GT(daoMs, 0.0);
+    EXPECT_GT(daoMae, 0.0);
+    EXPECT_LT(daoMae, 0.1);
+    ASSERT_EQ(v["rays"].size(), 9u);  // 4, 8, ..., 1024
+    EXPECT_EQ(v["rays"][0]["rays"].get<int>(), 4);
+    EXPECT_EQ(v["rays"][8]["rays"].get<int>(), 1024);
+    // More rays, less error: 1024 rays are within the noise of the 1024-ray reference, 4 rays are not.
+    EXPECT_LT(v["rays"][8]["mae"].get<double>(), 0.5 * v["rays"][0]["mae"].get<double>());
+    if (!v["equal_error_ms"].is_null()) {
+        EXPECT_NEAR(v["ratio"].get<double>(), v["equal_error_ms"].get<double>() / daoMs, 1e-6);
+        EXPECT_GE(v["equal_error_ms"].get<double>(), v["rays"][0]["ms"].get<double>() * 0.999);
+    }
+    ASSERT_TRUE(r.contains("popping"));
+    const nlohmann::json& p = r["popping"];
+    EXPECT_EQ(p["frames"].get<int>(), 3);
+    EXPECT_LE(p["p99"].get<double>(), p["p999"].get<double>());
+    EXPECT_LE(p["p999"].get<double>(), p["max"].get<double>());
+    EXPECT_GT(p["max"].get<double>(), 0.0);  // the hierarchy's level switches move with the pose
+    // A walk that opens every cluster evaluates what brute force does: no popping at all.
+    const nlohmann::json exact = bench("--popping 3 --dt 0.05 --time 0.5 --threshold 1e30");
+    EXPECT_LE(exact["popping"]["max"].get<double>(), 1e-4);
+}
+
 TEST(RenderTool, ValidateReportsNothingOnTheBuiltinSceneAndEveryModel) {
     DAO_REQUIRE_DEVICE();
     // "" = the default built-in scene; then the other built-in scenes, then every shared model.

@@ -57,13 +57,14 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
             c.facing = facing;
             cases.push_back(c);
         }
-    for (int variant = 0; variant < 5; ++variant) {
+    // Variant 5: a near field so wide that the walk's near-field list fills up (DAO_NEAR_BLOCKS).
+    for (int variant = 0; variant < 6; ++variant) {
         OcclusionSettings c;
         c.passes = variant == 0 || variant == 4 ? 2 : 1;
         c.blend = 0.6f;
         c.brute = variant == 1 || variant == 4;
         c.directional = variant != 2;
-        c.nearField = variant == 3 ? 0.0f : c.nearField;
+        c.nearField = variant == 3 ? 0.0f : variant == 5 ? 1e4f : c.nearField;
         cases.push_back(c);
     }
     for (const OcclusionSettings& settings : cases) {

@@ -142,10 +142,9 @@ TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
     }
 }
 
-TEST(Hierarchy, NearFieldLeavesPastTheWalksListCastThroughTheirDisks) {
-    // Every leaf visited, near field on: brute force casts every near leaf through its faces, the
-    // walk only the first DAO_NEAR_LEAVES of each receiver. The floor's big disks put more near
-    // leaves than that around some receivers; the rest agree with brute force.
+TEST(Hierarchy, NearFieldListHoldsEveryNearLeafUntilItIsFull) {
+    // Every leaf visited, near field on. Brute force casts every near leaf through its faces; the
+    // walk those its list holds (DAO_NEAR_BLOCKS blocks of 32 nodes) and the rest through disks.
     Refinement r;
     const std::vector<shader::Disk> disks = builtinDisks(1, &r);
     Hierarchy h = buildHierarchy(disks);
@@ -154,26 +153,27 @@ TEST(Hierarchy, NearFieldLeavesPastTheWalksListCastThroughTheirDisks) {
     walk.threshold = 1e30f;
     OcclusionSettings brute = walk;
     brute.brute = true;
-    OcclusionSettings bruteDisks = brute;
-    bruteDisks.nearField = 0.0f;
     std::vector<uint32_t> evaluations;
-    const auto a = occlusionPass(h, r, disks, walk, 1, &evaluations);
-    const auto b = occlusionPass(h, r, disks, brute, 1);
-    const auto c = occlusionPass(h, r, disks, bruteDisks, 1);
-    size_t capped = 0, same = 0;
+    auto a = occlusionPass(h, r, disks, walk, 1, &evaluations);
+    auto b = occlusionPass(h, r, disks, brute, 1);
+    for (size_t v = 0; v < disks.size(); ++v) {  // the list holds every near leaf of this scene
+        ASSERT_EQ(evaluations[v], h.leafCount());
+        ASSERT_NEAR(a[v].bentAccessibility.w, b[v].bentAccessibility.w, 1e-4f) << "vertex " << v;
+    }
+    // Leaves so large that every leaf is near to every receiver: far more blocks than the list holds.
+    ASSERT_GT(h.leafCount(), 40 * DAO_NEAR_BLOCKS);
+    for (uint32_t i = 0; i < h.leafCount(); ++i) h.nodes[h.levels[0].first + i].positionArea.w *= 1e4f;
+    walk.nearField = brute.nearField = 1e5f;
+    a = occlusionPass(h, r, disks, walk, 1, &evaluations);
+    b = occlusionPass(h, r, disks, brute, 1);
+    size_t differ = 0;
     for (size_t v = 0; v < disks.size(); ++v) {
         ASSERT_EQ(evaluations[v], h.leafCount());
-        const float walked = a[v].bentAccessibility.w, exact = b[v].bentAccessibility.w;
-        if (std::abs(walked - exact) <= 1e-4f) {
-            ++same;
-            continue;
-        }
-        ++capped;
-        // Some near leaves through faces, the rest through disks: close to either.
-        EXPECT_LE(std::abs(walked - exact), std::abs(c[v].bentAccessibility.w - exact) + 0.01f) << "vertex " << v;
+        if (std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w) > 1e-3f ||
+            glm::length(glm::vec3(a[v].bentAccessibility - b[v].bentAccessibility)) > 1e-3f)
+            ++differ;
     }
-    EXPECT_GT(capped, 0u);
-    EXPECT_GT(same, disks.size() * 3 / 4);
+    EXPECT_GT(differ, disks.size() / 2);
 }
 
 TEST(Hierarchy, StaysCloseToBruteForce) {

@@ -1,6 +1,7 @@
 // dao-bench: the timing harness. Per-pass times (median, min, max over frames after warm-up),
 // whole-frame time, disk and node counts, emitter evaluations per receiver; the brute-force
-// baseline in the same run; a sweep over sizes with a log-log SVG plot. See docs/PERFORMANCE.md.
+// baseline in the same run; a sweep over sizes with a log-log SVG plot; Embree at equal error and
+// the popping metric (versus.h). See docs/PERFORMANCE.md.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -15,6 +16,7 @@
 #include "dao/renderer.h"
 #include "dao/tool.h"
 #include "command_line.h"
+#include "versus.h"
 
 using namespace dao;
 
@@ -24,8 +26,9 @@ const char* const kPasses[] = {"skin", "refine", "disks", "refit", "occlusion1",
 
 struct Options {
     std::string model, scene, device, json, plot, timing = "auto", kernel = "formfactor", facing = "auto";
-    int subdiv = 2, frames = 10, warmup = 3, passes = 1;
-    bool brute = false, sweep = false, validate = false;
+    int subdiv = 2, frames = 10, warmup = 3, passes = 1, popping = 0;
+    float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
+    bool brute = false, sweep = false, validate = false, versusRays = false;
     uint32_t sweepMax = 250000, bruteMax = 15000;
 };
 
@@ -65,6 +68,8 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     in.occlusion.passes = o.passes;
     in.occlusion.kernel = parseKernel(o.kernel);
     in.occlusion.facing = parseFacing(o.facing);
+    in.occlusion.threshold = o.threshold;
+    in.occlusion.nearField = o.nearField;
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
     const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
     std::map<std::string, std::vector<double>> ms;
@@ -177,15 +182,15 @@ void writePlot(const std::string& path, const std::vector<nlohmann::json>& point
 
 int run(const Options& o) {
     if (o.frames < 1 || o.warmup < 0) throw InputError("--frames must be >= 1 and --warmup >= 0");
+    if (!(o.threshold > 0.0f)) throw InputError("--threshold must be > 0");
+    if (!(o.nearField >= 0.0f && o.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
+    if (o.popping < 0 || !(o.dt > 0.0f && o.dt < 1e3f)) throw InputError("--popping must be >= 0 and --dt > 0");
+    if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
     gpu::ContextOptions co;
     co.device = o.device;
     co.validate = o.validate;
     gpu::Context context(co);
-    const bool cpuDevice = context.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
-    Timing timing = Timing::GpuTimestamps;
-    if (o.timing == "isolated" || (o.timing == "auto" && cpuDevice)) timing = Timing::Isolated;
-    else if (o.timing != "timestamps" && o.timing != "auto")
-        throw InputError("--timing " + o.timing + ": expected auto, timestamps or isolated");
+    const Timing timing = tool::chooseTiming(context, o.timing);
 
     const std::string name = o.model.empty() ? "builtin:" + (o.scene.empty() ? builtinSceneNames().front() : o.scene) : o.model;
     const Scene scene = o.model.empty() ? builtinScene(o.scene.empty() ? builtinSceneNames().front() : o.scene) : loadGltf(o.model);
@@ -226,6 +231,25 @@ int run(const Options& o) {
             }
         }
     }
+    nlohmann::json versus, popping;
+    if (o.versusRays || o.popping > 0) {
+        const int animation = findAnimation(scene, "");
+        const Cage cage = buildCage(scene);
+        const Refinement refinement = buildRefinement(cage, o.subdiv);
+        const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, {});
+        const bench::Subject subject{scene, cage, refinement, hierarchy, animation};
+        OcclusionSettings settings;
+        settings.passes = o.passes;
+        settings.kernel = parseKernel(o.kernel);
+        settings.facing = parseFacing(o.facing);
+        settings.threshold = o.threshold;
+        settings.nearField = o.nearField;
+        const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
+        const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
+        const float time = std::clamp(o.time, start, std::max(start, end));
+        if (o.versusRays) versus = bench::versusRays(context, subject, settings, timing, time, o.frames, o.warmup);
+        if (o.popping > 0) popping = bench::popping(context, subject, settings, time, o.popping, o.dt);
+    }
     if (o.validate && context.validationMessageCount() > 0) {
         std::fprintf(stderr, "error: %u Vulkan validation message(s) reported\n", context.validationMessageCount());
         return tool::kValidation;
@@ -240,6 +264,8 @@ int run(const Options& o) {
             out = points[0];
             if (points.size() > 1) out["brute_force"] = points[1];
         }
+        if (!versus.is_null()) out["versus_rays"] = versus;
+        if (!popping.is_null()) out["popping"] = popping;
         std::ofstream f(o.json);
         f << out.dump(2) << "\n";
         if (!f) throw InputError(o.json + ": cannot write the JSON report");
@@ -262,7 +288,21 @@ int main(int argc, char** argv) {
     app.add_option("--passes", o.passes, "occlusion passes, 1 or 2")->capture_default_str()->check(CLI::Range(1, 2));
     app.add_option("--kernel", o.kernel, "formfactor | bunnell")->capture_default_str();
     app.add_option("--facing", o.facing, "auto | back | front | both")->capture_default_str();
+    app.add_option("--threshold", o.threshold, "tau: a cluster with d^2 > tau * area stands in for its subtree")
+        ->capture_default_str();
+    app.add_option("--near-field", o.nearField, "leaves with d^2 < K * area cast through their exact faces (0 = disks only)")
+        ->capture_default_str();
     app.add_flag("--brute", o.brute, "also time the O(n^2) brute force in the same run");
+    app.add_flag("--versus-rays", o.versusRays,
+                 "also ray trace the frame at --time with Embree at 4..1024 rays per vertex and report Embree's time at "
+                 "dao's MAE (against a 1024-ray reference) and the ratio");
+    app.add_option("--popping", o.popping,
+                   "also render K+1 frames dt apart from --time, with the hierarchy and brute force, and report p99, "
+                   "p99.9 and max of the frame-to-frame change of (hierarchy - brute)")
+        ->capture_default_str();
+    app.add_option("--dt", o.dt, "seconds between the --popping frames")->capture_default_str();
+    app.add_option("--time", o.time, "seconds into the clip for --versus-rays and --popping (clamped to the clip)")
+        ->capture_default_str();
     app.add_flag("--sweep", o.sweep, "time every subdivision level up to --sweep-max disks (brute force up to --brute-max)");
     app.add_option("--sweep-max", o.sweepMax, "largest disk count of the sweep")->capture_default_str();
     app.add_option("--brute-max", o.bruteMax, "largest disk count timed with brute force in a sweep")->capture_default_str();

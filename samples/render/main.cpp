@@ -36,6 +36,7 @@ struct Options {
     HierarchySettings hierarchy;
     uint32_t clusterLevel = 2, referenceRays = 0;
     bool ground = false, validate = false, listDevices = false, isolate = false, timeGiven = false;
+    std::string timing = "auto";
 };
 
 uint32_t modeOf(const std::string& m) {
@@ -128,6 +129,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     co.device = o.device;
     co.validate = o.validate;
     gpu::Context context(co);
+    const Timing timing = tool::chooseTiming(context, o.isolate ? "isolated" : o.timing);
     Renderer renderer(context, cage, refinement, hierarchy, width, height);
     const Camera camera = frameBounds(lo, hi, float(width) / float(height));
 
@@ -148,7 +150,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
         in.occlusion = o.occlusion;
         in.clusterLevel = o.clusterLevel;
         t0 = Clock::now();
-        renderer.render(in, o.isolate ? Timing::Isolated : Timing::GpuTimestamps);
+        renderer.render(in, timing);
         renderer.checkWalksComplete();
         passMs["wall"].push_back(msSince(t0));
         double frameMs = 0.0;
@@ -234,6 +236,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional}};
+    report["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     report["faces"] = refinement.faces.size();
     report["triangles"] = refinement.triangles.size() / 3;
     report["validation_messages"] = context.validationMessageCount();
@@ -296,8 +299,12 @@ int main(int argc, char** argv) {
     app.add_option("--device", o.device, "Vulkan device: index or name substring (default: discrete GPU, else lavapipe)");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
     app.add_flag("--list-devices", o.listDevices, "print the Vulkan devices and exit");
+    app.add_option("--timing", o.timing,
+                   "auto (each pass in its own submission on CPU devices, whose timestamps miss compute work; GPU "
+                   "timestamps elsewhere) | timestamps | isolated")
+        ->capture_default_str();
     app.add_flag("--isolate-passes", o.isolate,
-                 "time each pass in its own submission on the host (for drivers whose timestamps miss compute work)");
+                 "same as --timing isolated: each pass in its own submission, timed on the host");
     if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
     o.timeGiven = app.get_option("--time")->count() > 0;
     std::vector<std::string> written, folders;

@@ -173,8 +173,7 @@ int run(const Options& o) {
     float time = l.animation >= 0 ? l.drawn.animations[l.animation].start : 0.0f, speed = 1.0f;
     std::deque<float> history;
     std::string message;
-    const Timing timing =
-        context.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? Timing::Isolated : Timing::GpuTimestamps;
+    const Timing timing = tool::chooseTiming(context, "auto");
     double lastX = 0, lastY = 0;
     glfwGetCursorPos(window, &lastX, &lastY);
     auto last = std::chrono::steady_clock::now();

@@ -10,6 +10,7 @@
 
 #include "dao/geometry.h"
 #include "dao/occlusion.h"
+#include "dao/renderer.h"
 #include "dao/scene.h"
 
 namespace dao::tool {
@@ -39,6 +40,11 @@ void animationBounds(const Scene& scene, const Cage& cage, int animation, int sa
 /// nodes put them, so the hierarchy's clusters follow the scene's layout.
 Hierarchy buildSceneHierarchy(const Scene& scene, const Cage& cage, const Refinement& refinement, int animation,
                               const HierarchySettings& settings);
+
+/// How a tool times the passes: "timestamps", "isolated", or "auto" = isolated on CPU devices
+/// (lavapipe's timestamps miss compute work, so only separate submissions give true pass times)
+/// and GPU timestamps elsewhere. Throws InputError on anything else.
+Timing chooseTiming(const gpu::Context& context, const std::string& mode);
 
 /// Parses "WxH" (e.g. 640x480). Throws InputError on anything else or sizes outside 1..16384.
 void parseSize(const std::string& text, uint32_t& width, uint32_t& height);

@@ -7,6 +7,39 @@
 
 namespace dao {
 
+namespace {
+
+// The walk's list of near-field leaves: blocks of 32 node indices with a mask each, in the order
+// met, at most DAO_NEAR_BLOCKS (the same list as in shaders/occlusion.comp).
+struct NearLeaves {
+    uint32_t blocks[DAO_NEAR_BLOCKS], masks[DAO_NEAR_BLOCKS];
+    uint32_t count = 0, open = 0, openMask = 0;
+
+    bool add(uint32_t node) {  // false: the list is full, the leaf casts through its disk
+        const uint32_t block = node >> 5, bit = 1u << (node & 31);
+        if (openMask != 0 && block == open) {
+            openMask |= bit;
+            return true;
+        }
+        if (openMask != 0) {
+            if (count + 1 >= DAO_NEAR_BLOCKS) return false;
+            blocks[count] = open;
+            masks[count++] = openMask;
+        }
+        open = block;
+        openMask = bit;
+        return true;
+    }
+    void close() {
+        if (openMask == 0) return;
+        blocks[count] = open;
+        masks[count++] = openMask;
+        openMask = 0;
+    }
+};
+
+}  // namespace
+
 Kernel parseKernel(const std::string& name) {
     if (name == "formfactor") return Kernel::FormFactor;
     if (name == "bunnell") return Kernel::Bunnell;
@@ -139,10 +172,10 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinemen
                 else diskShadow(e);
             }
         } else {
-            // The walk lists up to DAO_NEAR_LEAVES near-field leaves and casts their faces after it,
-            // in the order met (as the shader does); further near leaves cast through their disks.
-            uint32_t nearLeaves[DAO_NEAR_LEAVES];
-            uint32_t nearCount = 0;
+            // The walk lists the near-field leaves (DAO_NEAR_BLOCKS in shaders/shared.h) and casts
+            // their faces after it, block by block, as the shader does; leaves past the list cast
+            // through their disks.
+            NearLeaves near;
             uint32_t node = h.root;
             while (node != DAO_NO_VERTEX) {
                 const shader::DiskNode& e = h.nodes[node];
@@ -150,14 +183,16 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinemen
                 const float d2 = glm::dot(d, d);
                 if (e.links.x == DAO_NO_VERTEX || d2 > s.threshold * e.positionArea.w) {
                     ++count;
-                    if (isNear(e, d2) && nearCount < DAO_NEAR_LEAVES) nearLeaves[nearCount++] = node;
-                    else diskShadow(e);
+                    if (!isNear(e, d2) || !near.add(node)) diskShadow(e);
                     node = e.links.y;
                 } else {
                     node = e.links.x;
                 }
             }
-            for (uint32_t i = 0; i < nearCount; ++i) faceShadow(h.nodes[nearLeaves[i]]);
+            near.close();
+            for (uint32_t i = 0; i < near.count; ++i)
+                for (uint32_t bits = near.masks[i]; bits != 0; bits &= bits - 1)
+                    faceShadow(h.nodes[(near.blocks[i] << 5) + uint32_t(__builtin_ctz(bits))]);
         }
         if (s.directional)
             for (int i = 0; i < int(DAO_BINS); ++i)

@@ -89,4 +89,11 @@ void parseSize(const std::string& text, uint32_t& width, uint32_t& height) {
     height = h;
 }
 
+Timing chooseTiming(const gpu::Context& context, const std::string& mode) {
+    if (mode == "timestamps") return Timing::GpuTimestamps;
+    if (mode == "isolated") return Timing::Isolated;
+    if (mode != "auto") throw InputError("--timing " + mode + ": expected auto, timestamps or isolated");
+    return context.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? Timing::Isolated : Timing::GpuTimestamps;
+}
+
 }  // namespace dao::tool

@@ -1,0 +1,154 @@
+// dao-bench --versus-rays and --popping: see versus.h.
+#include "versus.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "dao/reference.h"
+#include "dao/tool.h"
+
+namespace dao::bench {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0.0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+FrameInputs frameAt(const Subject& s, float time, const OcclusionSettings& settings) {
+    FrameInputs in;
+    in.palette = scenePalette(s.scene, s.cage, poseNodes(s.scene, s.animation, time));
+    glm::vec3 lo, hi;
+    tool::animationBounds(s.scene, s.cage, s.animation, 2, lo, hi);
+    in.camera = frameBounds(lo, hi, 1.0f);
+    in.occlusion = settings;
+    in.mode = DAO_MODE_AO;
+    return in;
+}
+
+std::vector<float> accessibilityOf(Renderer& renderer) {
+    std::vector<float> a;
+    for (const shader::Occlusion& o : renderer.occlusion()) a.push_back(o.bentAccessibility.w);
+    return a;
+}
+
+// The value at fraction q of the sorted values (nearest rank).
+double quantile(std::vector<float>& v, double q) {
+    if (v.empty()) return 0.0;
+    const size_t k = std::min(v.size() - 1, size_t(q * double(v.size())));
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+    return v[k];
+}
+
+}  // namespace
+
+nlohmann::json versusRays(gpu::Context& context, const Subject& s, const OcclusionSettings& settings, Timing timing,
+                          float time, int frames, int warmup) {
+    Renderer renderer(context, s.cage, s.refinement, s.hierarchy, 64, 64);
+    const FrameInputs in = frameAt(s, time, settings);
+    std::vector<double> aoMs;
+    for (int f = 0; f < warmup + frames; ++f) {
+        renderer.render(in, timing);
+        renderer.checkWalksComplete();
+        if (f < warmup) continue;
+        double ms = 0.0;  // the per-frame AO work: disks, refit and the occlusion passes
+        for (const auto& p : renderer.passTimes())
+            if (p.name == "disks" || p.name == "refit" || p.name == "occlusion1" || p.name == "occlusion2")
+                ms += p.milliseconds;
+        aoMs.push_back(ms);
+    }
+    const double daoMs = median(aoMs);
+    std::vector<glm::vec3> positions, normals;
+    for (const glm::vec4& p : renderer.refinedPositions()) positions.emplace_back(p);
+    for (const shader::Disk& d : renderer.disks()) normals.emplace_back(d.normal);
+    const std::vector<float> dao = accessibilityOf(renderer);
+
+    ReferenceOptions reference;
+    reference.rays = 1024;
+    reference.seed = 1;
+    reference.progress = [](float f) { tool::progress("reference " + std::to_string(int(100.0f * f)) + "%"); };
+    const std::vector<float> truth = rayTracedAccessibility(positions, normals, s.refinement.triangles, reference);
+    tool::endProgress();
+    const double daoMae = compareAccessibility(dao, truth).mae;
+    std::printf("dao: %.2f ms of AO work per frame (disks + refit + occlusion), MAE %.4f against 1024 rays\n", daoMs,
+                daoMae);
+    std::printf("%8s %12s %8s\n", "rays", "embree ms", "MAE");
+
+    nlohmann::json rows = nlohmann::json::array();
+    std::vector<double> ms, mae;
+    for (uint32_t rays = 4; rays <= 1024; rays *= 2) {
+        ReferenceOptions ro;
+        ro.rays = rays;
+        ro.seed = 2;  // independent of the reference's rays
+        std::vector<double> runs;
+        std::vector<float> traced;
+        // The fastest of a few calls (at least 3, or 300 ms in all): the machine is shared and noisy.
+        for (double spent = 0.0; runs.size() < 3 || (spent < 300.0 && runs.size() < 20);) {
+            const Clock::time_point t0 = Clock::now();
+            traced = rayTracedAccessibility(positions, normals, s.refinement.triangles, ro);
+            runs.push_back(msSince(t0));
+            spent += runs.back();
+        }
+        ms.push_back(*std::min_element(runs.begin(), runs.end()));
+        mae.push_back(compareAccessibility(traced, truth).mae);
+        rows.push_back({{"rays", rays}, {"ms", ms.back()}, {"mae", mae.back()}});
+        std::printf("%8u %12.2f %8.4f\n", rays, ms.back(), mae.back());
+    }
+    nlohmann::json equal = nullptr, ratio = nullptr;
+    for (size_t i = 0; i < mae.size(); ++i) {
+        if (mae[i] > daoMae) continue;
+        double at = ms[i];
+        if (i > 0 && mae[i] < mae[i - 1]) {  // log-log between the two ray counts around dao's MAE
+            const double t = (std::log(daoMae) - std::log(mae[i - 1])) / (std::log(mae[i]) - std::log(mae[i - 1]));
+            at = std::exp(std::log(ms[i - 1]) + t * (std::log(ms[i]) - std::log(ms[i - 1])));
+        }
+        equal = at;
+        ratio = at / std::max(daoMs, 1e-6);
+        break;
+    }
+    if (equal.is_null())
+        std::printf("Embree does not reach dao's MAE with 1024 rays\n");
+    else
+        std::printf("Embree at dao's MAE: %.2f ms; dao is %.2fx %s\n", equal.get<double>(), ratio.get<double>(),
+                    ratio.get<double>() >= 1.0 ? "faster" : "slower (the ratio is Embree's time over dao's)");
+    return {{"dao_ms", daoMs},   {"dao_mae", daoMae}, {"rays", rows},         {"equal_error_ms", equal},
+            {"ratio", ratio},    {"time", time},      {"reference_rays", 1024}};
+}
+
+nlohmann::json popping(gpu::Context& context, const Subject& s, const OcclusionSettings& settings, float time,
+                       int steps, float dt) {
+    Renderer renderer(context, s.cage, s.refinement, s.hierarchy, 64, 64);
+    OcclusionSettings brute = settings;
+    brute.brute = true;
+    std::vector<float> previous, changes;
+    for (int k = 0; k <= steps; ++k) {
+        const float t = time + float(k) * dt;
+        renderer.render(frameAt(s, t, settings));
+        renderer.checkWalksComplete();
+        std::vector<float> difference = accessibilityOf(renderer);
+        renderer.render(frameAt(s, t, brute));
+        renderer.checkWalksComplete();
+        const std::vector<float> exact = accessibilityOf(renderer);
+        for (size_t v = 0; v < difference.size(); ++v) difference[v] -= exact[v];
+        if (k > 0)
+            for (size_t v = 0; v < difference.size(); ++v) changes.push_back(std::abs(difference[v] - previous[v]));
+        previous = std::move(difference);
+        tool::progress("popping: frame " + std::to_string(k + 1) + "/" + std::to_string(steps + 1));
+    }
+    tool::endProgress();
+    const double p99 = quantile(changes, 0.99), p999 = quantile(changes, 0.999);
+    const double most = changes.empty() ? 0.0 : *std::max_element(changes.begin(), changes.end());
+    std::printf("popping over %d steps of %.4f s: frame-to-frame change of (hierarchy - brute): p99 %.4f  p99.9 %.4f  "
+                "max %.4f\n",
+                steps, dt, p99, p999, most);
+    return {{"frames", steps}, {"dt", dt}, {"time", time}, {"p99", p99}, {"p999", p999}, {"max", most}};
+}
+
+}  // namespace dao::bench

@@ -1,0 +1,38 @@
+// dao-bench's comparisons in one run: dao's per-frame AO work against Embree ray tracing at equal
+// error (--versus-rays), and the temporal metric of the hierarchy against brute force (--popping).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "dao/renderer.h"
+
+namespace dao::bench {
+
+/// One posed scene to compare on: the scene, its cage, refinement and hierarchy, and the clip.
+struct Subject {
+    const Scene& scene;
+    const Cage& cage;
+    const Refinement& refinement;
+    const Hierarchy& hierarchy;
+    int animation;  ///< -1: the rest pose
+};
+
+/// Renders the frame at `time` (`frames` times after `warmup`), takes dao_ms = the median of
+/// disks + refit + occlusion passes, and dao's MAE against a 1024-ray reference (seed 1) on the same
+/// posed, refined mesh. Then ray traces that mesh with Embree at 4, 8, ..., 1024 cosine rays per
+/// vertex (another seed; BVH built in every call, as an animated mesh needs), timing each whole call
+/// and measuring its MAE against the same reference. equal_error_ms interpolates Embree's time at
+/// dao's MAE (log-log between the two ray counts around it; null when even 1024 rays are worse);
+/// ratio = equal_error_ms / dao_ms. Prints a table and returns the JSON `versus_rays` object:
+/// {dao_ms, dao_mae, rays: [{rays, ms, mae}], equal_error_ms, ratio, time, reference_rays}.
+nlohmann::json versusRays(gpu::Context& context, const Subject& subject, const OcclusionSettings& settings,
+                          Timing timing, float time, int frames, int warmup);
+
+/// Renders K + 1 frames at time, time + dt, ..., with the hierarchy and with brute force (same
+/// settings otherwise). Per vertex and step, the change from one frame to the next of
+/// (hierarchy - brute force): the part of the motion that only the hierarchy's level switches
+/// cause. Prints and returns the JSON `popping` object: {frames: K, dt, time, p99, p999, max}.
+nlohmann::json popping(gpu::Context& context, const Subject& subject, const OcclusionSettings& settings, float time,
+                       int steps, float dt);
+
+}  // namespace dao::bench
