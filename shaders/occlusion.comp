@@ -99,17 +99,22 @@ void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e) {
 
 // The faces of the listed near-field leaves, in one flat loop over (leaf, face) pairs: on llvmpipe
 // every loop runs its body at least once (masked), so a loop over faces nested in a loop over
-// leaves would pay for an empty face loop per leaf.
-void nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint masks[DAO_NEAR_BLOCKS], uint blockCount) {
+// leaves would pay for an empty face loop per leaf. Returns false when the device ended the loop
+// early (llvmpipe's loop limit counts every loop of the invocation together).
+bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint masks[DAO_NEAR_BLOCKS], uint blockCount) {
     uint i = 0u;            // next block
     uint base = 0u, bits = 0u;  // leaves of the current block still to do
     uint k = 0u, end = 0u;  // faces adjacentFaces[k .. end) of the current leaf
     float weight = 1.0;
     uint facing = 0u;
+    bool done = false;
     while (true) {
         if (k == end) {  // the next leaf
             if (bits == 0u) {
-                if (i == blockCount) break;
+                if (i == blockCount) {
+                    done = true;
+                    break;
+                }
                 base = blocks[i] << 5u;
                 bits = masks[i];
                 i++;
@@ -136,6 +141,7 @@ void nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
         vec4 s = polygonShadow(p, n, q, corners, facing);
         if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w / float(corners), true);
     }
+    return done;
 }
 
 // Shadow of emitter node e through its disk.
@@ -192,6 +198,8 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         bool inRun = lane == 0u || (node + lane < nodeCount && previousNext == node + lane);
         uvec4 breaks = subgroupBallot(!inRun);
         uint run = breaks == uvec4(0u) ? gl_SubgroupSize : subgroupBallotFindLSB(breaks);
+    // A partly filled subgroup: only the lanes that exist hold nodes.
+    run = min(run, subgroupBallotBitCount(subgroupBallot(true)));
         uint following = DAO_NO_VERTEX;
         for (uint c = 0u; c < run; ++c) {
             DiskNode e;
@@ -244,8 +252,8 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         nearMasks[nearCount] = openMask;
         nearCount++;
     }
-    nearFaces(p, n, receiver, nearBlocks, nearMasks, nearCount);
-    return node == DAO_NO_VERTEX;
+    bool facesDone = nearFaces(p, n, receiver, nearBlocks, nearMasks, nearCount);
+    return node == DAO_NO_VERTEX && facesDone;
 }
 
 void main() {

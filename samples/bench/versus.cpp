@@ -42,7 +42,8 @@ std::vector<float> accessibilityOf(Renderer& renderer) {
 // The value at fraction q of the sorted values (nearest rank).
 double quantile(std::vector<float>& v, double q) {
     if (v.empty()) return 0.0;
-    const size_t k = std::min(v.size() - 1, size_t(q * double(v.size())));
+    const size_t rank = size_t(std::ceil(q * double(v.size())));
+    const size_t k = std::min(v.size() - 1, rank > 0 ? rank - 1 : 0);
     std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
     return v[k];
 }
@@ -102,10 +103,12 @@ nlohmann::json versusRays(gpu::Context& context, const Subject& s, const Occlusi
         std::printf("%8u %12.2f %8.4f\n", rays, ms.back(), mae.back());
     }
     nlohmann::json equal = nullptr, ratio = nullptr;
+    bool atFewest = false;  // Embree's cheapest setting already reaches dao's MAE: its time is an upper bound
     for (size_t i = 0; i < mae.size(); ++i) {
         if (mae[i] > daoMae) continue;
         double at = ms[i];
-        if (i > 0 && mae[i] < mae[i - 1]) {  // log-log between the two ray counts around dao's MAE
+        atFewest = i == 0;
+        if (i > 0 && mae[i] < mae[i - 1] && mae[i] > 0.0 && daoMae > 0.0) {  // log-log between the two ray counts around dao's MAE
             const double t = (std::log(daoMae) - std::log(mae[i - 1])) / (std::log(mae[i]) - std::log(mae[i - 1]));
             at = std::exp(std::log(ms[i - 1]) + t * (std::log(ms[i]) - std::log(ms[i - 1])));
         }
@@ -119,7 +122,8 @@ nlohmann::json versusRays(gpu::Context& context, const Subject& s, const Occlusi
         std::printf("Embree at dao's MAE: %.2f ms; dao is %.2fx %s\n", equal.get<double>(), ratio.get<double>(),
                     ratio.get<double>() >= 1.0 ? "faster" : "slower (the ratio is Embree's time over dao's)");
     return {{"dao_ms", daoMs},   {"dao_mae", daoMae}, {"rays", rows},         {"equal_error_ms", equal},
-            {"ratio", ratio},    {"time", time},      {"reference_rays", 1024}};
+            {"ratio", ratio},    {"time", time},      {"reference_rays", 1024},
+            {"equal_error_at_fewest_rays", atFewest}};
 }
 
 nlohmann::json popping(gpu::Context& context, const Subject& s, const OcclusionSettings& settings, float time,

@@ -24,7 +24,8 @@ struct Subject {
 /// and measuring its MAE against the same reference. equal_error_ms interpolates Embree's time at
 /// dao's MAE (log-log between the two ray counts around it; null when even 1024 rays are worse);
 /// ratio = equal_error_ms / dao_ms. Prints a table and returns the JSON `versus_rays` object:
-/// {dao_ms, dao_mae, rays: [{rays, ms, mae}], equal_error_ms, ratio, time, reference_rays}.
+/// {dao_ms, dao_mae, rays: [{rays, ms, mae}], equal_error_ms, ratio, time, reference_rays,
+/// equal_error_at_fewest_rays (true: 4 rays already reach dao's MAE, the time is an upper bound)}.
 nlohmann::json versusRays(gpu::Context& context, const Subject& subject, const OcclusionSettings& settings,
                           Timing timing, float time, int frames, int warmup);
 
