@@ -6,7 +6,7 @@
 // (d^2 < nearField * area) a leaf casts through the exact faces around its vertex (polygonShadow,
 // each face weighted 1/n like the disk's area), not through its disk.
 //
-// Coherent walk: invocation i is the receiver of leaf i, so a subgroup holds neighbouring
+// Coherent walk: invocation i is the receiver of leaf i (or of the i-th listed leaf), so a subgroup holds neighbouring
 // receivers (the leaves of a cluster are contiguous). The subgroup walks the hierarchy once, in
 // lockstep: it loads a run of sibling nodes with one load per lane and passes each node to every
 // lane with subgroupShuffle (on llvmpipe the per-lane storage-buffer load is what costs, not the
@@ -33,6 +33,7 @@ layout(std430, binding = 5) readonly buffer Faces { uvec4 faces[]; };
 layout(std430, binding = 6) readonly buffer Ranges { AdjacencyRange ranges[]; };
 layout(std430, binding = 7) readonly buffer AdjacentFaces { uint adjacentFaces[]; };
 layout(std430, binding = 8) buffer BruteStates { BruteState states[]; };
+layout(std430, binding = 9) readonly buffer ReceiverLeaves { uint receiverLeaves[]; };
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
@@ -257,9 +258,11 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
 }
 
 void main() {
-    uint leaf = DAO_INVOCATION_INDEX;
-    bool hasReceiver = leaf < push.receiverCount;
-    // Receiver = the vertex of leaf `leaf` (leaves are the first nodes).
+    uint index = DAO_INVOCATION_INDEX;
+    bool hasReceiver = index < push.receiverCount;
+    // Receiver = the vertex of leaf `leaf` (leaves are the first nodes); coarse receivers are a
+    // list of leaves, ascending, so a subgroup still holds neighbours.
+    uint leaf = !hasReceiver ? 0u : push.listed != 0u ? receiverLeaves[index] : index;
     uint v = hasReceiver ? nodes[leaf].links.w & DAO_VERTEX_MASK : 0u;
     vec3 p = disks[v].positionArea.xyz;
     vec3 n = disks[v].normal.xyz;

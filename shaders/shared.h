@@ -157,6 +157,12 @@ struct OcclusionPush {
     uint emitterBegin;  // brute force: this dispatch sums emitters [emitterBegin, emitterEnd)
     uint emitterEnd;
     uint chunkFlags;    // brute force: DAO_CHUNK_FIRST starts the sums, DAO_CHUNK_LAST finishes them
+    uint listed;        // 1: invocation i receives at leaf receiverLeaves[i] (coarse receivers); 0: at leaf i
+};
+
+// Carry of the receivers' results to the other refined vertices (ReceiverCarry in geometry.h).
+struct CarryPush {
+    uint carriedCount;
 };
 
 // Brute force runs as several dispatches of DAO_BRUTE_CHUNK emitters, carrying each receiver's

@@ -58,9 +58,11 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
             cases.push_back(c);
         }
     // Variant 5: a near field so wide that the walk's near-field list fills up (DAO_NEAR_BLOCKS).
-    for (int variant = 0; variant < 6; ++variant) {
+    // Variants 6 and 7: coarse receivers, carried to the other vertices after each pass.
+    for (int variant = 0; variant < 8; ++variant) {
         OcclusionSettings c;
-        c.passes = variant == 0 || variant == 4 ? 2 : 1;
+        c.coarseReceivers = variant >= 6;
+        c.passes = variant == 0 || variant == 4 || variant == 7 ? 2 : 1;
         c.blend = 0.6f;
         c.brute = variant == 1 || variant == 4;
         c.directional = variant != 2;
@@ -70,7 +72,8 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
     for (const OcclusionSettings& settings : cases) {
         SCOPED_TRACE(testing::Message() << "kernel " << int(settings.kernel) << " facing " << int(settings.facing)
                                         << " passes " << settings.passes << " brute " << settings.brute << " bins "
-                                        << settings.directional << " near " << settings.nearField);
+                                        << settings.directional << " near " << settings.nearField << " coarse "
+                                        << settings.coarseReceivers);
         renderer.render(inputs(s, 1.7f, settings));
         const std::vector<shader::Disk> disks = renderer.disks();
         Hierarchy cpu = s.hierarchy;
@@ -136,6 +139,19 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     // The subgroup's lockstep walk evaluates exactly the emitters of each receiver's own walk.
     std::vector<uint32_t> cpuEvaluations;
     occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations);
+    EXPECT_EQ(cpuEvaluations, renderer.evaluations());
+    // The same with coarse receivers (a listed subset of the leaves) and their carry.
+    OcclusionSettings coarse = settings;
+    coarse.coarseReceivers = true;
+    renderer.render(inputs(s, 1.5f, coarse));
+    const std::vector<shader::Occlusion> cpuCoarse = computeOcclusion(cpu, s.refinement, disks, coarse);
+    const std::vector<shader::Occlusion> gpuCoarse = renderer.occlusion();
+    worst = 0.0f;
+    for (size_t v = 0; v < disks.size(); ++v)
+        worst = std::max(worst, std::abs(cpuCoarse[v].bentAccessibility.w - gpuCoarse[v].bentAccessibility.w));
+    EXPECT_LE(worst, 1e-4f);
+    occlusionPass(cpu, s.refinement, disks, coarse, 1, &cpuEvaluations);
+    EXPECT_EQ(cpuEvaluations.size(), s.refinement.carry.receivers.size());
     EXPECT_EQ(cpuEvaluations, renderer.evaluations());
 }
 

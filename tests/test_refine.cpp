@@ -133,6 +133,44 @@ TEST(Refinement, StencilsReproducePrimvarRefiner) {
     }
 }
 
+TEST(Refinement, ReceiverCarryReproducesPrimvarRefiner) {
+    // Coarse receivers: the vertex children of level L - 1 receive, and each other vertex of level
+    // L is carried from them with the L - 1 -> L weights. Carrying the level L - 1 positions (put at
+    // their vertex children) must give Far::PrimvarRefiner's level-L positions, on Catmull-Clark
+    // (the tube) and Loop (the octahedron) alike.
+    for (const Scene& scene : {builtinScene(), splitOctahedron()}) {
+        const Cage cage = buildCage(scene);
+        std::vector<glm::vec3> cagePos;
+        for (const auto& v : cage.vertices) cagePos.emplace_back(v.restPosition);
+        EXPECT_EQ(buildRefinement(cage, 0).carry.receivers.size(), cage.vertices.size());
+        EXPECT_TRUE(buildRefinement(cage, 0).carry.carried.empty());
+        for (int level = 1; level <= 2; ++level) {
+            const Refinement coarse = buildRefinement(cage, level - 1), fine = buildRefinement(cage, level);
+            const std::vector<glm::vec3> parents = refineOnCpu(cage, level - 1, cagePos);
+            const std::vector<glm::vec3> reference = refineOnCpu(cage, level, cagePos);
+            const ReceiverCarry& c = fine.carry;
+            ASSERT_EQ(c.receivers.size(), coarse.vertexCount()) << "one receiver per vertex of the level above";
+            ASSERT_EQ(c.receivers.size() + c.carried.size(), fine.vertexCount());
+            // OpenSubdiv lists a part's vertex children first, in the order of their parents.
+            std::vector<uint32_t> parentOf(fine.vertexCount(), DAO_NO_VERTEX);
+            size_t next = 0;
+            for (size_t part = 0; part < fine.parts.size(); ++part)
+                for (uint32_t i = 0; i < coarse.parts[part].vertexCount; ++i) {
+                    ASSERT_EQ(c.receivers[next++], fine.parts[part].firstVertex + i);
+                    parentOf[fine.parts[part].firstVertex + i] = coarse.parts[part].firstVertex + i;
+                }
+            float worst = 0.0f;
+            for (int axis = 0; axis < 3; ++axis) {
+                std::vector<shader::Occlusion> values(fine.vertexCount(), shader::Occlusion{glm::vec4(0, 0, 1, -1)});
+                for (uint32_t v : c.receivers) values[v].bentAccessibility.w = parents[parentOf[v]][axis];
+                carryToRefined(c, values);
+                for (uint32_t v : c.carried) worst = std::max(worst, std::abs(values[v].bentAccessibility.w - reference[v][axis]));
+            }
+            EXPECT_LE(worst, 1e-5f * test::diagonal(reference)) << "level " << level;
+        }
+    }
+}
+
 TEST(Refinement, AdjacencyListsEveryFaceOfEveryVertex) {
     const Cage cage = buildCage(builtinScene());
     const Refinement r = buildRefinement(cage, 1);

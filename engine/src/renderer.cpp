@@ -100,6 +100,14 @@ private:
     std::chrono::steady_clock::time_point start_;
 };
 
+// The leaves of the coarse receivers, ascending: neighbouring invocations stay neighbours.
+std::vector<uint32_t> receiverLeaves(const Hierarchy& h, const std::vector<uint32_t>& receivers) {
+    std::vector<uint32_t> leaves;
+    for (uint32_t v : receivers) leaves.push_back(h.leafOfVertex[v]);
+    std::sort(leaves.begin(), leaves.end());
+    return leaves;
+}
+
 constexpr uint32_t kBruteMaxDisks = 262144;
 constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
 constexpr VkAccessFlags2 kWrite = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
@@ -129,8 +137,14 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       nodes_(makeStorage(context, hierarchy.nodes)),
       pass1_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
       final_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
-      evaluations_(gpu::storageBuffer(context, refinedCount_ * sizeof(uint32_t))),
+      evaluations_(makeStorage(context, std::vector<uint32_t>(refinedCount_, 0))),
       bruteStates_(gpu::storageBuffer(context, refinedCount_ <= kBruteMaxDisks ? refinedCount_ * sizeof(shader::BruteState) : 16)),
+      coarseReceivers_(refinement.carry.receivers),
+      receiverLeaves_(makeStorage(context, receiverLeaves(hierarchy, refinement.carry.receivers))),
+      carried_(makeStorage(context, refinement.carry.carried)),
+      carryRanges_(makeStorage(context, refinement.carry.ranges)),
+      carrySources_(makeStorage(context, refinement.carry.sources)),
+      carryWeights_(makeStorage(context, refinement.carry.weights)),
       colors_(makeStorage(context, refinement.colors)),
       triangles_(makeStorage(context, refinement.triangles)),
       clusters_(makeStorage(context, clusterTable(hierarchy))),
@@ -145,7 +159,10 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                                              refinedCount_);
     refit_ = std::make_unique<RefitPass>(context, disks_, pass1_, nodes_, hierarchy.levels);
     occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, faces_,
-                                                 adjacencyRanges_, adjacentFaces_, bruteStates_, hierarchy);
+                                                 adjacencyRanges_, adjacentFaces_, bruteStates_, receiverLeaves_,
+                                                 static_cast<uint32_t>(coarseReceivers_.size()), hierarchy);
+    carry_ = std::make_unique<CarryPass>(context, pass1_, final_, carried_, carryRanges_, carrySources_, carryWeights_,
+                                         static_cast<uint32_t>(refinement.carry.carried.size()));
     shade_ = std::make_unique<ShadePass>(context, refined_, disks_, colors_, final_, clusters_, triangles_, indexCount_);
 } catch (const DeviceLimitError& e) {
     // The members built so far are already destroyed; say what was too large and what helps.
@@ -180,18 +197,30 @@ void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
     recorder.end();
 
+    // Coarse receivers: the carry to the other vertices belongs to each pass's result.
+    const bool carry = in.occlusion.coarseReceivers;
+    const bool onePass = in.occlusion.passes == 1;
     cmd = recorder.begin("occlusion1");
     occlusion_->record(cmd, in.occlusion, 1);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+    if (carry) {
+        carry_->record(cmd, false);
+        if (onePass) carry_->record(cmd, true);  // one pass: its result is also the final one
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+    }
     recorder.end();
 
-    if (in.occlusion.passes == 2) {
+    if (!onePass) {
         // Pass 2 needs each emitter's own pass-1 accessibility: refit it up the hierarchy first.
         cmd = recorder.begin("occlusion2");
         refit_->record(cmd, 1);
         gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
         occlusion_->record(cmd, in.occlusion, 2);
-        gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+        if (carry) {
+            carry_->record(cmd, true);
+            gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead);
+        }
         recorder.end();
     }
 
@@ -220,6 +249,7 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
         throw InputError("--brute is limited to " + std::to_string(kBruteMaxDisks) + " disks (this scene has " +
                          std::to_string(refinedCount_) + "): it is the O(n^2) baseline");
     palette_.upload(in.palette.data(), in.palette.size() * sizeof(glm::mat4));
+    lastCoarse_ = in.occlusion.coarseReceivers;
     if (timing == Timing::Isolated) {
         IsolatedRecorder recorder(context_);
         recordFrame(recorder, in);
@@ -239,14 +269,22 @@ std::vector<shader::Disk> Renderer::disks() { return download<shader::Disk>(disk
 std::vector<shader::DiskNode> Renderer::nodes() { return download<shader::DiskNode>(nodes_, nodes_.size() / sizeof(shader::DiskNode)); }
 std::vector<shader::Occlusion> Renderer::pass1() { return download<shader::Occlusion>(pass1_, refinedCount_); }
 std::vector<shader::Occlusion> Renderer::occlusion() { return download<shader::Occlusion>(final_, refinedCount_); }
-std::vector<uint32_t> Renderer::evaluations() {
+std::vector<uint32_t> Renderer::receiverCounts() {
     std::vector<uint32_t> v = download<uint32_t>(evaluations_, refinedCount_);
+    if (!lastCoarse_) return v;
+    std::vector<uint32_t> coarse;
+    for (uint32_t r : coarseReceivers_) coarse.push_back(v[r]);
+    return coarse;
+}
+
+std::vector<uint32_t> Renderer::evaluations() {
+    std::vector<uint32_t> v = receiverCounts();
     for (uint32_t& e : v) e &= ~DAO_WALK_CUT_SHORT;
     return v;
 }
 
 void Renderer::checkWalksComplete() {
-    const std::vector<uint32_t> v = download<uint32_t>(evaluations_, refinedCount_);
+    const std::vector<uint32_t> v = receiverCounts();
     const size_t cut = size_t(std::count_if(v.begin(), v.end(), [](uint32_t e) { return (e & DAO_WALK_CUT_SHORT) != 0; }));
     if (cut > 0)
         throw DeviceError(context_.deviceName() + " ended the occlusion walk of " + std::to_string(cut) + " of " +

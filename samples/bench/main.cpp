@@ -25,7 +25,7 @@ namespace {
 const char* const kPasses[] = {"skin", "refine", "disks", "refit", "occlusion1", "occlusion2", "shade"};
 
 struct Options {
-    std::string model, scene, device, json, plot, timing = "auto", kernel = "formfactor", facing = "auto";
+    std::string model, scene, device, json, plot, timing = "auto", kernel = "formfactor", facing = "auto", receivers = "fine";
     int subdiv = 2, frames = 10, warmup = 3, passes = 1, popping = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     bool brute = false, sweep = false, validate = false, versusRays = false;
@@ -70,6 +70,7 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     in.occlusion.facing = parseFacing(o.facing);
     in.occlusion.threshold = o.threshold;
     in.occlusion.nearField = o.nearField;
+    in.occlusion.coarseReceivers = parseCoarseReceivers(o.receivers);
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
     const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
     std::map<std::string, std::vector<double>> ms;
@@ -244,6 +245,7 @@ int run(const Options& o) {
         settings.facing = parseFacing(o.facing);
         settings.threshold = o.threshold;
         settings.nearField = o.nearField;
+        settings.coarseReceivers = parseCoarseReceivers(o.receivers);
         const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
         const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
         const float time = std::clamp(o.time, start, std::max(start, end));
@@ -291,6 +293,8 @@ int main(int argc, char** argv) {
     app.add_option("--threshold", o.threshold, "tau: a cluster with d^2 > tau * area stands in for its subtree")
         ->capture_default_str();
     app.add_option("--near-field", o.nearField, "leaves with d^2 < K * area cast through their exact faces (0 = disks only)")
+        ->capture_default_str();
+    app.add_option("--receivers", o.receivers, "fine | coarse (the vertices of subdiv level - 1 receive)")
         ->capture_default_str();
     app.add_flag("--brute", o.brute, "also time the O(n^2) brute force in the same run");
     app.add_flag("--versus-rays", o.versusRays,

@@ -29,7 +29,7 @@ namespace {
 
 struct Options {
     std::string model, scene, anim, out, ply, json, device, size = "640x480", mode = "shaded";
-    std::string kernel = "formfactor", facing = "auto";
+    std::string kernel = "formfactor", facing = "auto", receivers = "fine";
     float time = -1.0f, fps = 24.0f;
     int frames = 0, subdiv = 1;
     OcclusionSettings occlusion;
@@ -87,6 +87,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     const uint32_t mode = modeOf(o.mode);
     o.occlusion.kernel = parseKernel(o.kernel);
     o.occlusion.facing = parseFacing(o.facing);
+    o.occlusion.coarseReceivers = parseCoarseReceivers(o.receivers);
     if (o.frames < 0) throw InputError("--frames must be >= 0");
     if (o.frames > 0 && !(o.fps >= 1e-3f && o.fps <= 1e4f)) throw InputError("--fps must be in [0.001, 10000]");
     if (o.frames > 100000) throw InputError("--frames must be at most 100000");
@@ -235,7 +236,8 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"k", o.hierarchy.childrenPerCluster}, {"normal_threshold", o.hierarchy.normalThreshold}};
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
-                           {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional}};
+                           {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
+                           {"receivers", o.receivers}};
     report["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     report["faces"] = refinement.faces.size();
     report["triangles"] = refinement.triangles.size() / 3;
@@ -283,6 +285,10 @@ int main(int argc, char** argv) {
     app.add_flag("--brute", o.occlusion.brute, "every disk against every disk (no hierarchy)");
     app.add_option("--near-field", o.occlusion.nearField,
                    "leaves with d^2 < K * area cast through their exact faces (0 = disks only)")
+        ->capture_default_str();
+    app.add_option("--receivers", o.receivers,
+                   "fine: every refined vertex receives; coarse: the vertices of subdiv level - 1 receive and the "
+                   "others take their subdivision-weighted results (about 4x less work)")
         ->capture_default_str();
     app.add_option("--bins", o.occlusion.directional,
                    "1: clamp shadow per direction bin (fixes layered occluders), 0: plain sum")

@@ -62,6 +62,19 @@ struct RefinedPart {
     bool openSheet = false;  ///< isOpenSheet() of the cage part
 };
 
+/// Receivers one level coarser (OcclusionSettings::coarseReceivers): at level L >= 1 only the
+/// vertex children of level L - 1 receive (about a quarter of the vertices for quads, half for
+/// triangles). Every other refined vertex (an edge or face child) takes the weighted sum of its
+/// parents' results, with the L - 1 -> L subdivision weights of Far::PrimvarRefiner, each parent's
+/// result read at its vertex child. At level 0 every vertex receives and nothing is carried.
+struct ReceiverCarry {
+    std::vector<uint32_t> receivers;                  ///< refined vertices that receive, ascending
+    std::vector<uint32_t> carried;                    ///< the other refined vertices, ascending
+    std::vector<shader::StencilRange> ranges;         ///< one per carried vertex, into sources/weights
+    std::vector<uint32_t> sources;                    ///< receivers (refined vertex indices)
+    std::vector<float> weights;
+};
+
 /// The refined surface of the whole cage at one level: stencils (refined vertex = weighted sum of
 /// cage vertices, from Far::StencilTableFactory), refined faces, and the vertex-to-face adjacency
 /// the disks pass gathers over. Built once at load; only positions change per frame.
@@ -77,6 +90,7 @@ struct Refinement {
     std::vector<glm::vec4> colors;                    ///< base colour per refined vertex
     std::vector<uint8_t> openSheet;                   ///< per refined vertex: its part is an open sheet
     std::vector<RefinedPart> parts;                   ///< one per cage part
+    ReceiverCarry carry;                              ///< receivers at level - 1 and the carry to this level
 
     uint32_t vertexCount() const { return static_cast<uint32_t>(stencilRanges.size()); }
 };
@@ -92,6 +106,10 @@ Refinement buildRefinement(const Cage& cage, int level);
 
 /// Applies the stencils on the CPU (same sum as shaders/stencil.comp).
 std::vector<glm::vec3> applyStencils(const Refinement& refinement, const std::vector<glm::vec3>& cagePositions);
+
+/// Carries the receivers' results to every other refined vertex (same sum as shaders/carry.comp):
+/// accessibility is the weighted sum, the bent normal the normalised weighted sum.
+void carryToRefined(const ReceiverCarry& carry, std::vector<shader::Occlusion>& occlusion);
 
 /// Independent CPU refinement of posed cage positions with Far::PrimvarRefiner (no stencil
 /// tables): the reference the GPU stencil pass is tested against. Same vertex order as

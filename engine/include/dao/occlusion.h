@@ -64,10 +64,15 @@ struct OcclusionSettings {
     float nearField = 16.0f;
     /// Clamp the shadow per direction bin of the receiver's hemisphere (DAO_BINS in shared.h).
     bool directional = true;
+    /// Receivers one subdivision level coarser (Refinement::carry): only the vertex children of
+    /// level L - 1 receive; the other vertices take the subdivision-weighted sum of their
+    /// parents' results. Emitters stay the fine disks and faces. No effect at subdiv 0.
+    bool coarseReceivers = false;
 };
 
 Kernel parseKernel(const std::string& name);  ///< "formfactor" | "bunnell"; InputError otherwise
 Facing parseFacing(const std::string& name);  ///< "auto" | "back" | "front" | "both"; InputError otherwise
+bool parseCoarseReceivers(const std::string& name);  ///< "--receivers": "coarse" true, "fine" false; InputError otherwise
 
 /// Disks of a refined surface on the CPU (same gather as shaders/disks.comp).
 std::vector<shader::Disk> computeDisks(const Refinement& refinement, const std::vector<glm::vec3>& positions);
@@ -78,17 +83,23 @@ void refitGeometry(Hierarchy& hierarchy, const std::vector<shader::Disk>& disks)
 /// area-weighted mean of their children.
 void refitAccessibility(Hierarchy& hierarchy, const std::vector<shader::Occlusion>& pass1);
 
+/// The refined vertices that receive under `settings`: Refinement::carry's receivers with
+/// coarseReceivers, every vertex otherwise; ascending.
+std::vector<uint32_t> receiversOf(const Refinement& refinement, const OcclusionSettings& settings);
+
 /// One occlusion pass on the CPU for every receiver (same math and walk as shaders/occlusion.comp).
 /// Pass 2 scales each emitter's shadow by the emitter's own pass-1 accessibility
-/// (normalAccessibility.w, set by refitAccessibility). `evaluations`, when given, receives the
-/// number of emitters evaluated per receiver.
-/// `refinement` supplies the faces for the near field.
+/// (normalAccessibility.w, set by refitAccessibility). Returns one result per refined vertex;
+/// vertices that do not receive (coarseReceivers) are left zero: carryToRefined fills them.
+/// `evaluations`, when given, receives the number of emitters evaluated by each receiver, in the
+/// order of receiversOf(). `refinement` supplies the faces for the near field.
 std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const Refinement& refinement,
                                              const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                              int pass, std::vector<uint32_t>* evaluations = nullptr);
 
-/// The whole CPU reference: refit, pass 1, accessibility refit, pass 2, blend. Returns the final
-/// per-receiver result (bent normal, accessibility); pass1, when given, receives pass 1.
+/// The whole CPU reference: refit, pass 1 (carried to every vertex), accessibility refit, pass 2,
+/// blend, carry. Returns the final per-vertex result (bent normal, accessibility); pass1, when
+/// given, receives pass 1.
 std::vector<shader::Occlusion> computeOcclusion(Hierarchy& hierarchy, const Refinement& refinement,
                                                 const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                                 std::vector<shader::Occlusion>* pass1 = nullptr);

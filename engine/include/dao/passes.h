@@ -68,19 +68,35 @@ private:
 };
 
 /// Occlusion (compute): pass 1 or 2 for every receiver over the hierarchy (or brute force).
+/// receiverLeaves: the leaves of the coarse receivers, ascending (used with coarseReceivers).
 class OcclusionPass {
 public:
     OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes, const gpu::Buffer& pass1,
                   const gpu::Buffer& final, const gpu::Buffer& evaluations, const gpu::Buffer& faces,
                   const gpu::Buffer& adjacencyRanges, const gpu::Buffer& adjacentFaces, const gpu::Buffer& bruteStates,
-                  const Hierarchy& hierarchy);
+                  const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount, const Hierarchy& hierarchy);
     /// Brute force is recorded as ceil(leaves / DAO_BRUTE_CHUNK) dispatches with barriers between.
     void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass);
 
 private:
     gpu::ComputePipeline pipeline_;
     VkDescriptorSet set_;
-    uint32_t receivers_, root_, leaves_;
+    uint32_t receivers_, coarseReceivers_, root_, leaves_;
+};
+
+/// Carry (compute, coarse receivers): the receivers' results to every other refined vertex
+/// (ReceiverCarry in geometry.h), in place in pass 1's or the final results.
+class CarryPass {
+public:
+    CarryPass(gpu::Context& context, const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& carried,
+              const gpu::Buffer& ranges, const gpu::Buffer& sources, const gpu::Buffer& weights,
+              uint32_t carriedCount);
+    void record(VkCommandBuffer cmd, bool final);
+
+private:
+    gpu::ComputePipeline pipeline_;
+    VkDescriptorSet pass1Set_, finalSet_;
+    shader::CarryPush push_{};
 };
 
 }  // namespace dao

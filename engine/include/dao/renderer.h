@@ -59,7 +59,9 @@ public:
     std::vector<shader::DiskNode> nodes();
     std::vector<shader::Occlusion> pass1();
     std::vector<shader::Occlusion> occlusion();  ///< final result of the last frame
-    std::vector<uint32_t> evaluations();          ///< emitters evaluated per receiver in the last pass
+    /// Emitters evaluated by each receiver in the last pass, in ascending vertex order (every
+    /// refined vertex, or only the coarse receivers when the last frame used coarseReceivers).
+    std::vector<uint32_t> evaluations();
     /// Throws DeviceError when the device cut an occlusion walk short in the last frame (lavapipe
     /// ends a shader invocation after 65535 loop iterations: brute force over ~15k disks).
     void checkWalksComplete();
@@ -69,6 +71,7 @@ public:
 
 private:
     void recordFrame(PassRecorder& recorder, const FrameInputs& inputs);
+    std::vector<uint32_t> receiverCounts();  ///< the last frame's receivers' evaluation words
     std::vector<gpu::Timestamps::Scope> passTimes_;
 
     gpu::Context& context_;
@@ -77,6 +80,9 @@ private:
     gpu::Buffer stencilRanges_, stencilSources_, stencilWeights_, refined_;
     gpu::Buffer faces_, adjacencyRanges_, adjacentFaces_, disks_;
     gpu::Buffer nodes_, pass1_, final_, evaluations_, bruteStates_;
+    std::vector<uint32_t> coarseReceivers_;  ///< Refinement::carry.receivers
+    bool lastCoarse_ = false;                ///< the last frame used coarseReceivers
+    gpu::Buffer receiverLeaves_, carried_, carryRanges_, carrySources_, carryWeights_;
     gpu::Buffer colors_, triangles_, clusters_;
     OffscreenTarget target_;
     gpu::Timestamps timestamps_;
@@ -85,6 +91,7 @@ private:
     std::unique_ptr<DisksPass> disksPass_;
     std::unique_ptr<RefitPass> refit_;
     std::unique_ptr<OcclusionPass> occlusion_;
+    std::unique_ptr<CarryPass> carry_;
     std::unique_ptr<ShadePass> shade_;
 };
 

@@ -54,6 +54,12 @@ Facing parseFacing(const std::string& name) {
     throw InputError("--facing " + name + ": expected auto, back, front or both");
 }
 
+bool parseCoarseReceivers(const std::string& name) {
+    if (name == "coarse") return true;
+    if (name == "fine") return false;
+    throw InputError("--receivers " + name + ": expected fine or coarse");
+}
+
 std::vector<shader::Disk> computeDisks(const Refinement& r, const std::vector<glm::vec3>& positions) {
     std::vector<shader::Disk> disks(r.vertexCount());
     for (uint32_t v = 0; v < r.vertexCount(); ++v) {
@@ -119,18 +125,27 @@ void refitAccessibility(Hierarchy& h, const std::vector<shader::Occlusion>& pass
         }
 }
 
+std::vector<uint32_t> receiversOf(const Refinement& r, const OcclusionSettings& s) {
+    if (s.coarseReceivers) return r.carry.receivers;
+    std::vector<uint32_t> all(r.vertexCount());
+    for (uint32_t v = 0; v < r.vertexCount(); ++v) all[v] = v;
+    return all;
+}
+
 std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinement& r,
                                              const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
                                              int pass, std::vector<uint32_t>* evaluations) {
-    std::vector<shader::Occlusion> out(disks.size());
-    if (evaluations) evaluations->assign(disks.size(), 0);
+    std::vector<shader::Occlusion> out(disks.size(), shader::Occlusion{glm::vec4(0.0f)});
+    const std::vector<uint32_t> receivers = receiversOf(r, s);
+    if (evaluations) evaluations->assign(receivers.size(), 0);
     const uint32_t kernel = static_cast<uint32_t>(s.kernel), facing = static_cast<uint32_t>(s.facing);
-    for (size_t v = 0; v < disks.size(); ++v) {
+    for (size_t ri = 0; ri < receivers.size(); ++ri) {
+        const uint32_t v = receivers[ri];
         const glm::vec3 p(disks[v].positionArea), n(disks[v].normal);
         float shadow = 0.0f;
         glm::vec3 bent = n;
         uint32_t count = 0;
-        const uint32_t receiver = static_cast<uint32_t>(v);
+        const uint32_t receiver = v;
         const glm::vec3 frameT = shader::tangentOf(n), frameB = shader::bitangentOf(n);
         float farBins[DAO_BINS] = {}, nearBins[DAO_BINS] = {};
         auto addShadow = [&](glm::vec3 dir, float amount, bool near) {
@@ -199,7 +214,7 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinemen
                 shadow += std::max(nearBins[i], std::min(nearBins[i] + farBins[i], 1.0f / float(DAO_BINS)));
         const float len = glm::length(bent);
         out[v].bentAccessibility = glm::vec4(len > 0.0f ? bent / len : n, 1.0f - std::clamp(shadow, 0.0f, 1.0f));
-        if (evaluations) (*evaluations)[v] = count;
+        if (evaluations) (*evaluations)[ri] = count;
     }
     return out;
 }
@@ -209,13 +224,15 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& 
                                                 std::vector<shader::Occlusion>* pass1Out) {
     refitGeometry(h, disks);
     std::vector<shader::Occlusion> pass1 = occlusionPass(h, r, disks, s, 1);
+    if (s.coarseReceivers) carryToRefined(r.carry, pass1);
     std::vector<shader::Occlusion> result = pass1;
     if (s.passes == 2) {
         refitAccessibility(h, pass1);
         result = occlusionPass(h, r, disks, s, 2);
-        for (size_t v = 0; v < result.size(); ++v)
+        for (uint32_t v : receiversOf(r, s))
             result[v].bentAccessibility.w =
                 blendAccessibility(pass1[v].bentAccessibility.w, result[v].bentAccessibility.w, s);
+        if (s.coarseReceivers) carryToRefined(r.carry, result);
     }
     if (pass1Out) *pass1Out = std::move(pass1);
     return result;

@@ -10,17 +10,20 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
                              const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& evaluations,
                              const gpu::Buffer& faces, const gpu::Buffer& adjacencyRanges,
                              const gpu::Buffer& adjacentFaces, const gpu::Buffer& bruteStates,
+                             const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount,
                              const Hierarchy& hierarchy)
-    : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), 9, sizeof(shader::OcclusionPush)),
-      set_(pipeline_.makeSet(
-          {&disks, &nodes, &pass1, &final, &evaluations, &faces, &adjacencyRanges, &adjacentFaces, &bruteStates})),
+    : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), 10, sizeof(shader::OcclusionPush)),
+      set_(pipeline_.makeSet({&disks, &nodes, &pass1, &final, &evaluations, &faces, &adjacencyRanges, &adjacentFaces,
+                              &bruteStates, &receiverLeaves})),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
+      coarseReceivers_(coarseReceiverCount),
       root_(hierarchy.root),
       leaves_(hierarchy.leafCount()) {}
 
 void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& s, uint32_t pass) {
     shader::OcclusionPush push{};
-    push.receiverCount = receivers_;
+    push.listed = s.coarseReceivers ? 1u : 0u;
+    push.receiverCount = s.coarseReceivers ? coarseReceivers_ : receivers_;
     push.root = root_;
     push.leafCount = leaves_;
     push.kernel = static_cast<uint32_t>(s.kernel);
@@ -34,7 +37,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& s, uint
     push.directional = s.directional ? 1u : 0u;
     if (!s.brute) {
         push.chunkFlags = DAO_CHUNK_FIRST | DAO_CHUNK_LAST;
-        pipeline_.dispatch(cmd, set_, &push, receivers_);
+        pipeline_.dispatch(cmd, set_, &push, push.receiverCount);
         return;
     }
     for (uint32_t begin = 0; begin < leaves_ || begin == 0; begin += DAO_BRUTE_CHUNK) {
@@ -45,7 +48,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& s, uint
             gpu::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                                VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
                                VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
-        pipeline_.dispatch(cmd, set_, &push, receivers_);
+        pipeline_.dispatch(cmd, set_, &push, push.receiverCount);
         if (push.emitterEnd == leaves_) break;
     }
 }

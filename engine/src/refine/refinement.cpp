@@ -1,5 +1,6 @@
 // OpenSubdiv refinement of the cage: topology refiner + stencil tables per distinct primitive,
 // refined faces, vertex-to-face adjacency, and the PrimvarRefiner reference.
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -84,7 +85,62 @@ struct PartStencils {
     std::vector<uint32_t> sources;
     std::vector<float> weights;
     std::vector<std::vector<uint32_t>> faces;  // refined faces, local indices
+    ReceiverCarry carry;                       // local refined indices
 };
+
+// A refined vertex as a weighted sum of the vertices of the level above, for PrimvarRefiner.
+// (Catmull-Clark edge and vertex points add already refined face points: those are sums too.)
+struct ParentWeights {
+    std::vector<std::pair<uint32_t, float>> terms;
+    void Clear(void* = nullptr) { terms.clear(); }
+    void AddWithWeight(const ParentWeights& src, float w) {
+        for (const auto& [parent, ws] : src.terms) {
+            auto it = std::find_if(terms.begin(), terms.end(), [&](const auto& t) { return t.first == parent; });
+            if (it != terms.end()) it->second += w * ws;
+            else terms.emplace_back(parent, w * ws);
+        }
+    }
+};
+
+// Receivers at level - 1 (their vertex children at `level`) and the carry of every other vertex.
+ReceiverCarry receiverCarry(const Far::TopologyRefiner& refiner, int level) {
+    ReceiverCarry c;
+    const int count = refiner.GetLevel(level).GetNumVertices();
+    if (level == 0) {
+        for (int v = 0; v < count; ++v) c.receivers.push_back(uint32_t(v));
+        return c;
+    }
+    const Far::TopologyLevel& parent = refiner.GetLevel(level - 1);
+    std::vector<ParentWeights> parents(parent.GetNumVertices()), children(count);
+    std::vector<int> childOf(parent.GetNumVertices(), -1);
+    std::vector<uint8_t> receives(count, 0);
+    for (int v = 0; v < parent.GetNumVertices(); ++v) {
+        parents[v].terms = {{uint32_t(v), 1.0f}};
+        const Far::Index child = parent.GetVertexChildVertex(v);
+        if (child < 0 || child >= count) throw InputError("OpenSubdiv returned an inconsistent refinement");
+        childOf[v] = child;
+        receives[child] = 1;
+    }
+    Far::PrimvarRefinerReal<float>(refiner).Interpolate(level, parents, children);
+    for (int v = 0; v < count; ++v) {
+        const auto& terms = children[v].terms;
+        const bool weighted = std::any_of(terms.begin(), terms.end(), [](const auto& t) { return t.second != 0.0f; });
+        if (receives[v] || !weighted) {  // (a child with no parent weight receives itself)
+            c.receivers.push_back(uint32_t(v));
+            continue;
+        }
+        c.carried.push_back(uint32_t(v));
+        shader::StencilRange range{uint32_t(c.sources.size()), 0};
+        for (const auto& [p, w] : terms)
+            if (w != 0.0f) {
+                c.sources.push_back(uint32_t(childOf[p]));
+                c.weights.push_back(w);
+                range.count++;
+            }
+        c.ranges.push_back(range);
+    }
+    return c;
+}
 
 PartStencils partStencils(const Cage& cage, const CagePart& part, int level) {
     std::unique_ptr<Far::TopologyRefiner> refiner = makeRefiner(cage, part, level);
@@ -126,6 +182,7 @@ PartStencils partStencils(const Cage& cage, const CagePart& part, int level) {
         Far::ConstIndexArray fv = last.GetFaceVertices(f);
         out.faces.emplace_back(fv.begin(), fv.end());
     }
+    out.carry = receiverCarry(*refiner, level);
     return out;
 }
 
@@ -173,6 +230,12 @@ Refinement buildRefinement(const Cage& cage, int level) {
         }
         rp.faceCount = static_cast<uint32_t>(r.faces.size()) - rp.firstFace;
         r.parts.push_back(rp);
+        const uint32_t b = rp.firstVertex, carrySourceBase = static_cast<uint32_t>(r.carry.sources.size());
+        for (uint32_t v : ps.carry.receivers) r.carry.receivers.push_back(v + b);
+        for (uint32_t v : ps.carry.carried) r.carry.carried.push_back(v + b);
+        for (const shader::StencilRange& range : ps.carry.ranges) r.carry.ranges.push_back({range.begin + carrySourceBase, range.count});
+        for (uint32_t v : ps.carry.sources) r.carry.sources.push_back(v + b);
+        r.carry.weights.insert(r.carry.weights.end(), ps.carry.weights.begin(), ps.carry.weights.end());
     }
     // Triangles for the raster pass, and the vertex -> face adjacency (CSR, faces ascending).
     std::vector<uint32_t> counts(r.vertexCount(), 0);
@@ -209,6 +272,18 @@ std::vector<glm::vec3> applyStencils(const Refinement& r, const std::vector<glm:
         out[i] = p;
     }
     return out;
+}
+
+void carryToRefined(const ReceiverCarry& c, std::vector<shader::Occlusion>& occlusion) {
+    for (size_t i = 0; i < c.carried.size(); ++i) {
+        glm::vec4 sum(0.0f);
+        const shader::StencilRange range = c.ranges[i];
+        for (uint32_t k = range.begin; k < range.begin + range.count; ++k)
+            sum += c.weights[k] * occlusion[c.sources[k]].bentAccessibility;
+        const float len = glm::length(glm::vec3(sum));
+        const glm::vec3 bent = len > 0.0f ? glm::vec3(sum) / len : glm::vec3(occlusion[c.sources[range.begin]].bentAccessibility);
+        occlusion[c.carried[i]].bentAccessibility = glm::vec4(bent, sum.w);
+    }
 }
 
 namespace {
