@@ -3,8 +3,8 @@
 // (emitterShadow in shared.h). A cluster with d^2 > tau * area stands in for its subtree; leaves
 // always count. Pass 2 scales each emitter's shadow by that emitter's own pass-1 accessibility
 // (normalAccessibility.w, refitted) and blends with the receiver's pass 1. In the near field
-// (d^2 < nearField * area) a leaf casts through the exact faces around its vertex (polygonShadow,
-// each face weighted 1/n like the disk's area), not through its disk.
+// (d^2 < nearField * area) a leaf casts through the exact faces its vertex owns (polygonShadow;
+// Refinement::ownedFaces gives every face to one of its corners), not through its disk.
 //
 // Coherent walk: invocation i is the receiver of leaf i (or of the i-th listed leaf), so a subgroup holds neighbouring
 // receivers (the leaves of a cluster are contiguous). The subgroup walks the hierarchy once, in
@@ -30,8 +30,8 @@ layout(std430, binding = 2) buffer Pass1 { Occlusion pass1[]; };
 layout(std430, binding = 3) writeonly buffer Final { Occlusion final[]; };
 layout(std430, binding = 4) writeonly buffer Evaluations { uint evaluations[]; };
 layout(std430, binding = 5) readonly buffer Faces { uvec4 faces[]; };
-layout(std430, binding = 6) readonly buffer Ranges { AdjacencyRange ranges[]; };
-layout(std430, binding = 7) readonly buffer AdjacentFaces { uint adjacentFaces[]; };
+layout(std430, binding = 6) readonly buffer OwnedRanges { AdjacencyRange ownedRanges[]; };
+layout(std430, binding = 7) readonly buffer OwnedFaces { uint ownedFaces[]; };
 layout(std430, binding = 8) buffer BruteStates { BruteState states[]; };
 layout(std430, binding = 9) readonly buffer ReceiverLeaves { uint receiverLeaves[]; };
 
@@ -79,13 +79,13 @@ void addBins(vec4 nearBins, vec4 farBins) {
     shadow += b.w;
 }
 
-// Shadow of leaf e through the exact faces around its vertex (the near field).
+// Shadow of leaf e through the exact faces its vertex owns (the near field).
 void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e) {
     float weight = push.pass == 2u ? e.normalAccessibility.w : 1.0;
     uint facing = emitterFacing(push.facing, e.links.w);
-    AdjacencyRange r = ranges[e.links.w & DAO_VERTEX_MASK];
+    AdjacencyRange r = ownedRanges[e.links.w & DAO_VERTEX_MASK];
     for (uint k = r.begin; k < r.begin + r.count; ++k) {
-        uvec4 f = faces[adjacentFaces[k]];
+        uvec4 f = faces[ownedFaces[k]];
         if (f.x == receiver || f.y == receiver || f.z == receiver || f.w == receiver) continue;
         uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
         vec3 q[4];
@@ -94,7 +94,7 @@ void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e) {
         q[2] = disks[f.z].positionArea.xyz;
         q[3] = corners == 4u ? disks[f.w].positionArea.xyz : q[2];
         vec4 s = polygonShadow(p, n, q, corners, facing);
-        if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w / float(corners), true);
+        if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w, true);
     }
 }
 
@@ -105,7 +105,7 @@ void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e) {
 bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint masks[DAO_NEAR_BLOCKS], uint blockCount) {
     uint i = 0u;            // next block
     uint base = 0u, bits = 0u;  // leaves of the current block still to do
-    uint k = 0u, end = 0u;  // faces adjacentFaces[k .. end) of the current leaf
+    uint k = 0u, end = 0u;  // faces ownedFaces[k .. end) of the current leaf
     float weight = 1.0;
     uint facing = 0u;
     bool done = false;
@@ -125,12 +125,12 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
             uint w = nodes[leaf].links.w;
             weight = push.pass == 2u ? nodes[leaf].normalAccessibility.w : 1.0;
             facing = emitterFacing(push.facing, w);
-            AdjacencyRange r = ranges[w & DAO_VERTEX_MASK];
+            AdjacencyRange r = ownedRanges[w & DAO_VERTEX_MASK];
             k = r.begin;
             end = r.begin + r.count;
             if (k == end) continue;
         }
-        uvec4 f = faces[adjacentFaces[k]];
+        uvec4 f = faces[ownedFaces[k]];
         ++k;
         if (f.x == receiver || f.y == receiver || f.z == receiver || f.w == receiver) continue;
         uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
@@ -140,7 +140,7 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
         q[2] = disks[f.z].positionArea.xyz;
         q[3] = corners == 4u ? disks[f.w].positionArea.xyz : q[2];
         vec4 s = polygonShadow(p, n, q, corners, facing);
-        if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w / float(corners), true);
+        if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w, true);
     }
     return done;
 }

@@ -190,6 +190,29 @@ TEST(Refinement, AdjacencyListsEveryFaceOfEveryVertex) {
     }
 }
 
+TEST(Refinement, EveryFaceHasOneOwnerAmongItsCorners) {
+    // The near field casts each face once, through the one corner that owns it.
+    for (int level : {1, 2}) {
+        const Refinement r = buildRefinement(buildCage(builtinScene()), level);
+        std::vector<int> owners(r.faces.size(), 0);
+        uint32_t most = 0, none = 0;
+        for (uint32_t v = 0; v < r.vertexCount(); ++v) {
+            const auto a = r.ownedRanges[v];
+            most = std::max(most, a.count);
+            none += a.count == 0 ? 1 : 0;
+            for (uint32_t k = a.begin; k < a.begin + a.count; ++k) {
+                const glm::uvec4 f = r.faces[r.ownedFaces[k]];
+                EXPECT_TRUE(f.x == v || f.y == v || f.z == v || f.w == v);
+                owners[r.ownedFaces[k]]++;
+            }
+        }
+        for (size_t f = 0; f < owners.size(); ++f) ASSERT_EQ(owners[f], 1) << "face " << f;
+        // Quads: about one face per vertex, none owning many.
+        EXPECT_LE(most, 3u) << "level " << level;
+        EXPECT_LT(none, r.vertexCount() / 10) << "level " << level;
+    }
+}
+
 TEST(Refinement, RefusesSurfacesTooLargeBeforeBuildingThem) {
     // 65,536 quads at level 6 would be 268M faces: refused at once, whatever the memory.
     std::vector<glm::vec3> positions;

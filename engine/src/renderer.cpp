@@ -133,6 +133,8 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       faces_(makeStorage(context, refinement.faces)),
       adjacencyRanges_(makeStorage(context, refinement.adjacencyRanges)),
       adjacentFaces_(makeStorage(context, refinement.adjacentFaces)),
+      ownedRanges_(makeStorage(context, refinement.ownedRanges)),
+      ownedFaces_(makeStorage(context, refinement.ownedFaces)),
       disks_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Disk))),
       nodes_(makeStorage(context, hierarchy.nodes)),
       pass1_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
@@ -159,7 +161,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                                              refinedCount_);
     refit_ = std::make_unique<RefitPass>(context, disks_, pass1_, nodes_, hierarchy.levels);
     occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, faces_,
-                                                 adjacencyRanges_, adjacentFaces_, bruteStates_, receiverLeaves_,
+                                                 ownedRanges_, ownedFaces_, bruteStates_, receiverLeaves_,
                                                  static_cast<uint32_t>(coarseReceivers_.size()), hierarchy);
     carry_ = std::make_unique<CarryPass>(context, pass1_, final_, carried_, carryRanges_, carrySources_, carryWeights_,
                                          static_cast<uint32_t>(refinement.carry.carried.size()));

@@ -87,6 +87,10 @@ struct Refinement {
     std::vector<uint32_t> triangles;                  ///< faces split into triangles for raster
     std::vector<shader::AdjacencyRange> adjacencyRanges;  ///< one per refined vertex
     std::vector<uint32_t> adjacentFaces;              ///< indices into faces, ascending per vertex
+    /// The near field's faces: every face belongs to exactly one of its corners, and a near leaf
+    /// casts the faces its vertex owns (so each face is cast once, not once per corner).
+    std::vector<shader::AdjacencyRange> ownedRanges;  ///< one per refined vertex
+    std::vector<uint32_t> ownedFaces;                 ///< indices into faces, ascending per vertex
     std::vector<glm::vec4> colors;                    ///< base colour per refined vertex
     std::vector<uint8_t> openSheet;                   ///< per refined vertex: its part is an open sheet
     std::vector<RefinedPart> parts;                   ///< one per cage part

@@ -73,7 +73,7 @@ class OcclusionPass {
 public:
     OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes, const gpu::Buffer& pass1,
                   const gpu::Buffer& final, const gpu::Buffer& evaluations, const gpu::Buffer& faces,
-                  const gpu::Buffer& adjacencyRanges, const gpu::Buffer& adjacentFaces, const gpu::Buffer& bruteStates,
+                  const gpu::Buffer& ownedRanges, const gpu::Buffer& ownedFaces, const gpu::Buffer& bruteStates,
                   const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount, const Hierarchy& hierarchy);
     /// Brute force is recorded as ceil(leaves / DAO_BRUTE_CHUNK) dispatches with barriers between.
     void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass);

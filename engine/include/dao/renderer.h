@@ -78,7 +78,7 @@ private:
     uint32_t cageCount_, refinedCount_, paletteSize_, indexCount_, levelCount_;
     gpu::Buffer cage_, palette_, skinned_;
     gpu::Buffer stencilRanges_, stencilSources_, stencilWeights_, refined_;
-    gpu::Buffer faces_, adjacencyRanges_, adjacentFaces_, disks_;
+    gpu::Buffer faces_, adjacencyRanges_, adjacentFaces_, ownedRanges_, ownedFaces_, disks_;
     gpu::Buffer nodes_, pass1_, final_, evaluations_, bruteStates_;
     std::vector<uint32_t> coarseReceivers_;  ///< Refinement::carry.receivers
     bool lastCoarse_ = false;                ///< the last frame used coarseReceivers

@@ -125,18 +125,27 @@ void refitAccessibility(Hierarchy& h, const std::vector<shader::Occlusion>& pass
         }
 }
 
-std::vector<uint32_t> receiversOf(const Refinement& r, const OcclusionSettings& s) {
+namespace {
+
+// The receivers among `vertexCount` disks (a test may pass disks without a refinement).
+std::vector<uint32_t> receiverList(const Refinement& r, const OcclusionSettings& s, size_t vertexCount) {
     if (s.coarseReceivers) return r.carry.receivers;
-    std::vector<uint32_t> all(r.vertexCount());
-    for (uint32_t v = 0; v < r.vertexCount(); ++v) all[v] = v;
+    std::vector<uint32_t> all(vertexCount);
+    for (uint32_t v = 0; v < vertexCount; ++v) all[v] = v;
     return all;
+}
+
+}  // namespace
+
+std::vector<uint32_t> receiversOf(const Refinement& r, const OcclusionSettings& s) {
+    return receiverList(r, s, r.vertexCount());
 }
 
 std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinement& r,
                                              const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
                                              int pass, std::vector<uint32_t>* evaluations) {
     std::vector<shader::Occlusion> out(disks.size(), shader::Occlusion{glm::vec4(0.0f)});
-    const std::vector<uint32_t> receivers = receiversOf(r, s);
+    const std::vector<uint32_t> receivers = receiverList(r, s, disks.size());
     if (evaluations) evaluations->assign(receivers.size(), 0);
     const uint32_t kernel = static_cast<uint32_t>(s.kernel), facing = static_cast<uint32_t>(s.facing);
     for (size_t ri = 0; ri < receivers.size(); ++ri) {
@@ -154,18 +163,18 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinemen
             else if (near) nearBins[shader::directionBin(frameT, frameB, n, dir)] += amount;
             else farBins[shader::directionBin(frameT, frameB, n, dir)] += amount;
         };
-        auto faceShadow = [&](const shader::DiskNode& e) {  // the near field: the faces around a leaf's vertex
+        auto faceShadow = [&](const shader::DiskNode& e) {  // the near field: the faces a leaf's vertex owns
             const float weight = pass == 2 ? e.normalAccessibility.w : 1.0f;
             const uint32_t f = shader::emitterFacing(facing, e.links.w);
-            const shader::AdjacencyRange range = r.adjacencyRanges[e.links.w & DAO_VERTEX_MASK];
+            const shader::AdjacencyRange range = r.ownedRanges[e.links.w & DAO_VERTEX_MASK];
             for (uint32_t k = range.begin; k < range.begin + range.count; ++k) {
-                const glm::uvec4 face = r.faces[r.adjacentFaces[k]];
+                const glm::uvec4 face = r.faces[r.ownedFaces[k]];
                 if (face.x == receiver || face.y == receiver || face.z == receiver || face.w == receiver) continue;
                 const uint32_t corners = face.w == DAO_NO_VERTEX ? 3u : 4u;
                 glm::vec3 q[4];
                 for (uint32_t c = 0; c < 4; ++c) q[c] = glm::vec3(disks[face[c < corners ? c : 2]].positionArea);
                 const glm::vec4 sv = shader::polygonShadow(p, n, q, corners, f);
-                if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w / float(corners), true);
+                if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w, true);
             }
         };
         auto diskShadow = [&](const shader::DiskNode& e) {
@@ -229,7 +238,7 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& 
     if (s.passes == 2) {
         refitAccessibility(h, pass1);
         result = occlusionPass(h, r, disks, s, 2);
-        for (uint32_t v : receiversOf(r, s))
+        for (uint32_t v : receiverList(r, s, disks.size()))
             result[v].bentAccessibility.w =
                 blendAccessibility(pass1[v].bentAccessibility.w, result[v].bentAccessibility.w, s);
         if (s.coarseReceivers) carryToRefined(r.carry, result);

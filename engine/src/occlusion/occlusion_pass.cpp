@@ -8,12 +8,12 @@ namespace dao {
 
 OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes,
                              const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& evaluations,
-                             const gpu::Buffer& faces, const gpu::Buffer& adjacencyRanges,
-                             const gpu::Buffer& adjacentFaces, const gpu::Buffer& bruteStates,
+                             const gpu::Buffer& faces, const gpu::Buffer& ownedRanges,
+                             const gpu::Buffer& ownedFaces, const gpu::Buffer& bruteStates,
                              const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount,
                              const Hierarchy& hierarchy)
     : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), 10, sizeof(shader::OcclusionPush)),
-      set_(pipeline_.makeSet({&disks, &nodes, &pass1, &final, &evaluations, &faces, &adjacencyRanges, &adjacentFaces,
+      set_(pipeline_.makeSet({&disks, &nodes, &pass1, &final, &evaluations, &faces, &ownedRanges, &ownedFaces,
                               &bruteStates, &receiverLeaves})),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
       coarseReceivers_(coarseReceiverCount),
