@@ -1,7 +1,8 @@
 #version 450
 // Occlusion pass (1 or 2): for every receiver, the shadow of the emitters of the disk hierarchy
 // (emitterShadow in shared.h). A cluster with d^2 > tau * area stands in for its subtree; leaves
-// always count. Pass 2 scales each emitter's shadow by that emitter's own pass-1 accessibility
+// always count. Both switches (cluster or children, disk or faces) blend across a band of d^2
+// (lodWeight in shared.h, push.lodBand), so the result is a continuous function of the pose. Pass 2 scales each emitter's shadow by that emitter's own pass-1 accessibility
 // (normalAccessibility.w, refitted) and blends with the receiver's pass 1. In the near field
 // (d^2 < nearField * area) a leaf casts through the exact faces its vertex owns (polygonShadow;
 // Refinement::ownedFaces gives every face to one of its corners), not through its disk.
@@ -41,8 +42,8 @@ float shadow = 0.0;
 vec3 bent;
 uint count = 0u;
 // Directional mode: far-field (disk) and near-field (face) shadow per direction bin, bin b in
-// component b % 4 of vector b / 4. Named vectors and selects instead of an array indexed by the
-// bin: on llvmpipe a dynamically indexed local array is a per-lane scatter through memory.
+// component b % 4 of vector b / 4. Named vectors instead of an array indexed by the bin: on
+// llvmpipe a dynamically indexed local array is a per-lane scatter through memory.
 vec3 frameT, frameB;
 vec4 far0 = vec4(0.0), far1 = vec4(0.0), far2 = vec4(0.0), far3 = vec4(0.0);
 vec4 near0 = vec4(0.0), near1 = vec4(0.0), near2 = vec4(0.0), near3 = vec4(0.0);
@@ -53,20 +54,22 @@ void addShadow(vec3 n, vec3 v, float s, bool near) {
         shadow += s;
         return;
     }
-    uint bin = directionBin(frameT, frameB, n, v);
-    vec4 add = s * vec4(equal(uvec4(bin & 3u), uvec4(0u, 1u, 2u, 3u)));
-    vec4 none = vec4(0.0);
-    uint q = bin >> 2u;
-    vec4 toNear = near ? add : none;
-    vec4 toFar = near ? none : add;
-    near0 += q == 0u ? toNear : none;
-    near1 += q == 1u ? toNear : none;
-    near2 += q == 2u ? toNear : none;
-    near3 += q == 3u ? toNear : none;
-    far0 += q == 0u ? toFar : none;
-    far1 += q == 1u ? toFar : none;
-    far2 += q == 2u ? toFar : none;
-    far3 += q == 3u ? toFar : none;
+    vec4 lo, hi;
+    float outer;
+    binWeights(frameT, frameB, n, v, lo, hi, outer);
+    float inner = s * (1.0 - outer);
+    float outerShare = s * outer;
+    if (near) {
+        near0 += inner * lo;
+        near1 += inner * hi;
+        near2 += outerShare * lo;
+        near3 += outerShare * hi;
+    } else {
+        far0 += inner * lo;
+        far1 += inner * hi;
+        far2 += outerShare * lo;
+        far3 += outerShare * hi;
+    }
 }
 
 // Near faces are the first layer in their bins and always count; far shadow fills the rest of a
@@ -79,9 +82,9 @@ void addBins(vec4 nearBins, vec4 farBins) {
     shadow += b.w;
 }
 
-// Shadow of leaf e through the exact faces its vertex owns (the near field).
-void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e) {
-    float weight = push.pass == 2u ? e.normalAccessibility.w : 1.0;
+// Shadow of leaf e, scaled by `scale`, through the exact faces its vertex owns (the near field).
+void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e, float scale) {
+    float weight = scale * (push.pass == 2u ? e.normalAccessibility.w : 1.0);
     uint facing = emitterFacing(push.facing, e.links.w);
     AdjacencyRange r = ownedRanges[e.links.w & DAO_VERTEX_MASK];
     for (uint k = r.begin; k < r.begin + r.count; ++k) {
@@ -102,9 +105,12 @@ void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e) {
 // every loop runs its body at least once (masked), so a loop over faces nested in a loop over
 // leaves would pay for an empty face loop per leaf. Returns false when the device ended the loop
 // early (llvmpipe's loop limit counts every loop of the invocation together).
-bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint masks[DAO_NEAR_BLOCKS], uint blockCount) {
+// Each leaf's faces count with its block's subtree weight times (1 - the weight of its disk).
+bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint masks[DAO_NEAR_BLOCKS],
+               float scales[DAO_NEAR_BLOCKS], uint blockCount) {
     uint i = 0u;            // next block
     uint base = 0u, bits = 0u;  // leaves of the current block still to do
+    float blockScale = 1.0;
     uint k = 0u, end = 0u;  // faces ownedFaces[k .. end) of the current leaf
     float weight = 1.0;
     uint facing = 0u;
@@ -118,12 +124,16 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
                 }
                 base = blocks[i] << 5u;
                 bits = masks[i];
+                blockScale = scales[i];
                 i++;
             }
             uint leaf = base + uint(findLSB(bits));
             bits &= bits - 1u;
             uint w = nodes[leaf].links.w;
-            weight = push.pass == 2u ? nodes[leaf].normalAccessibility.w : 1.0;
+            vec4 leafPositionArea = nodes[leaf].positionArea;
+            vec3 d = leafPositionArea.xyz - p;
+            float faceShare = 1.0 - lodWeight(dot(d, d), push.nearField * leafPositionArea.w, push.lodBand);
+            weight = blockScale * faceShare * (push.pass == 2u ? nodes[leaf].normalAccessibility.w : 1.0);
             facing = emitterFacing(push.facing, w);
             AdjacencyRange r = ownedRanges[w & DAO_VERTEX_MASK];
             k = r.begin;
@@ -145,16 +155,47 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
     return done;
 }
 
-// Shadow of emitter node e through its disk.
-void diskShadow(vec3 p, vec3 n, DiskNode e) {
-    float weight = push.pass == 2u ? e.normalAccessibility.w : 1.0;
+// Shadow of emitter node e through its disk, scaled by `scale`.
+void diskShadow(vec3 p, vec3 n, DiskNode e, float scale) {
+    float weight = scale * (push.pass == 2u ? e.normalAccessibility.w : 1.0);
     uint facing = emitterFacing(push.facing, e.links.w);
     vec4 s = emitterShadow(p, n, e.positionArea.xyz, e.normalAccessibility.xyz, e.positionArea.w, push.kernel, facing);
     if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w, false);
 }
 
-bool isNear(DiskNode e, float d2) {
-    return e.links.x == DAO_NO_VERTEX && d2 < push.nearField * e.positionArea.w;
+// The weight of a leaf's disk against its faces (lodWeight at nearField * area; 1 = disk only).
+float diskShare(DiskNode e, float d2) {
+    return push.nearField > 0.0 ? lodWeight(d2, push.nearField * e.positionArea.w, push.lodBand) : 1.0;
+}
+
+// Partial cluster blends of the walk, innermost first: the node where each blended subtree ends
+// (DAO_NO_VERTEX: slot free) and the subtree weight to restore there. `scale` is the weight of the
+// subtree the walk is in. Module-scope variables rather than an array or inout parameters, which
+// llvmpipe keeps in memory.
+float scale = 1.0;
+uint blendEnd0 = DAO_NO_VERTEX, blendEnd1 = DAO_NO_VERTEX, blendEnd2 = DAO_NO_VERTEX, blendEnd3 = DAO_NO_VERTEX;
+float blendScale0 = 1.0, blendScale1 = 1.0, blendScale2 = 1.0, blendScale3 = 1.0;
+
+// A blended subtree that ends where the innermost one ends shares its slot: both end together and
+// restore the same weight, so at most one subtree ends at any node.
+void enterBlend(uint end, float w) {
+    if (end != blendEnd0) {
+        blendEnd3 = blendEnd2; blendScale3 = blendScale2;
+        blendEnd2 = blendEnd1; blendScale2 = blendScale1;
+        blendEnd1 = blendEnd0; blendScale1 = blendScale0;
+        blendEnd0 = end; blendScale0 = scale;
+    }
+    scale *= 1.0 - w;
+}
+
+// Leaves the innermost blended subtree when the walk reaches its end node.
+void leaveBlend(uint node) {
+    if (blendEnd0 != node) return;
+    scale = blendScale0;
+    blendEnd0 = blendEnd1; blendScale0 = blendScale1;
+    blendEnd1 = blendEnd2; blendScale1 = blendScale2;
+    blendEnd2 = blendEnd3; blendScale2 = blendScale3;
+    blendEnd3 = DAO_NO_VERTEX;
 }
 
 // The brute-force baseline: every leaf in [emitterBegin, emitterEnd), each lane on its own.
@@ -165,8 +206,9 @@ bool bruteForce(vec3 p, vec3 n, uint receiver) {
         DiskNode e = nodes[i];
         vec3 d = e.positionArea.xyz - p;
         count++;
-        if (isNear(e, dot(d, d))) faceShadow(p, n, receiver, e);
-        else diskShadow(p, n, e);
+        float share = diskShare(e, dot(d, d));
+        if (share < 1.0) faceShadow(p, n, receiver, e, 1.0 - share);
+        if (share > 0.0) diskShadow(p, n, e, share);
         done = i + 1u;
     }
     return done == push.emitterEnd;
@@ -186,8 +228,10 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
     // The near-field list (DAO_NEAR_BLOCKS in shared.h): stored blocks, and the open block.
     uint nearBlocks[DAO_NEAR_BLOCKS];
     uint nearMasks[DAO_NEAR_BLOCKS];
+    float nearScales[DAO_NEAR_BLOCKS];  // the subtree weight of the block's leaves
     uint nearCount = 0u;
     uint openBlock = 0u, openMask = 0u;
+    float openScale = 1.0;
     while (node != DAO_NO_VERTEX) {
         // A run of siblings starting at `node`, one per lane: lane l holds node + l while each
         // node's next is the node after it (a last child's next lies on a higher level).
@@ -207,39 +251,50 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             e.positionArea = subgroupShuffle(runPositionArea, c);
             e.normalAccessibility = subgroupShuffle(runNormalAccessibility, c);
             e.links = subgroupShuffle(runLinks, c);
-            if (waiting && node + c == resume) waiting = false;
+            uint index = node + c;
+            if (waiting && index == resume) waiting = false;
+            leaveBlend(index);
             vec3 d = e.positionArea.xyz - p;
             float d2 = dot(d, d);
-            bool accept = e.links.x == DAO_NO_VERTEX || d2 > push.threshold * e.positionArea.w;
-            if (!waiting && accept) {
+            // w: the weight of this node against its children (a leaf stands for itself).
+            float w = e.links.x == DAO_NO_VERTEX ? 1.0 : lodWeight(d2, push.threshold * e.positionArea.w, push.lodBand);
+            if (blendEnd3 != DAO_NO_VERTEX && w > 0.0 && w < 1.0) w = w >= 0.5 ? 1.0 : 0.0;  // no slot left
+            if (!waiting && w > 0.0) {
                 count++;
-                bool listed = false;
-                if (isNear(e, d2)) {
-                    uint block = (node + c) >> 5u;
-                    uint bit = 1u << ((node + c) & 31u);
-                    if (openMask != 0u && block == openBlock) {
-                        openMask |= bit;
-                        listed = true;
-                    } else if (openMask == 0u || nearCount + 1u < DAO_NEAR_BLOCKS) {
-                        if (openMask != 0u) {
-                            nearBlocks[nearCount] = openBlock;
-                            nearMasks[nearCount] = openMask;
-                            nearCount++;
+                float share = w;  // of the disk
+                if (e.links.x == DAO_NO_VERTEX) {
+                    float disk = diskShare(e, d2);
+                    if (disk < 1.0) {  // list the leaf for its faces
+                        uint block = index >> 5u;
+                        uint bit = 1u << (index & 31u);
+                        if (openMask != 0u && block == openBlock && scale == openScale) {
+                            openMask |= bit;
+                            share = disk;
+                        } else if (openMask == 0u || nearCount + 1u < DAO_NEAR_BLOCKS) {
+                            if (openMask != 0u) {
+                                nearBlocks[nearCount] = openBlock;
+                                nearMasks[nearCount] = openMask;
+                                nearScales[nearCount] = openScale;
+                                nearCount++;
+                            }
+                            openBlock = block;
+                            openMask = bit;
+                            openScale = scale;
+                            share = disk;
                         }
-                        openBlock = block;
-                        openMask = bit;
-                        listed = true;
                     }
                 }
-                if (!listed) diskShadow(p, n, e);
+                if (share > 0.0) diskShadow(p, n, e, scale * share);
             }
-            bool open = !waiting && !accept;
+            bool open = !waiting && w < 1.0;
             if (subgroupAny(open)) {
-                // Some receiver needs the children: the others have evaluated this cluster and
-                // skip its subtree.
+                // Some receiver needs the children: those that accepted this cluster whole skip its
+                // subtree; those in its blend band also walk it, at the remaining weight.
                 if (!waiting && !open) {
                     waiting = true;
                     resume = e.links.y;
+                } else if (open && w > 0.0) {
+                    enterBlend(e.links.y, w);
                 }
                 following = e.links.x;
                 break;
@@ -251,9 +306,10 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
     if (openMask != 0u) {
         nearBlocks[nearCount] = openBlock;
         nearMasks[nearCount] = openMask;
+        nearScales[nearCount] = openScale;
         nearCount++;
     }
-    bool facesDone = nearFaces(p, n, receiver, nearBlocks, nearMasks, nearCount);
+    bool facesDone = nearFaces(p, n, receiver, nearBlocks, nearMasks, nearScales, nearCount);
     return node == DAO_NO_VERTEX && facesDone;
 }
 

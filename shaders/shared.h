@@ -20,6 +20,8 @@ using glm::atan;
 using glm::clamp;
 using glm::cross;
 using glm::dot;
+using glm::equal;
+using glm::floor;
 using glm::inversesqrt;
 using glm::length;
 using glm::max;
@@ -158,6 +160,7 @@ struct OcclusionPush {
     uint emitterEnd;
     uint chunkFlags;    // brute force: DAO_CHUNK_FIRST starts the sums, DAO_CHUNK_LAST finishes them
     uint listed;        // 1: invocation i receives at leaf receiverLeaves[i] (coarse receivers); 0: at leaf i
+    float lodBand;      // smooth level of detail: lodWeight's band (0: hard switches)
 };
 
 // Carry of the receivers' results to the other refined vertices (ReceiverCarry in geometry.h).
@@ -173,7 +176,8 @@ struct CarryPush {
 
 // Direction bins of a receiver's hemisphere: DAO_BIN_RINGS rings of equal cosine-weighted measure
 // (sin^2 of the polar angle in equal steps) times DAO_BIN_SECTORS azimuth sectors, each holding
-// 1 / DAO_BINS of the cosine-weighted hemisphere. Occluders behind one another fall in the same
+// 1 / DAO_BINS of the cosine-weighted hemisphere; a shadow is shared between neighbouring bins
+// (binWeights). Occluders behind one another fall in the same
 // bin, and a bin can never be more than fully shadowed, which removes most of pass 1's double
 // shadowing by layered occluders (a ball in a bowl on a floor) without pass 2's over-lightening.
 #define DAO_BIN_RINGS 2u
@@ -278,47 +282,60 @@ DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
     return vec4(ml > 0.0f ? c.middle / ml : n, min(abs(c.sum) / (2.0f * DAO_PI), 1.0f));
 }
 
-// An orthonormal tangent frame (t, b) around the unit normal n (Duff et al. 2017), turned about
-// n by an odd angle (0.3 rad) so that axis-aligned directions (grid meshes, symmetric models) do
-// not fall exactly on the sector boundaries of directionBin, where GPU and CPU rounding could
-// disagree.
+// An orthonormal tangent frame (t, b) around the unit normal n: a fixed, odd axis projected on the
+// tangent plane. It turns continuously with n everywhere except where n is (anti)parallel to the
+// axis, so the direction bins of a receiver do not jump as it moves (a frame such as Duff et al.'s
+// flips along a whole great circle of normals).
 DAO_FN vec3 tangentOf(vec3 n) {
-    float s = n.z >= 0.0f ? 1.0f : -1.0f;
-    float a = -1.0f / (s + n.z);
-    vec3 t = vec3(1.0f + s * n.x * n.x * a, s * n.x * n.y * a, -s * n.x);
-    vec3 b = vec3(n.x * n.y * a, s + n.y * n.y * a, -n.y);
-    return 0.95533649f * t + 0.29552021f * b;
+    vec3 a = vec3(0.26726124f, 0.53452248f, 0.80178373f);  // (1, 2, 3) / sqrt(14)
+    vec3 t = a - dot(a, n) * n;
+    float l2 = dot(t, t);
+    if (l2 < 1e-8f) {  // n along the axis
+        t = vec3(1.0f, 0.0f, 0.0f) - n.x * n;
+        l2 = dot(t, t);
+    }
+    return t * inversesqrt(l2);
 }
 
-DAO_FN vec3 bitangentOf(vec3 n) {
-    float s = n.z >= 0.0f ? 1.0f : -1.0f;
-    float a = -1.0f / (s + n.z);
-    vec3 t = vec3(1.0f + s * n.x * n.x * a, s * n.x * n.y * a, -s * n.x);
-    vec3 b = vec3(n.x * n.y * a, s + n.y * n.y * a, -n.y);
-    return -0.29552021f * t + 0.95533649f * b;
-}
+DAO_FN vec3 bitangentOf(vec3 n) { return cross(n, tangentOf(n)); }
 
-// The direction bin of unit vector v in the hemisphere of n (tangent frame t, b): the ring from
-// cos^2 of the polar angle, the sector (one of 8 octants of azimuth) from signs and one compare.
-DAO_FN uint directionBin(vec3 t, vec3 b, vec3 n, vec3 v) {
+// The share of each direction bin in unit vector v, seen in the hemisphere of n (tangent frame t,
+// b): a partition of unity that changes continuously with v, so an emitter crossing a bin
+// boundary moves its shadow over gradually. Azimuth: tent weights over the DAO_BIN_SECTORS sectors
+// (centred on each sector, from a pseudo-angle: quadrant by signs, 2y / (x + y) within it, no
+// trigonometry), blended towards uniform within about 17 degrees of n where azimuth means nothing.
+// Polar: tent weights over the two rings in sin^2 (`outer` is ring 1's share). Bin ring * 8 + k
+// gets lo[k] (k < 4) or hi[k - 4], times the ring's share.
+DAO_FN void binWeights(vec3 t, vec3 b, vec3 n, vec3 v, DAO_INOUT(vec4) lo, DAO_INOUT(vec4) hi, DAO_INOUT(float) outer) {
     float c = clamp(dot(n, v), 0.0f, 1.0f);
-    uint ring = min(uint((1.0f - c * c) * float(DAO_BIN_RINGS)), DAO_BIN_RINGS - 1u);
+    float s2 = 1.0f - c * c;
+    outer = clamp(3.3333333f * s2 - 1.1666667f, 0.0f, 1.0f);
     float x = dot(t, v);
     float y = dot(b, v);
-    uint sector = 0u;
+    float base = 0.0f;
     if (y < 0.0f) {  // lower half: turn by 180 degrees
-        sector = 4u;
+        base = 4.0f;
         x = -x;
         y = -y;
     }
     if (x < 0.0f) {  // second quadrant: turn by -90 degrees
-        sector += 2u;
+        base += 2.0f;
         float turned = y;
         y = -x;
         x = turned;
     }
-    if (y > x) sector += 1u;
-    return ring * DAO_BIN_SECTORS + sector;
+    float sum = x + y;
+    float u = base + (sum > 0.0f ? 2.0f * y / sum : 0.0f) + 7.5f;  // in [7.5, 15.5]: sector centres at k + 8
+    float first = floor(u);  // the sector centre below u, and the one above it, around the circle
+    float f = clamp(2.0f * (u - first) - 0.5f, 0.0f, 1.0f);  // hard across the middle half of a sector
+    first = first >= 8.0f ? first - 8.0f : first;
+    float second = first == 7.0f ? 0.0f : first + 1.0f;
+    float spread = clamp(s2 / 0.09f, 0.0f, 1.0f);
+    float even = (1.0f - spread) / float(DAO_BIN_SECTORS);
+    float wFirst = spread * (1.0f - f), wSecond = spread * f;
+    vec4 kLo = vec4(0.0f, 1.0f, 2.0f, 3.0f), kHi = vec4(4.0f, 5.0f, 6.0f, 7.0f);
+    lo = vec4(even) + wFirst * vec4(equal(kLo, vec4(first))) + wSecond * vec4(equal(kLo, vec4(second)));
+    hi = vec4(even) + wFirst * vec4(equal(kHi, vec4(first))) + wSecond * vec4(equal(kHi, vec4(second)));
 }
 
 // The near-field leaves a receiver's walk meets are listed, and their faces cast after the walk
@@ -333,6 +350,20 @@ DAO_FN uint emitterFacing(uint facing, uint linksW) {
     if (facing != DAO_FACING_AUTO) return facing;
     return (linksW & DAO_OPEN_SHEET_BIT) != 0u ? DAO_FACING_BOTH : DAO_FACING_BACK;
 }
+
+// Smooth level of detail (after Hoberock & Jia, GPU Gems 3 ch. 12): the weight of the coarse
+// stand-in (a cluster against its children at limit = tau * A, a leaf's disk against its faces at
+// limit = K * A) as a function of d^2. 0 below limit * (1 - band), 1 above limit * (1 + band), a
+// smoothstep between; band 0 is the hard switch (1 when d^2 > limit).
+DAO_FN float lodWeight(float d2, float limit, float band) {
+    if (band <= 0.0f || limit <= 0.0f) return d2 > limit ? 1.0f : 0.0f;
+    float t = clamp((d2 - limit * (1.0f - band)) / (2.0f * band * limit), 0.0f, 1.0f);
+    return t * t * (3.0f - 2.0f * t);
+}
+
+// Nested partial blends a walk remembers (the subtree weight to restore at each blended cluster's
+// next node). A blend deeper than this becomes the hard switch at its middle (weight >= 0.5).
+#define DAO_BLEND_DEPTH 4u
 
 struct ShadePush {
     mat4 viewProjection;

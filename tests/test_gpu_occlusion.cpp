@@ -59,9 +59,11 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         }
     // Variant 5: a near field so wide that the walk's near-field list fills up (DAO_NEAR_BLOCKS).
     // Variants 6 and 7: coarse receivers, carried to the other vertices after each pass.
-    for (int variant = 0; variant < 8; ++variant) {
+    // Variants 8 and 9: hard switches, and a blend band so wide that blends nest past their slots.
+    for (int variant = 0; variant < 10; ++variant) {
         OcclusionSettings c;
-        c.coarseReceivers = variant >= 6;
+        c.coarseReceivers = variant == 6 || variant == 7;
+        c.lodBand = variant == 8 ? 0.0f : variant == 9 ? 0.6f : c.lodBand;
         c.passes = variant == 0 || variant == 4 || variant == 7 ? 2 : 1;
         c.blend = 0.6f;
         c.brute = variant == 1 || variant == 4;
@@ -73,7 +75,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         SCOPED_TRACE(testing::Message() << "kernel " << int(settings.kernel) << " facing " << int(settings.facing)
                                         << " passes " << settings.passes << " brute " << settings.brute << " bins "
                                         << settings.directional << " near " << settings.nearField << " coarse "
-                                        << settings.coarseReceivers);
+                                        << settings.coarseReceivers << " band " << settings.lodBand);
         renderer.render(inputs(s, 1.7f, settings));
         const std::vector<shader::Disk> disks = renderer.disks();
         Hierarchy cpu = s.hierarchy;

@@ -1,6 +1,7 @@
 // Occlusion math and the disk hierarchy on the CPU: exact cases, hierarchy structure, hierarchy
 // against brute force, and pass 2 using each emitter's own pass-1 accessibility.
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -48,11 +49,11 @@ std::vector<shader::Disk> sphereOfDisks(glm::vec3 center, float radius, int band
     return out;
 }
 
-std::vector<shader::Disk> builtinDisks(int level, Refinement* refinementOut = nullptr) {
+std::vector<shader::Disk> builtinDisks(int level, Refinement* refinementOut = nullptr, float time = 1.5f) {
     const Scene scene = builtinScene();
     const Cage cage = buildCage(scene);
     Refinement r = buildRefinement(cage, level);
-    const std::vector<glm::vec3> posed = skinCage(cage, scenePalette(scene, cage, poseNodes(scene, 0, 1.5f)));
+    const std::vector<glm::vec3> posed = skinCage(cage, scenePalette(scene, cage, poseNodes(scene, 0, time)));
     std::vector<shader::Disk> disks = computeDisks(r, applyStencils(r, posed));
     if (refinementOut) *refinementOut = std::move(r);
     return disks;
@@ -252,4 +253,69 @@ TEST(Passes, PassTwoUsesEachEmittersOwnPassOneValue) {
     const float wrong = p1[0].bentAccessibility.w * shadowSum(disks[0], {disks[1], disks[2], disks[3]}, s.kernel, s.facing);
     ASSERT_GT(std::abs(expected - wrong), 0.01f) << "the configuration must tell the two apart";
     EXPECT_NEAR(1.0f - p2[0].bentAccessibility.w, expected, 1e-6f);
+}
+
+TEST(Hierarchy, SmoothLevelOfDetailRemovesTheJumps) {
+    // The bending tube, two poses 1 ms apart: per vertex, how much (hierarchy - brute force)
+    // changes. Hard switches (lodBand 0) and hard bins jump where a cluster, a disk or a shadow
+    // crosses a limit; with the blends and soft bins everything moves a little.
+    Refinement r;
+    const std::vector<shader::Disk> a = builtinDisks(1, &r, 1.5f), b = builtinDisks(1, nullptr, 1.501f);
+    Hierarchy h = buildHierarchy(a);
+    auto worstChange = [&](float band) {
+        OcclusionSettings s;
+        s.lodBand = band;
+        OcclusionSettings brute = s;
+        brute.brute = true;
+        const auto ha = computeOcclusion(h, r, a, s), ba = computeOcclusion(h, r, a, brute);
+        const auto hb = computeOcclusion(h, r, b, s), bb = computeOcclusion(h, r, b, brute);
+        float worst = 0.0f;
+        for (size_t v = 0; v < a.size(); ++v)
+            worst = std::max(worst, std::abs((hb[v].bentAccessibility.w - bb[v].bentAccessibility.w) -
+                                             (ha[v].bentAccessibility.w - ba[v].bentAccessibility.w)));
+        return worst;
+    };
+    const float hard = worstChange(0.0f), smooth = worstChange(0.1f);
+    std::printf("worst change over 1 ms: hard switches %.5f, blended %.5f\n", hard, smooth);
+    EXPECT_GT(hard, 3.0f * smooth);
+}
+
+TEST(Bins, WeightsAreAPartitionOfUnityThatMovesContinuously) {
+    // Around the hemisphere of a tilted normal, at several heights: the 16 bin shares sum to 1 and
+    // change little between directions 0.1 degree apart (no bin boundary makes a shadow jump).
+    const glm::vec3 n = glm::normalize(glm::vec3(0.3f, -0.8f, 0.5f));
+    const glm::vec3 t = shader::tangentOf(n), b = shader::bitangentOf(n);
+    EXPECT_NEAR(glm::dot(t, n), 0.0f, 1e-6f);
+    EXPECT_NEAR(glm::dot(b, n), 0.0f, 1e-6f);
+    EXPECT_NEAR(glm::length(t), 1.0f, 1e-6f);
+    auto shares = [&](glm::vec3 v) {
+        glm::vec4 lo, hi;
+        float outer;
+        shader::binWeights(t, b, n, v, lo, hi, outer);
+        std::vector<float> w;
+        for (int k = 0; k < 4; ++k) w.push_back((1.0f - outer) * lo[k]);
+        for (int k = 0; k < 4; ++k) w.push_back((1.0f - outer) * hi[k]);
+        for (int k = 0; k < 4; ++k) w.push_back(outer * lo[k]);
+        for (int k = 0; k < 4; ++k) w.push_back(outer * hi[k]);
+        return w;
+    };
+    for (float elevation : {0.05f, 0.2f, 0.5f, 0.7f, 0.9f, 0.999f}) {
+        std::vector<float> previous;
+        float worstStep = 0.0f;
+        for (int i = 0; i <= 3600; ++i) {
+            const float phi = 6.2831853f * float(i) / 3600.0f, r = std::sqrt(1.0f - elevation * elevation);
+            const glm::vec3 v = elevation * n + r * (std::cos(phi) * t + std::sin(phi) * b);
+            const std::vector<float> w = shares(v);
+            float sum = 0.0f;
+            for (float x : w) {
+                EXPECT_GE(x, 0.0f);
+                sum += x;
+            }
+            ASSERT_NEAR(sum, 1.0f, 1e-5f) << "elevation " << elevation << " step " << i;
+            if (!previous.empty())
+                for (size_t k = 0; k < w.size(); ++k) worstStep = std::max(worstStep, std::abs(w[k] - previous[k]));
+            previous = w;
+        }
+        EXPECT_LT(worstStep, 0.02f) << "elevation " << elevation;
+    }
 }

@@ -28,6 +28,8 @@ struct Options {
     std::string model, scene, device, json, plot, timing = "auto", kernel = "formfactor", facing = "auto", receivers = "fine";
     int subdiv = 2, frames = 10, warmup = 3, passes = 1, popping = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
+    float lodBand = OcclusionSettings{}.lodBand;
+    bool bins = OcclusionSettings{}.directional;
     bool brute = false, sweep = false, validate = false, versusRays = false;
     uint32_t sweepMax = 250000, bruteMax = 15000;
 };
@@ -71,6 +73,8 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     in.occlusion.threshold = o.threshold;
     in.occlusion.nearField = o.nearField;
     in.occlusion.coarseReceivers = parseCoarseReceivers(o.receivers);
+    in.occlusion.lodBand = o.lodBand;
+    in.occlusion.directional = o.bins;
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
     const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
     std::map<std::string, std::vector<double>> ms;
@@ -185,6 +189,7 @@ int run(const Options& o) {
     if (o.frames < 1 || o.warmup < 0) throw InputError("--frames must be >= 1 and --warmup >= 0");
     if (!(o.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     if (!(o.nearField >= 0.0f && o.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
+    if (!(o.lodBand >= 0.0f && o.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
     if (o.popping < 0 || !(o.dt > 0.0f && o.dt < 1e3f)) throw InputError("--popping must be >= 0 and --dt > 0");
     if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
     gpu::ContextOptions co;
@@ -246,6 +251,8 @@ int run(const Options& o) {
         settings.threshold = o.threshold;
         settings.nearField = o.nearField;
         settings.coarseReceivers = parseCoarseReceivers(o.receivers);
+        settings.lodBand = o.lodBand;
+        settings.directional = o.bins;
         const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
         const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
         const float time = std::clamp(o.time, start, std::max(start, end));
@@ -294,6 +301,8 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--near-field", o.nearField, "leaves with d^2 < K * area cast through their exact faces (0 = disks only)")
         ->capture_default_str();
+    app.add_option("--bins", o.bins, "1: clamp shadow per direction bin, 0: plain sum")->capture_default_str();
+    app.add_option("--lod-band", o.lodBand, "smooth level of detail band (0 = hard switches)")->capture_default_str();
     app.add_option("--receivers", o.receivers, "fine | coarse (the vertices of subdiv level - 1 receive)")
         ->capture_default_str();
     app.add_flag("--brute", o.brute, "also time the O(n^2) brute force in the same run");

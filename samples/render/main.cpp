@@ -98,6 +98,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
         throw InputError("--normal-threshold must be in [-1, 1]");
     if (!(o.occlusion.nearField >= 0.0f && o.occlusion.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.occlusion.threshold > 0.0f)) throw InputError("--threshold must be > 0");
+    if (!(o.occlusion.lodBand >= 0.0f && o.occlusion.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
     if (!(o.occlusion.blend >= 0.0f && o.occlusion.blend <= 1.0f)) throw InputError("--blend must be in [0, 1]");
     if (!o.model.empty() && !o.scene.empty()) throw InputError("give a MODEL or --scene, not both");
 
@@ -237,7 +238,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
-                           {"receivers", o.receivers}};
+                           {"receivers", o.receivers}, {"lod_band", o.occlusion.lodBand}};
     report["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     report["faces"] = refinement.faces.size();
     report["triangles"] = refinement.triangles.size() / 3;
@@ -285,6 +286,10 @@ int main(int argc, char** argv) {
     app.add_flag("--brute", o.occlusion.brute, "every disk against every disk (no hierarchy)");
     app.add_option("--near-field", o.occlusion.nearField,
                    "leaves with d^2 < K * area cast through their exact faces (0 = disks only)")
+        ->capture_default_str();
+    app.add_option("--lod-band", o.occlusion.lodBand,
+                   "smooth level of detail: blend cluster/children and disk/faces across d^2 within +-band of the "
+                   "limit (0 = hard switches)")
         ->capture_default_str();
     app.add_option("--receivers", o.receivers,
                    "fine: every refined vertex receives; coarse: the vertices of subdiv level - 1 receive and the "

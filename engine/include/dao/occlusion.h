@@ -62,6 +62,10 @@ struct OcclusionSettings {
     /// (form factor of each polygon, clipped to the receiver's hemisphere) instead of its disk.
     /// 0 = disks everywhere (Bunnell's original).
     float nearField = 16.0f;
+    /// Smooth level of detail: both switches (a cluster against its children at d^2 = tau * A, a
+    /// leaf's disk against its faces at d^2 = nearField * A) blend across d^2 within +-lodBand of
+    /// the limit (lodWeight in shared.h), so accessibility is continuous in the pose. 0 = hard.
+    float lodBand = 0.1f;
     /// Clamp the shadow per direction bin of the receiver's hemisphere (DAO_BINS in shared.h).
     bool directional = true;
     /// Receivers one subdivision level coarser (Refinement::carry): only the vertex children of

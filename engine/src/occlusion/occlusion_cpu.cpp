@@ -11,30 +11,66 @@ namespace {
 
 // The walk's list of near-field leaves: blocks of 32 node indices with a mask each, in the order
 // met, at most DAO_NEAR_BLOCKS (the same list as in shaders/occlusion.comp).
+// Each block also holds the subtree weight (smooth level of detail) of its leaves.
 struct NearLeaves {
     uint32_t blocks[DAO_NEAR_BLOCKS], masks[DAO_NEAR_BLOCKS];
+    float scales[DAO_NEAR_BLOCKS];
     uint32_t count = 0, open = 0, openMask = 0;
+    float openScale = 1.0f;
 
-    bool add(uint32_t node) {  // false: the list is full, the leaf casts through its disk
+    bool add(uint32_t node, float scale) {  // false: the list is full, the leaf casts through its disk
         const uint32_t block = node >> 5, bit = 1u << (node & 31);
-        if (openMask != 0 && block == open) {
+        if (openMask != 0 && block == open && scale == openScale) {
             openMask |= bit;
             return true;
         }
         if (openMask != 0) {
             if (count + 1 >= DAO_NEAR_BLOCKS) return false;
             blocks[count] = open;
+            scales[count] = openScale;
             masks[count++] = openMask;
         }
         open = block;
         openMask = bit;
+        openScale = scale;
         return true;
     }
     void close() {
         if (openMask == 0) return;
         blocks[count] = open;
+        scales[count] = openScale;
         masks[count++] = openMask;
         openMask = 0;
+    }
+};
+
+// The walk's partial cluster blends, innermost first (the same DAO_BLEND_DEPTH slots as the
+// shader): where each blended subtree ends (DAO_NO_VERTEX: free) and the weight to restore there.
+struct Blends {
+    uint32_t end[DAO_BLEND_DEPTH] = {DAO_NO_VERTEX, DAO_NO_VERTEX, DAO_NO_VERTEX, DAO_NO_VERTEX};
+    float restore[DAO_BLEND_DEPTH] = {1.0f, 1.0f, 1.0f, 1.0f};
+    float scale = 1.0f;  // weight of the subtree the walk is in
+
+    bool full() const { return end[DAO_BLEND_DEPTH - 1] != DAO_NO_VERTEX; }
+    void enter(uint32_t next, float w) {
+        if (next != end[0]) {  // a subtree ending with the innermost one shares its slot
+            for (uint32_t i = DAO_BLEND_DEPTH - 1; i > 0; --i) {
+                end[i] = end[i - 1];
+                restore[i] = restore[i - 1];
+            }
+            end[0] = next;
+            restore[0] = scale;
+        }
+        scale *= 1.0f - w;
+    }
+    void leave(uint32_t node) {  // at most one subtree ends at `node`
+        if (end[0] != node) return;
+        scale = restore[0];
+        for (uint32_t i = 0; i + 1 < DAO_BLEND_DEPTH; ++i) {
+            end[i] = end[i + 1];
+            restore[i] = restore[i + 1];
+        }
+        end[DAO_BLEND_DEPTH - 1] = DAO_NO_VERTEX;
     }
 };
 
@@ -159,12 +195,23 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinemen
         float farBins[DAO_BINS] = {}, nearBins[DAO_BINS] = {};
         auto addShadow = [&](glm::vec3 dir, float amount, bool near) {
             bent -= amount * dir;
-            if (!s.directional) shadow += amount;
-            else if (near) nearBins[shader::directionBin(frameT, frameB, n, dir)] += amount;
-            else farBins[shader::directionBin(frameT, frameB, n, dir)] += amount;
+            if (!s.directional) {
+                shadow += amount;
+                return;
+            }
+            glm::vec4 lo, hi;
+            float outer;
+            shader::binWeights(frameT, frameB, n, dir, lo, hi, outer);
+            float* bins = near ? nearBins : farBins;
+            for (int k = 0; k < 4; ++k) {
+                bins[k] += amount * (1.0f - outer) * lo[k];
+                bins[4 + k] += amount * (1.0f - outer) * hi[k];
+                bins[8 + k] += amount * outer * lo[k];
+                bins[12 + k] += amount * outer * hi[k];
+            }
         };
-        auto faceShadow = [&](const shader::DiskNode& e) {  // the near field: the faces a leaf's vertex owns
-            const float weight = pass == 2 ? e.normalAccessibility.w : 1.0f;
+        auto faceShadow = [&](const shader::DiskNode& e, float scale) {  // the near field: the faces a leaf's vertex owns
+            const float weight = scale * (pass == 2 ? e.normalAccessibility.w : 1.0f);
             const uint32_t f = shader::emitterFacing(facing, e.links.w);
             const shader::AdjacencyRange range = r.ownedRanges[e.links.w & DAO_VERTEX_MASK];
             for (uint32_t k = range.begin; k < range.begin + range.count; ++k) {
@@ -177,46 +224,65 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinemen
                 if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w, true);
             }
         };
-        auto diskShadow = [&](const shader::DiskNode& e) {
-            const float weight = pass == 2 ? e.normalAccessibility.w : 1.0f;
+        auto diskShadow = [&](const shader::DiskNode& e, float scale) {
+            const float weight = scale * (pass == 2 ? e.normalAccessibility.w : 1.0f);
             const uint32_t f = shader::emitterFacing(facing, e.links.w);
             const glm::vec4 sv = shader::emitterShadow(p, n, glm::vec3(e.positionArea), glm::vec3(e.normalAccessibility),
                                                        e.positionArea.w, kernel, f);
             if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w, false);
         };
-        auto isNear = [&](const shader::DiskNode& e, float d2) {
-            return e.links.x == DAO_NO_VERTEX && d2 < s.nearField * e.positionArea.w;
+        // The weight of a leaf's disk against its faces (1: the disk alone).
+        auto diskShare = [&](const shader::DiskNode& e, float d2) {
+            return s.nearField > 0.0f ? shader::lodWeight(d2, s.nearField * e.positionArea.w, s.lodBand) : 1.0f;
         };
         if (s.brute) {
             for (uint32_t i = 0; i < h.levels[0].count; ++i) {
                 const shader::DiskNode& e = h.nodes[h.levels[0].first + i];
                 const glm::vec3 d = glm::vec3(e.positionArea) - p;
                 ++count;
-                if (isNear(e, glm::dot(d, d))) faceShadow(e);
-                else diskShadow(e);
+                const float share = diskShare(e, glm::dot(d, d));
+                if (share < 1.0f) faceShadow(e, 1.0f - share);
+                if (share > 0.0f) diskShadow(e, share);
             }
         } else {
             // The walk lists the near-field leaves (DAO_NEAR_BLOCKS in shaders/shared.h) and casts
             // their faces after it, block by block, as the shader does; leaves past the list cast
-            // through their disks.
+            // through their disks. A cluster in its blend band counts at weight w and its subtree
+            // at 1 - w.
             NearLeaves near;
+            Blends blends;
             uint32_t node = h.root;
             while (node != DAO_NO_VERTEX) {
+                blends.leave(node);
                 const shader::DiskNode& e = h.nodes[node];
                 const glm::vec3 d = glm::vec3(e.positionArea) - p;
                 const float d2 = glm::dot(d, d);
-                if (e.links.x == DAO_NO_VERTEX || d2 > s.threshold * e.positionArea.w) {
+                const bool leaf = e.links.x == DAO_NO_VERTEX;
+                float w = leaf ? 1.0f : shader::lodWeight(d2, s.threshold * e.positionArea.w, s.lodBand);
+                if (blends.full() && w > 0.0f && w < 1.0f) w = w >= 0.5f ? 1.0f : 0.0f;
+                if (w > 0.0f) {
                     ++count;
-                    if (!isNear(e, d2) || !near.add(node)) diskShadow(e);
-                    node = e.links.y;
-                } else {
+                    float share = w;
+                    if (leaf) {
+                        const float disk = diskShare(e, d2);
+                        if (disk < 1.0f && near.add(node, blends.scale)) share = disk;
+                    }
+                    if (share > 0.0f) diskShadow(e, blends.scale * share);
+                }
+                if (w < 1.0f) {
+                    if (w > 0.0f) blends.enter(e.links.y, w);
                     node = e.links.x;
+                } else {
+                    node = e.links.y;
                 }
             }
             near.close();
             for (uint32_t i = 0; i < near.count; ++i)
-                for (uint32_t bits = near.masks[i]; bits != 0; bits &= bits - 1)
-                    faceShadow(h.nodes[(near.blocks[i] << 5) + uint32_t(__builtin_ctz(bits))]);
+                for (uint32_t bits = near.masks[i]; bits != 0; bits &= bits - 1) {
+                    const shader::DiskNode& e = h.nodes[(near.blocks[i] << 5) + uint32_t(__builtin_ctz(bits))];
+                    const glm::vec3 d = glm::vec3(e.positionArea) - p;
+                    faceShadow(e, near.scales[i] * (1.0f - diskShare(e, glm::dot(d, d))));
+                }
         }
         if (s.directional)
             for (int i = 0; i < int(DAO_BINS); ++i)

@@ -34,6 +34,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& s, uint
     push.threshold = s.threshold;
     push.blend = s.blend;
     push.nearField = s.nearField;
+    push.lodBand = s.lodBand;
     push.directional = s.directional ? 1u : 0u;
     if (!s.brute) {
         push.chunkFlags = DAO_CHUNK_FIRST | DAO_CHUNK_LAST;
