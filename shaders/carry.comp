@@ -2,8 +2,10 @@
 // Carry pass (coarse receivers): every refined vertex that did not receive takes the weighted sum
 // of its parents' results (ReceiverCarry in engine/include/dao/geometry.h): accessibility summed,
 // bent normal summed and normalised. Reads only receivers and writes only carried vertices, so it
-// works in place.
+// works in place. After pass 1 it also lists the carried vertices where the carry is unreliable.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_ballot : require
 #include "shared.h"
 
 layout(local_size_x = DAO_GROUP_SIZE) in;
@@ -13,6 +15,9 @@ layout(std430, binding = 1) readonly buffer Carried { uint carried[]; };
 layout(std430, binding = 2) readonly buffer Ranges { StencilRange ranges[]; };
 layout(std430, binding = 3) readonly buffer Sources { uint sources[]; };
 layout(std430, binding = 4) readonly buffer Weights { float weights[]; };
+// Carried vertices whose parents' accessibility spans more than push.tolerance: the occlusion pass
+// then computes them directly (DAO_RECEIVERS_REFINED). The host zeroes refineCount each frame.
+layout(std430, binding = 5) buffer RefineList { uint refineCount; uint refineVertices[]; };
 
 layout(push_constant) uniform Push { CarryPush push; };
 
@@ -21,7 +26,22 @@ void main() {
     if (i >= push.carriedCount) return;
     StencilRange r = ranges[i];
     vec4 sum = vec4(0.0);
-    for (uint k = r.begin; k < r.begin + r.count; ++k) sum += weights[k] * results[sources[k]].bentAccessibility;
+    float lo = 2.0, hi = -1.0;
+    for (uint k = r.begin; k < r.begin + r.count; ++k) {
+        vec4 source = results[sources[k]].bentAccessibility;
+        sum += weights[k] * source;
+        lo = min(lo, source.w);
+        hi = max(hi, source.w);
+    }
+    // One atomic per subgroup, lanes in order: the list keeps the order of `carried` (leaf order,
+    // so neighbouring receivers walk together in the occlusion pass) within each subgroup's run.
+    bool refine = push.collect != 0u && hi - lo > push.tolerance;
+    uvec4 ballot = subgroupBallot(refine);
+    uint total = subgroupBallotBitCount(ballot);
+    uint base = 0u;
+    if (subgroupElect() && total > 0u) base = atomicAdd(refineCount, total);
+    base = subgroupBroadcastFirst(base);
+    if (refine) refineVertices[base + subgroupBallotExclusiveBitCount(ballot)] = carried[i];
     float len = length(sum.xyz);
     vec3 bent = len > 0.0 ? sum.xyz / len : results[sources[r.begin]].bentAccessibility.xyz;
     results[carried[i]].bentAccessibility = vec4(bent, sum.w);

@@ -35,6 +35,7 @@ layout(std430, binding = 6) readonly buffer OwnedRanges { AdjacencyRange ownedRa
 layout(std430, binding = 7) readonly buffer OwnedFaces { uint ownedFaces[]; };
 layout(std430, binding = 8) buffer BruteStates { BruteState states[]; };
 layout(std430, binding = 9) readonly buffer ReceiverLeaves { uint receiverLeaves[]; };
+layout(std430, binding = 10) readonly buffer RefineList { uint refineCount; uint refineVertices[]; };
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
@@ -315,11 +316,13 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
 
 void main() {
     uint index = DAO_INVOCATION_INDEX;
-    bool hasReceiver = index < push.receiverCount;
+    bool refined = push.listed == DAO_RECEIVERS_REFINED;
+    bool hasReceiver = index < (refined ? refineCount : push.receiverCount);
+    if (subgroupAll(!hasReceiver)) return;  // (a refine list is dispatched at its largest size)
     // Receiver = the vertex of leaf `leaf` (leaves are the first nodes); coarse receivers are a
     // list of leaves, ascending, so a subgroup still holds neighbours.
-    uint leaf = !hasReceiver ? 0u : push.listed != 0u ? receiverLeaves[index] : index;
-    uint v = hasReceiver ? nodes[leaf].links.w & DAO_VERTEX_MASK : 0u;
+    uint leaf = !hasReceiver || refined ? 0u : push.listed == DAO_RECEIVERS_LISTED ? receiverLeaves[index] : index;
+    uint v = !hasReceiver ? 0u : refined ? refineVertices[index] : nodes[leaf].links.w & DAO_VERTEX_MASK;
     vec3 p = disks[v].positionArea.xyz;
     vec3 n = disks[v].normal.xyz;
     bent = n;

@@ -159,14 +159,21 @@ struct OcclusionPush {
     uint emitterBegin;  // brute force: this dispatch sums emitters [emitterBegin, emitterEnd)
     uint emitterEnd;
     uint chunkFlags;    // brute force: DAO_CHUNK_FIRST starts the sums, DAO_CHUNK_LAST finishes them
-    uint listed;        // 1: invocation i receives at leaf receiverLeaves[i] (coarse receivers); 0: at leaf i
+    uint listed;        // receiver of invocation i: 0 leaf i; 1 leaf receiverLeaves[i] (coarse receivers);
+                        // 2 vertex refineVertices[i] of the carry's refine list (DAO_RECEIVERS_REFINED)
     float lodBand;      // smooth level of detail: lodWeight's band (0: hard switches)
 };
 
 // Carry of the receivers' results to the other refined vertices (ReceiverCarry in geometry.h).
 struct CarryPush {
     uint carriedCount;
+    uint collect;     // 1: list the carried vertices whose parents differ by more than tolerance
+    float tolerance;  // OcclusionSettings::coarseTolerance
 };
+
+#define DAO_RECEIVERS_LEAVES 0u
+#define DAO_RECEIVERS_LISTED 1u
+#define DAO_RECEIVERS_REFINED 2u
 
 // Brute force runs as several dispatches of DAO_BRUTE_CHUNK emitters, carrying each receiver's
 // partial sums in a BruteState, so that no invocation loops more than llvmpipe allows.

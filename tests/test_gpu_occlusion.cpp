@@ -2,6 +2,7 @@
 // the GPU computed for the same frame (so only the hierarchy math is compared). Validation is on.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "dao/renderer.h"
@@ -146,11 +147,26 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     OcclusionSettings coarse = settings;
     coarse.coarseReceivers = true;
     renderer.render(inputs(s, 1.5f, coarse));
-    const std::vector<shader::Occlusion> cpuCoarse = computeOcclusion(cpu, s.refinement, disks, coarse);
+    std::vector<shader::Occlusion> cpuCoarsePass1;
+    const std::vector<shader::Occlusion> cpuCoarse = computeOcclusion(cpu, s.refinement, disks, coarse, &cpuCoarsePass1);
     const std::vector<shader::Occlusion> gpuCoarse = renderer.occlusion();
+    // Some carried vertices are computed directly (their parents differ by more than the
+    // tolerance), not all. Where CPU and GPU decide differently, the parents' spread lies within
+    // their 1e-4 of the tolerance.
+    const std::vector<uint32_t> refined = refineByTolerance(s.refinement.carry, cpuCoarsePass1, coarse.coarseTolerance);
+    EXPECT_GT(refined.size(), 0u);
+    EXPECT_LT(refined.size(), s.refinement.carry.carried.size() / 2);
+    const std::vector<uint32_t> below =
+        refineByTolerance(s.refinement.carry, cpuCoarsePass1, coarse.coarseTolerance - 1e-3f);
+    const std::vector<uint32_t> above =
+        refineByTolerance(s.refinement.carry, cpuCoarsePass1, coarse.coarseTolerance + 1e-3f);
     worst = 0.0f;
-    for (size_t v = 0; v < disks.size(); ++v)
-        worst = std::max(worst, std::abs(cpuCoarse[v].bentAccessibility.w - gpuCoarse[v].bentAccessibility.w));
+    for (size_t v = 0; v < disks.size(); ++v) {
+        const float d = std::abs(cpuCoarse[v].bentAccessibility.w - gpuCoarse[v].bentAccessibility.w);
+        const bool borderline = std::binary_search(below.begin(), below.end(), uint32_t(v)) &&
+                                !std::binary_search(above.begin(), above.end(), uint32_t(v));
+        if (!borderline) worst = std::max(worst, d);
+    }
     EXPECT_LE(worst, 1e-4f);
     occlusionPass(cpu, s.refinement, disks, coarse, 1, &cpuEvaluations);
     EXPECT_EQ(cpuEvaluations.size(), s.refinement.carry.receivers.size());

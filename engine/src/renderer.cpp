@@ -100,6 +100,21 @@ private:
     std::chrono::steady_clock::time_point start_;
 };
 
+// The carry with its carried vertices in leaf order (the result does not depend on the order): the
+// refine list it collects then keeps neighbouring receivers together.
+ReceiverCarry inLeafOrder(const ReceiverCarry& c, const Hierarchy& h) {
+    std::vector<uint32_t> order(c.carried.size());
+    for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::sort(order.begin(), order.end(),
+              [&](uint32_t a, uint32_t b) { return h.leafOfVertex[c.carried[a]] < h.leafOfVertex[c.carried[b]]; });
+    ReceiverCarry sorted = c;
+    for (uint32_t i = 0; i < order.size(); ++i) {
+        sorted.carried[i] = c.carried[order[i]];
+        sorted.ranges[i] = c.ranges[order[i]];
+    }
+    return sorted;
+}
+
 // The leaves of the coarse receivers, ascending: neighbouring invocations stay neighbours.
 std::vector<uint32_t> receiverLeaves(const Hierarchy& h, const std::vector<uint32_t>& receivers) {
     std::vector<uint32_t> leaves;
@@ -143,10 +158,11 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       bruteStates_(gpu::storageBuffer(context, refinedCount_ <= kBruteMaxDisks ? refinedCount_ * sizeof(shader::BruteState) : 16)),
       coarseReceivers_(refinement.carry.receivers),
       receiverLeaves_(makeStorage(context, receiverLeaves(hierarchy, refinement.carry.receivers))),
-      carried_(makeStorage(context, refinement.carry.carried)),
-      carryRanges_(makeStorage(context, refinement.carry.ranges)),
+      carried_(makeStorage(context, inLeafOrder(refinement.carry, hierarchy).carried)),
+      carryRanges_(makeStorage(context, inLeafOrder(refinement.carry, hierarchy).ranges)),
       carrySources_(makeStorage(context, refinement.carry.sources)),
       carryWeights_(makeStorage(context, refinement.carry.weights)),
+      refineList_(gpu::storageBuffer(context, (1 + refinement.carry.carried.size()) * sizeof(uint32_t))),
       colors_(makeStorage(context, refinement.colors)),
       triangles_(makeStorage(context, refinement.triangles)),
       clusters_(makeStorage(context, clusterTable(hierarchy))),
@@ -162,9 +178,10 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
     refit_ = std::make_unique<RefitPass>(context, disks_, pass1_, nodes_, hierarchy.levels);
     occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, faces_,
                                                  ownedRanges_, ownedFaces_, bruteStates_, receiverLeaves_,
-                                                 static_cast<uint32_t>(coarseReceivers_.size()), hierarchy);
+                                                 static_cast<uint32_t>(coarseReceivers_.size()), refineList_,
+                                                 static_cast<uint32_t>(refinement.carry.carried.size()), hierarchy);
     carry_ = std::make_unique<CarryPass>(context, pass1_, final_, carried_, carryRanges_, carrySources_, carryWeights_,
-                                         static_cast<uint32_t>(refinement.carry.carried.size()));
+                                         refineList_, static_cast<uint32_t>(refinement.carry.carried.size()));
     shade_ = std::make_unique<ShadePass>(context, refined_, disks_, colors_, final_, clusters_, triangles_, indexCount_);
 } catch (const DeviceLimitError& e) {
     // The members built so far are already destroyed; say what was too large and what helps.
@@ -199,16 +216,24 @@ void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
     recorder.end();
 
-    // Coarse receivers: the carry to the other vertices belongs to each pass's result.
+    // Coarse receivers: each pass's result is carried to the other vertices, and the vertices where
+    // the carry is unreliable (listed by pass 1's carry) are computed directly.
     const bool carry = in.occlusion.coarseReceivers;
     const bool onePass = in.occlusion.passes == 1;
+    const VkPipelineStageFlags2 kComputeOrVertex = kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT;
     cmd = recorder.begin("occlusion1");
-    occlusion_->record(cmd, in.occlusion, 1);
-    gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
     if (carry) {
-        carry_->record(cmd, false);
+        vkCmdFillBuffer(cmd, refineList_.handle(), 0, sizeof(uint32_t), 0);  // the refine list's count
+        gpu::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, kCompute, kRead | kWrite);
+    }
+    occlusion_->record(cmd, in.occlusion, 1);
+    gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
+    if (carry) {
+        carry_->record(cmd, false, true, in.occlusion.coarseTolerance);
         if (onePass) carry_->record(cmd, true);  // one pass: its result is also the final one
-        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
+        occlusion_->record(cmd, in.occlusion, 1, true);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
     }
     recorder.end();
 
@@ -218,10 +243,12 @@ void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
         refit_->record(cmd, 1);
         gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
         occlusion_->record(cmd, in.occlusion, 2);
-        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
         if (carry) {
             carry_->record(cmd, true);
-            gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead);
+            gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
+            occlusion_->record(cmd, in.occlusion, 2, true);
+            gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
         }
         recorder.end();
     }

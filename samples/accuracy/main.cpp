@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     std::vector<float> nears = {0.0f, 16.0f};
     std::vector<int> directionals = {0, 1};
     float lodBand = OcclusionSettings{}.lodBand;
-    std::string receivers = "fine";
+    std::string receivers = "auto";
     CLI::App app{"dao-accuracy: MAE of disk-based accessibility against a ray-traced reference over a grid of settings"};
     app.add_option("--models-dir", modelsDir, "folder with the shared models (each in its own subfolder)")->capture_default_str();
     app.add_option("--models", models, "shared models to include (missing ones are skipped)")->capture_default_str();
@@ -57,7 +57,7 @@ int main(int argc, char** argv) {
     app.add_option("--near-fields", nears, "near-field factors to try (0 = disks only)")->capture_default_str();
     app.add_option("--directional", directionals, "directional bins off (0) and/or on (1)")->capture_default_str();
     app.add_option("--lod-band", lodBand, "smooth level of detail band, for every row (0 = hard switches)")->capture_default_str();
-    app.add_option("--receivers", receivers, "fine | coarse, for every row")->capture_default_str();
+    app.add_option("--receivers", receivers, "auto | fine | coarse, for every row")->capture_default_str();
     app.add_option("--markdown", markdown, "write the table as Markdown");
     app.add_option("--json", json, "write the results as JSON");
     if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
@@ -121,7 +121,7 @@ int main(int argc, char** argv) {
                         s.nearField = nearField;
                         s.directional = directional != 0;
                         s.lodBand = lodBand;
-                        s.coarseReceivers = parseCoarseReceivers(receivers);
+                        s.coarseReceivers = parseCoarseReceivers(receivers, subdiv);
                         std::vector<shader::Occlusion> p1;
                         const std::vector<shader::Occlusion> p2 = computeOcclusion(h, r, disks, s, &p1);
                         for (float b : blends) {

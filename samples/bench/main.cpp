@@ -25,7 +25,7 @@ namespace {
 const char* const kPasses[] = {"skin", "refine", "disks", "refit", "occlusion1", "occlusion2", "shade"};
 
 struct Options {
-    std::string model, scene, device, json, plot, timing = "auto", kernel = "formfactor", facing = "auto", receivers = "fine";
+    std::string model, scene, device, json, plot, timing = "auto", kernel = "formfactor", facing = "auto", receivers = "auto";
     int subdiv = 2, frames = 10, warmup = 3, passes = 1, popping = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand;
@@ -72,7 +72,7 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     in.occlusion.facing = parseFacing(o.facing);
     in.occlusion.threshold = o.threshold;
     in.occlusion.nearField = o.nearField;
-    in.occlusion.coarseReceivers = parseCoarseReceivers(o.receivers);
+    in.occlusion.coarseReceivers = parseCoarseReceivers(o.receivers, subdiv);
     in.occlusion.lodBand = o.lodBand;
     in.occlusion.directional = o.bins;
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
@@ -105,6 +105,7 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     r["device"] = context.deviceName();
     r["model"] = name;
     r["subdiv"] = subdiv;
+    r["receivers"] = in.occlusion.coarseReceivers ? "coarse" : "fine";
     r["brute"] = brute;
     r["disks"] = hierarchy.leafCount();
     r["nodes"] = hierarchy.nodes.size();
@@ -250,7 +251,7 @@ int run(const Options& o) {
         settings.facing = parseFacing(o.facing);
         settings.threshold = o.threshold;
         settings.nearField = o.nearField;
-        settings.coarseReceivers = parseCoarseReceivers(o.receivers);
+        settings.coarseReceivers = parseCoarseReceivers(o.receivers, o.subdiv);
         settings.lodBand = o.lodBand;
         settings.directional = o.bins;
         const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
@@ -303,7 +304,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--bins", o.bins, "1: clamp shadow per direction bin, 0: plain sum")->capture_default_str();
     app.add_option("--lod-band", o.lodBand, "smooth level of detail band (0 = hard switches)")->capture_default_str();
-    app.add_option("--receivers", o.receivers, "fine | coarse (the vertices of subdiv level - 1 receive)")
+    app.add_option("--receivers", o.receivers, "auto | fine | coarse (the vertices of subdiv level - 1 receive)")
         ->capture_default_str();
     app.add_flag("--brute", o.brute, "also time the O(n^2) brute force in the same run");
     app.add_flag("--versus-rays", o.versusRays,

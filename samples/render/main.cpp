@@ -29,7 +29,7 @@ namespace {
 
 struct Options {
     std::string model, scene, anim, out, ply, json, device, size = "640x480", mode = "shaded";
-    std::string kernel = "formfactor", facing = "auto", receivers = "fine";
+    std::string kernel = "formfactor", facing = "auto", receivers = "auto";
     float time = -1.0f, fps = 24.0f;
     int frames = 0, subdiv = 1;
     OcclusionSettings occlusion;
@@ -87,7 +87,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     const uint32_t mode = modeOf(o.mode);
     o.occlusion.kernel = parseKernel(o.kernel);
     o.occlusion.facing = parseFacing(o.facing);
-    o.occlusion.coarseReceivers = parseCoarseReceivers(o.receivers);
+    o.occlusion.coarseReceivers = parseCoarseReceivers(o.receivers, o.subdiv);
     if (o.frames < 0) throw InputError("--frames must be >= 0");
     if (o.frames > 0 && !(o.fps >= 1e-3f && o.fps <= 1e4f)) throw InputError("--fps must be in [0.001, 10000]");
     if (o.frames > 100000) throw InputError("--frames must be at most 100000");
@@ -238,7 +238,8 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
-                           {"receivers", o.receivers}, {"lod_band", o.occlusion.lodBand}};
+                           {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
+                           {"coarse_tolerance", o.occlusion.coarseTolerance}, {"lod_band", o.occlusion.lodBand}};
     report["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     report["faces"] = refinement.faces.size();
     report["triangles"] = refinement.triangles.size() / 3;
@@ -292,8 +293,12 @@ int main(int argc, char** argv) {
                    "limit (0 = hard switches)")
         ->capture_default_str();
     app.add_option("--receivers", o.receivers,
-                   "fine: every refined vertex receives; coarse: the vertices of subdiv level - 1 receive and the "
-                   "others take their subdivision-weighted results (about 4x less work)")
+                   "fine: every refined vertex receives; coarse: the vertices of subdiv level - 1 receive, the others "
+                   "take their subdivision-weighted results or, where those differ, receive too; auto: coarse from "
+                   "subdiv 2")
+        ->capture_default_str();
+    app.add_option("--coarse-tolerance", o.occlusion.coarseTolerance,
+                   "coarse receivers: a vertex whose parents' accessibility spans more than this receives itself")
         ->capture_default_str();
     app.add_option("--bins", o.occlusion.directional,
                    "1: clamp shadow per direction bin (fixes layered occluders), 0: plain sum")

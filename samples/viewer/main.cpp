@@ -169,6 +169,8 @@ int run(const Options& o) {
     const char* modeNames[] = {"shaded", "normals", "ao", "bent", "clusters"};
     const char* kernelNames[] = {"formfactor", "bunnell"};
     const char* facingNames[] = {"front", "back", "both", "auto"};
+    const char* receiverNames[] = {"auto", "fine", "coarse"};
+    int receivers = 0;
     bool playing = true;
     float time = l.animation >= 0 ? l.drawn.animations[l.animation].start : 0.0f, speed = 1.0f;
     std::deque<float> history;
@@ -265,6 +267,7 @@ int run(const Options& o) {
         in.occlusion = occlusion;
         in.occlusion.kernel = Kernel(kernel);
         in.occlusion.facing = Facing(facing);
+        in.occlusion.coarseReceivers = parseCoarseReceivers(receiverNames[receivers], subdiv);
         in.clusterLevel = uint32_t(clusterLevel);
         l.renderer->render(in, timing);
         double frameMs = 0.0;
@@ -309,6 +312,8 @@ int run(const Options& o) {
         ImGui::SliderFloat("tau", &occlusion.threshold, 1.0f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
         ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
         ImGui::Checkbox("direction bins", &occlusion.directional);
+        ImGui::SliderFloat("LOD band", &occlusion.lodBand, 0.0f, 0.5f);
+        ImGui::Combo("receivers", &receivers, receiverNames, 3);
         ImGui::Checkbox("brute force", &occlusion.brute);
         ImGui::Separator();
         ImGui::Text("%s timing", timing == Timing::Isolated ? "isolated (CPU device)" : "GPU timestamps");

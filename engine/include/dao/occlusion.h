@@ -72,11 +72,17 @@ struct OcclusionSettings {
     /// level L - 1 receive; the other vertices take the subdivision-weighted sum of their
     /// parents' results. Emitters stay the fine disks and faces. No effect at subdiv 0.
     bool coarseReceivers = false;
+    /// With coarseReceivers: a carried vertex whose parents' pass-1 accessibility spans more than
+    /// this (a contact, a crease) is computed directly instead (refineByTolerance in geometry.h).
+    /// 1 = carry everything.
+    float coarseTolerance = 0.1f;
 };
 
 Kernel parseKernel(const std::string& name);  ///< "formfactor" | "bunnell"; InputError otherwise
 Facing parseFacing(const std::string& name);  ///< "auto" | "back" | "front" | "both"; InputError otherwise
-bool parseCoarseReceivers(const std::string& name);  ///< "--receivers": "coarse" true, "fine" false; InputError otherwise
+/// "--receivers" at subdivision `level`: "coarse" true, "fine" false, "auto" coarse from level 2 on
+/// (where the measured error allows it: docs/ACCURACY.md); InputError otherwise.
+bool parseCoarseReceivers(const std::string& name, int level);
 
 /// Disks of a refined surface on the CPU (same gather as shaders/disks.comp).
 std::vector<shader::Disk> computeDisks(const Refinement& refinement, const std::vector<glm::vec3>& positions);

@@ -74,14 +74,17 @@ public:
     OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes, const gpu::Buffer& pass1,
                   const gpu::Buffer& final, const gpu::Buffer& evaluations, const gpu::Buffer& faces,
                   const gpu::Buffer& ownedRanges, const gpu::Buffer& ownedFaces, const gpu::Buffer& bruteStates,
-                  const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount, const Hierarchy& hierarchy);
+                  const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount, const gpu::Buffer& refineList,
+                  uint32_t carriedCount, const Hierarchy& hierarchy);
     /// Brute force is recorded as ceil(leaves / DAO_BRUTE_CHUNK) dispatches with barriers between.
-    void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass);
+    /// refined: the receivers are the carry's refine list (coarse receivers), dispatched at its
+    /// largest size.
+    void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined = false);
 
 private:
     gpu::ComputePipeline pipeline_;
     VkDescriptorSet set_;
-    uint32_t receivers_, coarseReceivers_, root_, leaves_;
+    uint32_t receivers_, coarseReceivers_, carried_, root_, leaves_;
 };
 
 /// Carry (compute, coarse receivers): the receivers' results to every other refined vertex
@@ -90,8 +93,10 @@ class CarryPass {
 public:
     CarryPass(gpu::Context& context, const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& carried,
               const gpu::Buffer& ranges, const gpu::Buffer& sources, const gpu::Buffer& weights,
-              uint32_t carriedCount);
-    void record(VkCommandBuffer cmd, bool final);
+              const gpu::Buffer& refineList, uint32_t carriedCount);
+    /// collect: also append the vertices to refine (parents differing by more than tolerance) to
+    /// the refine list, whose count the caller has zeroed.
+    void record(VkCommandBuffer cmd, bool final, bool collect = false, float tolerance = 1.0f);
 
 private:
     gpu::ComputePipeline pipeline_;

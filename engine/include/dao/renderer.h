@@ -82,7 +82,7 @@ private:
     gpu::Buffer nodes_, pass1_, final_, evaluations_, bruteStates_;
     std::vector<uint32_t> coarseReceivers_;  ///< Refinement::carry.receivers
     bool lastCoarse_ = false;                ///< the last frame used coarseReceivers
-    gpu::Buffer receiverLeaves_, carried_, carryRanges_, carrySources_, carryWeights_;
+    gpu::Buffer receiverLeaves_, carried_, carryRanges_, carrySources_, carryWeights_, refineList_;
     gpu::Buffer colors_, triangles_, clusters_;
     OffscreenTarget target_;
     gpu::Timestamps timestamps_;

@@ -90,10 +90,11 @@ Facing parseFacing(const std::string& name) {
     throw InputError("--facing " + name + ": expected auto, back, front or both");
 }
 
-bool parseCoarseReceivers(const std::string& name) {
+bool parseCoarseReceivers(const std::string& name, int level) {
     if (name == "coarse") return true;
     if (name == "fine") return false;
-    throw InputError("--receivers " + name + ": expected fine or coarse");
+    if (name == "auto") return level >= 2;
+    throw InputError("--receivers " + name + ": expected auto, fine or coarse");
 }
 
 std::vector<shader::Disk> computeDisks(const Refinement& r, const std::vector<glm::vec3>& positions) {
@@ -177,11 +178,14 @@ std::vector<uint32_t> receiversOf(const Refinement& r, const OcclusionSettings& 
     return receiverList(r, s, r.vertexCount());
 }
 
-std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinement& r,
-                                             const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
-                                             int pass, std::vector<uint32_t>* evaluations) {
+namespace {
+
+// One pass for the given receivers; the other results stay zero.
+std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinement& r,
+                                               const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
+                                               int pass, const std::vector<uint32_t>& receivers,
+                                               std::vector<uint32_t>* evaluations) {
     std::vector<shader::Occlusion> out(disks.size(), shader::Occlusion{glm::vec4(0.0f)});
-    const std::vector<uint32_t> receivers = receiverList(r, s, disks.size());
     if (evaluations) evaluations->assign(receivers.size(), 0);
     const uint32_t kernel = static_cast<uint32_t>(s.kernel), facing = static_cast<uint32_t>(s.facing);
     for (size_t ri = 0; ri < receivers.size(); ++ri) {
@@ -294,12 +298,39 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinemen
     return out;
 }
 
+// Coarse receivers: carry `result` to every vertex, then compute the refined vertices directly
+// (their pass-2 value blended with their own pass 1, as at every receiver).
+void carryAndRefine(const Hierarchy& h, const Refinement& r, const std::vector<shader::Disk>& disks,
+                    const OcclusionSettings& s, int pass, const std::vector<uint32_t>& refined,
+                    const std::vector<shader::Occlusion>& pass1, std::vector<shader::Occlusion>& result) {
+    carryToRefined(r.carry, result);
+    const std::vector<shader::Occlusion> direct = occlusionPassAt(h, r, disks, s, pass, refined, nullptr);
+    for (uint32_t v : refined) {
+        result[v] = direct[v];
+        if (pass == 2)
+            result[v].bentAccessibility.w = blendAccessibility(pass1[v].bentAccessibility.w, direct[v].bentAccessibility.w, s);
+    }
+}
+
+}  // namespace
+
+std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinement& r,
+                                             const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
+                                             int pass, std::vector<uint32_t>* evaluations) {
+    return occlusionPassAt(h, r, disks, s, pass, receiverList(r, s, disks.size()), evaluations);
+}
+
 std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& r,
                                                 const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
                                                 std::vector<shader::Occlusion>* pass1Out) {
     refitGeometry(h, disks);
     std::vector<shader::Occlusion> pass1 = occlusionPass(h, r, disks, s, 1);
-    if (s.coarseReceivers) carryToRefined(r.carry, pass1);
+    std::vector<uint32_t> refined;
+    if (s.coarseReceivers) {
+        refined = refineByTolerance(r.carry, pass1, s.coarseTolerance);  // (reads the receivers only)
+        const std::vector<shader::Occlusion> none;
+        carryAndRefine(h, r, disks, s, 1, refined, none, pass1);
+    }
     std::vector<shader::Occlusion> result = pass1;
     if (s.passes == 2) {
         refitAccessibility(h, pass1);
@@ -307,7 +338,7 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& 
         for (uint32_t v : receiverList(r, s, disks.size()))
             result[v].bentAccessibility.w =
                 blendAccessibility(pass1[v].bentAccessibility.w, result[v].bentAccessibility.w, s);
-        if (s.coarseReceivers) carryToRefined(r.carry, result);
+        if (s.coarseReceivers) carryAndRefine(h, r, disks, s, 2, refined, pass1, result);
     }
     if (pass1Out) *pass1Out = std::move(pass1);
     return result;

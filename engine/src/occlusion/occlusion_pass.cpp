@@ -11,19 +11,21 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
                              const gpu::Buffer& faces, const gpu::Buffer& ownedRanges,
                              const gpu::Buffer& ownedFaces, const gpu::Buffer& bruteStates,
                              const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount,
-                             const Hierarchy& hierarchy)
-    : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), 10, sizeof(shader::OcclusionPush)),
+                             const gpu::Buffer& refineList, uint32_t carriedCount, const Hierarchy& hierarchy)
+    : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), 11, sizeof(shader::OcclusionPush)),
       set_(pipeline_.makeSet({&disks, &nodes, &pass1, &final, &evaluations, &faces, &ownedRanges, &ownedFaces,
-                              &bruteStates, &receiverLeaves})),
+                              &bruteStates, &receiverLeaves, &refineList})),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
       coarseReceivers_(coarseReceiverCount),
+      carried_(carriedCount),
       root_(hierarchy.root),
       leaves_(hierarchy.leafCount()) {}
 
-void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& s, uint32_t pass) {
+void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& s, uint32_t pass, bool refined) {
     shader::OcclusionPush push{};
-    push.listed = s.coarseReceivers ? 1u : 0u;
-    push.receiverCount = s.coarseReceivers ? coarseReceivers_ : receivers_;
+    push.listed = refined ? DAO_RECEIVERS_REFINED : s.coarseReceivers ? DAO_RECEIVERS_LISTED : DAO_RECEIVERS_LEAVES;
+    push.receiverCount = refined ? carried_ : s.coarseReceivers ? coarseReceivers_ : receivers_;
+    if (push.receiverCount == 0) return;
     push.root = root_;
     push.leafCount = leaves_;
     push.kernel = static_cast<uint32_t>(s.kernel);

@@ -308,6 +308,21 @@ void carryToRefined(const ReceiverCarry& c, std::vector<shader::Occlusion>& occl
     }
 }
 
+std::vector<uint32_t> refineByTolerance(const ReceiverCarry& c, const std::vector<shader::Occlusion>& occlusion,
+                                        float tolerance) {
+    std::vector<uint32_t> refined;
+    for (size_t i = 0; i < c.carried.size(); ++i) {
+        float lo = 2.0f, hi = -1.0f;
+        const shader::StencilRange range = c.ranges[i];
+        for (uint32_t k = range.begin; k < range.begin + range.count; ++k) {
+            lo = std::min(lo, occlusion[c.sources[k]].bentAccessibility.w);
+            hi = std::max(hi, occlusion[c.sources[k]].bentAccessibility.w);
+        }
+        if (hi - lo > tolerance) refined.push_back(c.carried[i]);
+    }
+    return refined;
+}
+
 namespace {
 
 struct Point {
