@@ -15,9 +15,10 @@ layout(std430, binding = 1) readonly buffer Carried { uint carried[]; };
 layout(std430, binding = 2) readonly buffer Ranges { StencilRange ranges[]; };
 layout(std430, binding = 3) readonly buffer Sources { uint sources[]; };
 layout(std430, binding = 4) readonly buffer Weights { float weights[]; };
-// Carried vertices whose parents' accessibility spans more than push.tolerance: the occlusion pass
-// then computes them directly (DAO_RECEIVERS_REFINED). The host zeroes refineCount each frame.
-layout(std430, binding = 5) buffer RefineList { uint refineCount; uint refineVertices[]; };
+// Carried vertices whose parents' accessibility spans about push.tolerance or more, with their
+// refineWeight: the occlusion pass then computes them directly and mixes (DAO_RECEIVERS_REFINED).
+// The host zeroes refineCount each frame.
+layout(std430, binding = 5) buffer RefineList { uint refineCount; uint refineWords[]; };
 
 layout(push_constant) uniform Push { CarryPush push; };
 
@@ -35,13 +36,18 @@ void main() {
     }
     // One atomic per subgroup, lanes in order: the list keeps the order of `carried` (leaf order,
     // so neighbouring receivers walk together in the occlusion pass) within each subgroup's run.
-    bool refine = push.collect != 0u && hi - lo > push.tolerance;
+    float weight = refineWeight(hi - lo, push.tolerance);
+    bool refine = push.collect != 0u && weight > 0.0;
     uvec4 ballot = subgroupBallot(refine);
     uint total = subgroupBallotBitCount(ballot);
     uint base = 0u;
     if (subgroupElect() && total > 0u) base = atomicAdd(refineCount, total);
     base = subgroupBroadcastFirst(base);
-    if (refine) refineVertices[base + subgroupBallotExclusiveBitCount(ballot)] = carried[i];
+    if (refine) {
+        uint slot = base + subgroupBallotExclusiveBitCount(ballot);
+        refineWords[2u * slot] = carried[i];
+        refineWords[2u * slot + 1u] = floatBitsToUint(weight);
+    }
     float len = length(sum.xyz);
     vec3 bent = len > 0.0 ? sum.xyz / len : results[sources[r.begin]].bentAccessibility.xyz;
     results[carried[i]].bentAccessibility = vec4(bent, sum.w);

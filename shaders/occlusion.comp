@@ -28,14 +28,14 @@ layout(local_size_x = DAO_GROUP_SIZE) in;
 layout(std430, binding = 0) readonly buffer Disks { Disk disks[]; };
 layout(std430, binding = 1) readonly buffer Nodes { DiskNode nodes[]; };
 layout(std430, binding = 2) buffer Pass1 { Occlusion pass1[]; };
-layout(std430, binding = 3) writeonly buffer Final { Occlusion final[]; };
+layout(std430, binding = 3) buffer Final { Occlusion final[]; };
 layout(std430, binding = 4) writeonly buffer Evaluations { uint evaluations[]; };
 layout(std430, binding = 5) readonly buffer Faces { uvec4 faces[]; };
 layout(std430, binding = 6) readonly buffer OwnedRanges { AdjacencyRange ownedRanges[]; };
 layout(std430, binding = 7) readonly buffer OwnedFaces { uint ownedFaces[]; };
 layout(std430, binding = 8) buffer BruteStates { BruteState states[]; };
 layout(std430, binding = 9) readonly buffer ReceiverLeaves { uint receiverLeaves[]; };
-layout(std430, binding = 10) readonly buffer RefineList { uint refineCount; uint refineVertices[]; };
+layout(std430, binding = 10) readonly buffer RefineList { uint refineCount; uint refineWords[]; };
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
@@ -322,7 +322,7 @@ void main() {
     // Receiver = the vertex of leaf `leaf` (leaves are the first nodes); coarse receivers are a
     // list of leaves, ascending, so a subgroup still holds neighbours.
     uint leaf = !hasReceiver || refined ? 0u : push.listed == DAO_RECEIVERS_LISTED ? receiverLeaves[index] : index;
-    uint v = !hasReceiver ? 0u : refined ? refineVertices[index] : nodes[leaf].links.w & DAO_VERTEX_MASK;
+    uint v = !hasReceiver ? 0u : refined ? refineWords[2u * index] : nodes[leaf].links.w & DAO_VERTEX_MASK;
     vec3 p = disks[v].positionArea.xyz;
     vec3 n = disks[v].normal.xyz;
     bent = n;
@@ -365,11 +365,15 @@ void main() {
     float len = length(bent);
     Occlusion o;
     o.bentAccessibility = vec4(len > 0.0 ? bent / len : n, 1.0 - clamp(shadow, 0.0, 1.0));
+    // A refined vertex mixes its own result into the carried one (refineWeight).
+    float refineMix = refined ? uintBitsToFloat(refineWords[2u * index + 1u]) : 1.0;
     if (push.pass == 1u) {
+        if (refined) o.bentAccessibility = mixRefined(pass1[v].bentAccessibility, o.bentAccessibility, refineMix);
         pass1[v] = o;
         if (push.passes == 1u) final[v] = o;
     } else {
         o.bentAccessibility.w = push.blend * o.bentAccessibility.w + (1.0 - push.blend) * pass1[v].bentAccessibility.w;
+        if (refined) o.bentAccessibility = mixRefined(final[v].bentAccessibility, o.bentAccessibility, refineMix);
         final[v] = o;
     }
     evaluations[v] = count | (complete ? 0u : DAO_WALK_CUT_SHORT);

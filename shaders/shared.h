@@ -363,9 +363,22 @@ DAO_FN uint emitterFacing(uint facing, uint linksW) {
 // limit = K * A) as a function of d^2. 0 below limit * (1 - band), 1 above limit * (1 + band), a
 // smoothstep between; band 0 is the hard switch (1 when d^2 > limit).
 DAO_FN float lodWeight(float d2, float limit, float band) {
-    if (band <= 0.0f || limit <= 0.0f) return d2 > limit ? 1.0f : 0.0f;
+    if (band <= 0.0f || limit <= 0.0f || limit > 1e37f) return d2 > limit ? 1.0f : 0.0f;
     float t = clamp((d2 - limit * (1.0f - band)) / (2.0f * band * limit), 0.0f, 1.0f);
     return t * t * (3.0f - 2.0f * t);
+}
+
+// Coarse receivers: how much of a carried vertex's own result replaces the carried one, from
+// the spread of its parents' accessibility (0 up to 0.75 * tolerance, 1 from 1.25 * tolerance), so
+// that a vertex moves smoothly between the two as the pose changes. The refine list holds the
+// vertices with a weight > 0, two words each: vertex, weight (float bits).
+DAO_FN float refineWeight(float spread, float tolerance) { return lodWeight(spread, tolerance, 0.25f); }
+
+// carried + w * (direct - carried), bent normal renormalised.
+DAO_FN vec4 mixRefined(vec4 carried, vec4 direct, float w) {
+    vec4 m = carried + w * (direct - carried);
+    float len = length(vec3(m.x, m.y, m.z));
+    return len > 0.0f ? vec4(vec3(m.x, m.y, m.z) / len, m.w) : vec4(direct.x, direct.y, direct.z, m.w);
 }
 
 // Nested partial blends a walk remembers (the subtree weight to restore at each blended cluster's

@@ -150,23 +150,17 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     std::vector<shader::Occlusion> cpuCoarsePass1;
     const std::vector<shader::Occlusion> cpuCoarse = computeOcclusion(cpu, s.refinement, disks, coarse, &cpuCoarsePass1);
     const std::vector<shader::Occlusion> gpuCoarse = renderer.occlusion();
-    // Some carried vertices are computed directly (their parents differ by more than the
-    // tolerance), not all. Where CPU and GPU decide differently, the parents' spread lies within
-    // their 1e-4 of the tolerance.
-    const std::vector<uint32_t> refined = refineByTolerance(s.refinement.carry, cpuCoarsePass1, coarse.coarseTolerance);
+    // Some carried vertices are computed directly (their parents differ by about the tolerance or
+    // more), not all; the weight of their own result varies smoothly with that spread, so CPU and
+    // GPU agree there too.
+    const std::vector<RefinedVertex> refined = refineByTolerance(s.refinement.carry, cpuCoarsePass1, coarse.coarseTolerance);
     EXPECT_GT(refined.size(), 0u);
     EXPECT_LT(refined.size(), s.refinement.carry.carried.size() / 2);
-    const std::vector<uint32_t> below =
-        refineByTolerance(s.refinement.carry, cpuCoarsePass1, coarse.coarseTolerance - 1e-3f);
-    const std::vector<uint32_t> above =
-        refineByTolerance(s.refinement.carry, cpuCoarsePass1, coarse.coarseTolerance + 1e-3f);
+    EXPECT_TRUE(std::any_of(refined.begin(), refined.end(), [](const RefinedVertex& r) { return r.weight < 1.0f; }));
+    EXPECT_TRUE(std::any_of(refined.begin(), refined.end(), [](const RefinedVertex& r) { return r.weight == 1.0f; }));
     worst = 0.0f;
-    for (size_t v = 0; v < disks.size(); ++v) {
-        const float d = std::abs(cpuCoarse[v].bentAccessibility.w - gpuCoarse[v].bentAccessibility.w);
-        const bool borderline = std::binary_search(below.begin(), below.end(), uint32_t(v)) &&
-                                !std::binary_search(above.begin(), above.end(), uint32_t(v));
-        if (!borderline) worst = std::max(worst, d);
-    }
+    for (size_t v = 0; v < disks.size(); ++v)
+        worst = std::max(worst, std::abs(cpuCoarse[v].bentAccessibility.w - gpuCoarse[v].bentAccessibility.w));
     EXPECT_LE(worst, 1e-4f);
     occlusionPass(cpu, s.refinement, disks, coarse, 1, &cpuEvaluations);
     EXPECT_EQ(cpuEvaluations.size(), s.refinement.carry.receivers.size());

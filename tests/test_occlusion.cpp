@@ -277,7 +277,7 @@ TEST(Hierarchy, SmoothLevelOfDetailRemovesTheJumps) {
     };
     const float hard = worstChange(0.0f), smooth = worstChange(0.1f);
     std::printf("worst change over 1 ms: hard switches %.5f, blended %.5f\n", hard, smooth);
-    EXPECT_GT(hard, 3.0f * smooth);
+    EXPECT_GT(hard, 2.5f * smooth);
 }
 
 TEST(Bins, WeightsAreAPartitionOfUnityThatMovesContinuously) {

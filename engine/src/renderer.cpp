@@ -162,7 +162,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       carryRanges_(makeStorage(context, inLeafOrder(refinement.carry, hierarchy).ranges)),
       carrySources_(makeStorage(context, refinement.carry.sources)),
       carryWeights_(makeStorage(context, refinement.carry.weights)),
-      refineList_(gpu::storageBuffer(context, (1 + refinement.carry.carried.size()) * sizeof(uint32_t))),
+      refineList_(gpu::storageBuffer(context, (1 + 2 * refinement.carry.carried.size()) * sizeof(uint32_t))),
       colors_(makeStorage(context, refinement.colors)),
       triangles_(makeStorage(context, refinement.triangles)),
       clusters_(makeStorage(context, clusterTable(hierarchy))),
@@ -298,22 +298,26 @@ std::vector<shader::Disk> Renderer::disks() { return download<shader::Disk>(disk
 std::vector<shader::DiskNode> Renderer::nodes() { return download<shader::DiskNode>(nodes_, nodes_.size() / sizeof(shader::DiskNode)); }
 std::vector<shader::Occlusion> Renderer::pass1() { return download<shader::Occlusion>(pass1_, refinedCount_); }
 std::vector<shader::Occlusion> Renderer::occlusion() { return download<shader::Occlusion>(final_, refinedCount_); }
-std::vector<uint32_t> Renderer::receiverCounts() {
+std::vector<uint32_t> Renderer::receiverCounts(bool withRefined) {
     std::vector<uint32_t> v = download<uint32_t>(evaluations_, refinedCount_);
     if (!lastCoarse_) return v;
     std::vector<uint32_t> coarse;
     for (uint32_t r : coarseReceivers_) coarse.push_back(v[r]);
+    if (withRefined) {  // the carried vertices the last frame computed directly
+        const std::vector<uint32_t> list = download<uint32_t>(refineList_, refineList_.size() / sizeof(uint32_t));
+        for (uint32_t i = 0; i < list[0] && 2 * i + 1 < list.size(); ++i) coarse.push_back(v[list[1 + 2 * i]]);
+    }
     return coarse;
 }
 
 std::vector<uint32_t> Renderer::evaluations() {
-    std::vector<uint32_t> v = receiverCounts();
+    std::vector<uint32_t> v = receiverCounts(false);
     for (uint32_t& e : v) e &= ~DAO_WALK_CUT_SHORT;
     return v;
 }
 
 void Renderer::checkWalksComplete() {
-    const std::vector<uint32_t> v = receiverCounts();
+    const std::vector<uint32_t> v = receiverCounts(true);
     const size_t cut = size_t(std::count_if(v.begin(), v.end(), [](uint32_t e) { return (e & DAO_WALK_CUT_SHORT) != 0; }));
     if (cut > 0)
         throw DeviceError(context_.deviceName() + " ended the occlusion walk of " + std::to_string(cut) + " of " +

@@ -115,10 +115,17 @@ std::vector<glm::vec3> applyStencils(const Refinement& refinement, const std::ve
 /// accessibility is the weighted sum, the bent normal the normalised weighted sum.
 void carryToRefined(const ReceiverCarry& carry, std::vector<shader::Occlusion>& occlusion);
 
-/// The carried vertices (ascending) whose parents' accessibility spans more than `tolerance`:
-/// there the carry is unreliable and the vertex receives itself (same test as shaders/carry.comp).
-std::vector<uint32_t> refineByTolerance(const ReceiverCarry& carry, const std::vector<shader::Occlusion>& occlusion,
-                                        float tolerance);
+/// A carried vertex that also receives, and how much of its own result replaces the carried one.
+struct RefinedVertex {
+    uint32_t vertex = 0;
+    float weight = 0.0f;  ///< refineWeight in shared.h: 0 < weight <= 1
+};
+
+/// The carried vertices (ascending) whose parents' accessibility spans about `tolerance` or more
+/// (refineWeight > 0): there the carry is unreliable and the vertex receives itself (same test as
+/// shaders/carry.comp).
+std::vector<RefinedVertex> refineByTolerance(const ReceiverCarry& carry, const std::vector<shader::Occlusion>& occlusion,
+                                             float tolerance);
 
 /// Independent CPU refinement of posed cage positions with Far::PrimvarRefiner (no stencil
 /// tables): the reference the GPU stencil pass is tested against. Same vertex order as

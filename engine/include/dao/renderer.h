@@ -71,7 +71,9 @@ public:
 
 private:
     void recordFrame(PassRecorder& recorder, const FrameInputs& inputs);
-    std::vector<uint32_t> receiverCounts();  ///< the last frame's receivers' evaluation words
+    /// The last frame's receivers' evaluation words (with coarse receivers: and, withRefined, those
+    /// of the carried vertices it computed directly).
+    std::vector<uint32_t> receiverCounts(bool withRefined);
     std::vector<gpu::Timestamps::Scope> passTimes_;
 
     gpu::Context& context_;

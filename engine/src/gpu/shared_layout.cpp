@@ -10,6 +10,7 @@ static_assert(sizeof(StencilRange) == 8 && offsetof(StencilRange, count) == 4);
 static_assert(sizeof(AdjacencyRange) == 8 && offsetof(AdjacencyRange, count) == 4);
 static_assert(sizeof(BruteState) == 160 && offsetof(BruteState, farBins) == 32 && offsetof(BruteState, nearBins) == 96);
 static_assert(DAO_BINS == 16, "BruteState holds 16 bins");
+static_assert(DAO_BLEND_DEPTH == 4, "shaders/occlusion.comp names 4 blend slots");
 static_assert(sizeof(Disk) == 32 && offsetof(Disk, normal) == 16);
 static_assert(sizeof(DiskNode) == 48 && offsetof(DiskNode, links) == 32);
 static_assert(sizeof(glm::uvec4) == 16 && sizeof(mat4) == 64);

@@ -301,14 +301,16 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
 // Coarse receivers: carry `result` to every vertex, then compute the refined vertices directly
 // (their pass-2 value blended with their own pass 1, as at every receiver).
 void carryAndRefine(const Hierarchy& h, const Refinement& r, const std::vector<shader::Disk>& disks,
-                    const OcclusionSettings& s, int pass, const std::vector<uint32_t>& refined,
+                    const OcclusionSettings& s, int pass, const std::vector<RefinedVertex>& refined,
                     const std::vector<shader::Occlusion>& pass1, std::vector<shader::Occlusion>& result) {
     carryToRefined(r.carry, result);
-    const std::vector<shader::Occlusion> direct = occlusionPassAt(h, r, disks, s, pass, refined, nullptr);
-    for (uint32_t v : refined) {
-        result[v] = direct[v];
-        if (pass == 2)
-            result[v].bentAccessibility.w = blendAccessibility(pass1[v].bentAccessibility.w, direct[v].bentAccessibility.w, s);
+    std::vector<uint32_t> vertices;
+    for (const RefinedVertex& rv : refined) vertices.push_back(rv.vertex);
+    const std::vector<shader::Occlusion> direct = occlusionPassAt(h, r, disks, s, pass, vertices, nullptr);
+    for (const RefinedVertex& rv : refined) {
+        glm::vec4 own = direct[rv.vertex].bentAccessibility;
+        if (pass == 2) own.w = blendAccessibility(pass1[rv.vertex].bentAccessibility.w, own.w, s);
+        result[rv.vertex].bentAccessibility = shader::mixRefined(result[rv.vertex].bentAccessibility, own, rv.weight);
     }
 }
 
@@ -325,7 +327,7 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& 
                                                 std::vector<shader::Occlusion>* pass1Out) {
     refitGeometry(h, disks);
     std::vector<shader::Occlusion> pass1 = occlusionPass(h, r, disks, s, 1);
-    std::vector<uint32_t> refined;
+    std::vector<RefinedVertex> refined;
     if (s.coarseReceivers) {
         refined = refineByTolerance(r.carry, pass1, s.coarseTolerance);  // (reads the receivers only)
         const std::vector<shader::Occlusion> none;

@@ -308,9 +308,9 @@ void carryToRefined(const ReceiverCarry& c, std::vector<shader::Occlusion>& occl
     }
 }
 
-std::vector<uint32_t> refineByTolerance(const ReceiverCarry& c, const std::vector<shader::Occlusion>& occlusion,
-                                        float tolerance) {
-    std::vector<uint32_t> refined;
+std::vector<RefinedVertex> refineByTolerance(const ReceiverCarry& c, const std::vector<shader::Occlusion>& occlusion,
+                                             float tolerance) {
+    std::vector<RefinedVertex> refined;
     for (size_t i = 0; i < c.carried.size(); ++i) {
         float lo = 2.0f, hi = -1.0f;
         const shader::StencilRange range = c.ranges[i];
@@ -318,7 +318,8 @@ std::vector<uint32_t> refineByTolerance(const ReceiverCarry& c, const std::vecto
             lo = std::min(lo, occlusion[c.sources[k]].bentAccessibility.w);
             hi = std::max(hi, occlusion[c.sources[k]].bentAccessibility.w);
         }
-        if (hi - lo > tolerance) refined.push_back(c.carried[i]);
+        const float weight = shader::refineWeight(hi - lo, tolerance);
+        if (weight > 0.0f) refined.push_back({c.carried[i], weight});
     }
     return refined;
 }
