@@ -164,6 +164,12 @@ struct OcclusionPush {
     float lodBand;      // smooth level of detail: lodWeight's band (0: hard switches)
 };
 
+// dao-bench --roofline's minimal disk-sum kernels (shaders/roofline.glsl).
+struct RooflinePush {
+    uint receiverCount;
+    uint emitterCount;
+};
+
 // Carry of the receivers' results to the other refined vertices (ReceiverCarry in geometry.h).
 struct CarryPush {
     uint carriedCount;

@@ -271,6 +271,24 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
     EXPECT_LE(exact["popping"]["max"].get<double>(), 1e-4);
 }
 
+TEST(BenchTool, RooflineKernelsMatchTheNativeSum) {
+    DAO_REQUIRE_DEVICE();
+    const std::string json = temp("bench_roofline.json");
+    const std::string cmd = std::string(DAO_BENCH_EXE) + " --validate --subdiv 0 --frames 1 --warmup 0 --roofline --json " +
+                            json + " >/dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    std::ifstream in(json);
+    const nlohmann::json r = nlohmann::json::parse(in)["roofline"];
+    for (const char* k : {"walk", "brute", "direct", "shared", "native"}) {
+        ASSERT_TRUE(r.contains(k)) << k;
+        EXPECT_GT(r[k]["evals_per_s"].get<double>(), 0.0) << k;
+    }
+    // Both GPU kernels compute the same disk sum as the C++ code, and that sum is not zero.
+    EXPECT_LE(r["max_relative_difference"].get<double>(), 1e-3);
+    EXPECT_GT(r["mean_shadow"].get<double>(), 0.01);
+    EXPECT_EQ(r["direct"]["evaluations"].get<double>(), r["disks"].get<double>() * r["emitters"].get<double>());
+}
+
 TEST(RenderTool, ValidateReportsNothingOnTheBuiltinSceneAndEveryModel) {
     DAO_REQUIRE_DEVICE();
     // "" = the default built-in scene; then the other built-in scenes, then every shared model.

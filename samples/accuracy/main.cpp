@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
     if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
 
     return tool::run([&] {
+        const Receivers receiverMode = parseReceivers(receivers);
         std::vector<Case> cases;
         for (const std::string& name : builtinSceneNames()) {
             Scene s = builtinScene(name);
@@ -121,7 +122,7 @@ int main(int argc, char** argv) {
                         s.nearField = nearField;
                         s.directional = directional != 0;
                         s.lodBand = lodBand;
-                        s.coarseReceivers = parseCoarseReceivers(receivers, subdiv);
+                        s.coarseReceivers = coarseReceiversFor(receiverMode, r);
                         std::vector<shader::Occlusion> p1;
                         const std::vector<shader::Occlusion> p2 = computeOcclusion(h, r, disks, s, &p1);
                         for (float b : blends) {

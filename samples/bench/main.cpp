@@ -16,6 +16,7 @@
 #include "dao/renderer.h"
 #include "dao/tool.h"
 #include "command_line.h"
+#include "roofline.h"
 #include "versus.h"
 
 using namespace dao;
@@ -30,7 +31,7 @@ struct Options {
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand;
     bool bins = OcclusionSettings{}.directional;
-    bool brute = false, sweep = false, validate = false, versusRays = false;
+    bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false;
     uint32_t sweepMax = 250000, bruteMax = 15000;
 };
 
@@ -72,7 +73,7 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     in.occlusion.facing = parseFacing(o.facing);
     in.occlusion.threshold = o.threshold;
     in.occlusion.nearField = o.nearField;
-    in.occlusion.coarseReceivers = parseCoarseReceivers(o.receivers, subdiv);
+    in.occlusion.coarseReceivers = coarseReceiversFor(parseReceivers(o.receivers), refinement);
     in.occlusion.lodBand = o.lodBand;
     in.occlusion.directional = o.bins;
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
@@ -191,6 +192,7 @@ int run(const Options& o) {
     if (!(o.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     if (!(o.nearField >= 0.0f && o.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.lodBand >= 0.0f && o.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
+    parseReceivers(o.receivers);  // a bad name is refused before any work
     if (o.popping < 0 || !(o.dt > 0.0f && o.dt < 1e3f)) throw InputError("--popping must be >= 0 and --dt > 0");
     if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
     gpu::ContextOptions co;
@@ -238,8 +240,8 @@ int run(const Options& o) {
             }
         }
     }
-    nlohmann::json versus, popping;
-    if (o.versusRays || o.popping > 0) {
+    nlohmann::json versus, popping, roof;
+    if (o.versusRays || o.popping > 0 || o.roofline) {
         const int animation = findAnimation(scene, "");
         const Cage cage = buildCage(scene);
         const Refinement refinement = buildRefinement(cage, o.subdiv);
@@ -251,7 +253,7 @@ int run(const Options& o) {
         settings.facing = parseFacing(o.facing);
         settings.threshold = o.threshold;
         settings.nearField = o.nearField;
-        settings.coarseReceivers = parseCoarseReceivers(o.receivers, o.subdiv);
+        settings.coarseReceivers = coarseReceiversFor(parseReceivers(o.receivers), refinement);
         settings.lodBand = o.lodBand;
         settings.directional = o.bins;
         const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
@@ -259,6 +261,7 @@ int run(const Options& o) {
         const float time = std::clamp(o.time, start, std::max(start, end));
         if (o.versusRays) versus = bench::versusRays(context, subject, settings, timing, time, o.frames, o.warmup);
         if (o.popping > 0) popping = bench::popping(context, subject, settings, time, o.popping, o.dt);
+        if (o.roofline) roof = bench::roofline(context, subject, settings, time, std::max(1, o.frames));
     }
     if (o.validate && context.validationMessageCount() > 0) {
         std::fprintf(stderr, "error: %u Vulkan validation message(s) reported\n", context.validationMessageCount());
@@ -276,6 +279,7 @@ int run(const Options& o) {
         }
         if (!versus.is_null()) out["versus_rays"] = versus;
         if (!popping.is_null()) out["popping"] = popping;
+        if (!roof.is_null()) out["roofline"] = roof;
         std::ofstream f(o.json);
         f << out.dump(2) << "\n";
         if (!f) throw InputError(o.json + ": cannot write the JSON report");
@@ -304,12 +308,15 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--bins", o.bins, "1: clamp shadow per direction bin, 0: plain sum")->capture_default_str();
     app.add_option("--lod-band", o.lodBand, "smooth level of detail band (0 = hard switches)")->capture_default_str();
-    app.add_option("--receivers", o.receivers, "auto | fine | coarse (the vertices of subdiv level - 1 receive)")
+    app.add_option("--receivers", o.receivers, "auto | fine | coarse (the vertices of subdiv level - 1 receive; auto: from subdiv 2, and at subdiv 1 from 4096 vertices)")
         ->capture_default_str();
     app.add_flag("--brute", o.brute, "also time the O(n^2) brute force in the same run");
     app.add_flag("--versus-rays", o.versusRays,
                  "also ray trace the frame at --time with Embree at 4..1024 rays per vertex and report Embree's time at "
                  "dao's MAE (against a 1024-ray reference) and the ratio");
+    app.add_flag("--roofline", o.roofline,
+                 "also measure emitter evaluations per second of the walk, brute force, the minimal disk-sum kernels "
+                 "(direct and subgroup-shared loads) and the same sum in C++ on 2 threads, on the frame at --time");
     app.add_option("--popping", o.popping,
                    "also render K+1 frames dt apart from --time, with the hierarchy and brute force, and report p99, "
                    "p99.9 and max of the frame-to-frame change of (hierarchy - brute)")

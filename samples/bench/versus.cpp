@@ -6,21 +6,13 @@
 #include <cmath>
 #include <cstdio>
 
+#include "clock.h"
 #include "dao/reference.h"
 #include "dao/tool.h"
 
 namespace dao::bench {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
-
-double median(std::vector<double> v) {
-    std::sort(v.begin(), v.end());
-    return v.empty() ? 0.0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
 
 FrameInputs frameAt(const Subject& s, float time, const OcclusionSettings& settings) {
     FrameInputs in;

@@ -87,7 +87,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     const uint32_t mode = modeOf(o.mode);
     o.occlusion.kernel = parseKernel(o.kernel);
     o.occlusion.facing = parseFacing(o.facing);
-    o.occlusion.coarseReceivers = parseCoarseReceivers(o.receivers, o.subdiv);
+    const Receivers receivers = parseReceivers(o.receivers);
     if (o.frames < 0) throw InputError("--frames must be >= 0");
     if (o.frames > 0 && !(o.fps >= 1e-3f && o.fps <= 1e4f)) throw InputError("--fps must be in [0.001, 10000]");
     if (o.frames > 100000) throw InputError("--frames must be at most 100000");
@@ -112,6 +112,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     }
     const Cage cage = buildCage(scene);
     const Refinement refinement = buildRefinement(cage, o.subdiv);
+    o.occlusion.coarseReceivers = coarseReceiversFor(receivers, refinement);
     tool::animationBounds(scene, cage, animation, 16, lo, hi);
     auto t0 = Clock::now();
     const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, o.hierarchy);
@@ -295,7 +296,7 @@ int main(int argc, char** argv) {
     app.add_option("--receivers", o.receivers,
                    "fine: every refined vertex receives; coarse: the vertices of subdiv level - 1 receive, the others "
                    "take their subdivision-weighted results or, where those differ, receive too; auto: coarse from "
-                   "subdiv 2")
+                   "subdiv 2, and at subdiv 1 from 4096 vertices")
         ->capture_default_str();
     app.add_option("--coarse-tolerance", o.occlusion.coarseTolerance,
                    "coarse receivers: a vertex whose parents' accessibility spans more than this receives itself")

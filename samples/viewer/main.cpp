@@ -267,7 +267,7 @@ int run(const Options& o) {
         in.occlusion = occlusion;
         in.occlusion.kernel = Kernel(kernel);
         in.occlusion.facing = Facing(facing);
-        in.occlusion.coarseReceivers = parseCoarseReceivers(receiverNames[receivers], subdiv);
+        in.occlusion.coarseReceivers = coarseReceiversFor(parseReceivers(receiverNames[receivers]), l.refinement);
         in.clusterLevel = uint32_t(clusterLevel);
         l.renderer->render(in, timing);
         double frameMs = 0.0;

@@ -80,9 +80,16 @@ struct OcclusionSettings {
 
 Kernel parseKernel(const std::string& name);  ///< "formfactor" | "bunnell"; InputError otherwise
 Facing parseFacing(const std::string& name);  ///< "auto" | "back" | "front" | "both"; InputError otherwise
-/// "--receivers" at subdivision `level`: "coarse" true, "fine" false, "auto" coarse from level 2 on
-/// (where the measured error allows it: docs/ACCURACY.md); InputError otherwise.
-bool parseCoarseReceivers(const std::string& name, int level);
+/// Which vertices receive (--receivers): Auto picks per refinement (coarseReceiversFor).
+enum class Receivers { Auto, Fine, Coarse };
+Receivers parseReceivers(const std::string& name);  ///< "auto" | "fine" | "coarse"; InputError otherwise
+
+/// Coarse receivers from this many refined vertices on at subdiv 1 (smaller surfaces cost little,
+/// and their cage is too coarse to carry from: docs/ACCURACY.md).
+constexpr uint32_t kCoarseReceiversFrom = 4096;
+/// OcclusionSettings::coarseReceivers for `receivers` on `refinement`: Auto is coarse from subdiv 2
+/// on, and at subdiv 1 from kCoarseReceiversFrom refined vertices.
+bool coarseReceiversFor(Receivers receivers, const Refinement& refinement);
 
 /// Disks of a refined surface on the CPU (same gather as shaders/disks.comp).
 std::vector<shader::Disk> computeDisks(const Refinement& refinement, const std::vector<glm::vec3>& positions);

@@ -90,11 +90,16 @@ Facing parseFacing(const std::string& name) {
     throw InputError("--facing " + name + ": expected auto, back, front or both");
 }
 
-bool parseCoarseReceivers(const std::string& name, int level) {
-    if (name == "coarse") return true;
-    if (name == "fine") return false;
-    if (name == "auto") return level >= 2;
+Receivers parseReceivers(const std::string& name) {
+    if (name == "coarse") return Receivers::Coarse;
+    if (name == "fine") return Receivers::Fine;
+    if (name == "auto") return Receivers::Auto;
     throw InputError("--receivers " + name + ": expected auto, fine or coarse");
+}
+
+bool coarseReceiversFor(Receivers receivers, const Refinement& r) {
+    if (receivers != Receivers::Auto) return receivers == Receivers::Coarse;
+    return r.level >= 2 || (r.level == 1 && r.vertexCount() >= kCoarseReceiversFrom);
 }
 
 std::vector<shader::Disk> computeDisks(const Refinement& r, const std::vector<glm::vec3>& positions) {
