@@ -5,4 +5,4 @@ target_include_directories(dao_engine PUBLIC include ${OSD_INCLUDE_DIR} ${STB_IN
 target_link_libraries(dao_engine
   PUBLIC Vulkan::Vulkan glm::glm dao_shader_headers
   PRIVATE TinyGLTF::TinyGLTF ${OSD_CPU_LIBRARY} ${STB_LIBRARY} embree)
-target_compile_options(dao_engine PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local -Wno-missing-field-initializers)
+target_compile_options(dao_engine PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> -Wno-missing-field-initializers)

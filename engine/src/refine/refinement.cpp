@@ -94,10 +94,11 @@ struct ParentWeights {
     std::vector<std::pair<uint32_t, float>> terms;
     void Clear(void* = nullptr) { terms.clear(); }
     void AddWithWeight(const ParentWeights& src, float w) {
-        for (const auto& [parent, ws] : src.terms) {
+        for (const auto& term : src.terms) {
+            const uint32_t parent = term.first;
             auto it = std::find_if(terms.begin(), terms.end(), [&](const auto& t) { return t.first == parent; });
-            if (it != terms.end()) it->second += w * ws;
-            else terms.emplace_back(parent, w * ws);
+            if (it != terms.end()) it->second += w * term.second;
+            else terms.emplace_back(parent, w * term.second);
         }
     }
 };
