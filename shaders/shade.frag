@@ -7,11 +7,8 @@
 
 layout(push_constant) uniform Push { ShadePush push; };
 
-layout(location = 0) in vec3 inWorldPosition;
-layout(location = 1) in vec3 inNormal;
-layout(location = 2) in vec4 inColor;
-layout(location = 3) in vec4 inBentAccessibility;
-layout(location = 4) flat in uint inCluster;
+layout(location = 0) in vec4 inSurface;  // see shade.vert
+layout(location = 1) flat in uint inFlat;
 
 layout(location = 0) out vec4 outColor;
 
@@ -30,36 +27,25 @@ vec3 clusterColor(uint id) {
     return vec3(float(h & 255u), float((h >> 8) & 255u), float((h >> 16) & 255u)) / 255.0 * 0.8 + 0.2;
 }
 
-// Irradiance of a sky/ground hemisphere environment for direction d (linear in d.y).
-vec3 environment(vec3 d) {
-    vec3 sky = vec3(0.62, 0.70, 0.85);
-    vec3 ground = vec3(0.32, 0.29, 0.26);
-    return mix(ground, sky, 0.5 * d.y + 0.5);
-}
-
 void main() {
-    vec3 n = normalize(inNormal);
-    vec3 bent = length(inBentAccessibility.xyz) > 0.0 ? normalize(inBentAccessibility.xyz) : n;
-    float accessibility = clamp(inBentAccessibility.w, 0.0, 1.0);
-    // Two-sided: light the side that faces the camera (open sheets, capes).
-    vec3 toCamera = normalize(push.cameraPosition.xyz - inWorldPosition);
-    bool back = dot(n, toCamera) < 0.0;
-    if (push.mode == DAO_MODE_AO) {
-        outColor = vec4(storeAsBytes(vec3(accessibility)), 1.0);
-    } else if (push.mode == DAO_MODE_BENT) {
-        outColor = vec4(storeAsBytes(0.5 * bent + 0.5), 1.0);
-    } else if (push.mode == DAO_MODE_CLUSTERS) {
-        outColor = vec4(storeAsBytes(clusterColor(inCluster)), 1.0);
-    } else if (push.mode == DAO_MODE_NORMALS) {
-        outColor = vec4(storeAsBytes(0.5 * n + 0.5), 1.0);
+    if (push.mode == DAO_MODE_CLUSTERS) {
+        outColor = vec4(storeAsBytes(clusterColor(inFlat)), 1.0);
+    } else if (push.mode != DAO_MODE_SHADED) {
+        outColor = vec4(storeAsBytes(inSurface.rgb), 1.0);
     } else {
-        if (back) {
-            n = -n;
-            bent = -bent;
-        }
+        // Two-sided: light the side that faces the camera (open sheets, capes).
+        float side = gl_FrontFacing ? 1.0 : -1.0;
+        float accessibility = inSurface.x;
+        float bentY = side * inSurface.y;
+        float lightCosine = side * inSurface.z;
+        vec3 albedo = unpackUnorm4x8(inFlat).rgb;
+        // Irradiance of a sky/ground hemisphere environment, linear in the bent normal's y.
+        vec3 sky = vec3(0.62, 0.70, 0.85);
+        vec3 ground = vec3(0.32, 0.29, 0.26);
+        vec3 environment = mix(ground, sky, 0.5 * bentY + 0.5);
         // The key light has no shadow map; accessibility darkens it partly so contact still reads.
-        float key = max(dot(n, push.lightDirection.xyz), 0.0) * (0.35 + 0.65 * accessibility);
-        vec3 c = inColor.rgb * (1.0 * accessibility * environment(bent) + 0.35 * key * vec3(1.0, 0.96, 0.90));
+        float key = max(lightCosine, 0.0) * (0.35 + 0.65 * accessibility);
+        vec3 c = albedo * (accessibility * environment + 0.35 * key * vec3(1.0, 0.96, 0.90));
         c = c / (1.0 + 0.25 * c);  // gentle roll-off instead of a hard clip
         outColor = vec4(c, 1.0);
     }
