@@ -16,6 +16,7 @@ struct Measured {
     AccessibilityError error;
     std::vector<glm::vec3> positions;
     std::vector<float> accessibility;
+    std::vector<float> truth;  // ray traced
 };
 
 Measured measure(gpu::Context& context, const Scene& scene, float time, int level, uint32_t rays = 512) {
@@ -37,8 +38,8 @@ Measured measure(gpu::Context& context, const Scene& scene, float time, int leve
     for (const shader::Occlusion& o : renderer.occlusion()) m.accessibility.push_back(o.bentAccessibility.w);
     ReferenceOptions ro;
     ro.rays = rays;
-    const std::vector<float> truth = rayTracedAccessibility(m.positions, normals, refinement.triangles, ro);
-    m.error = compareAccessibility(m.accessibility, truth);
+    m.truth = rayTracedAccessibility(m.positions, normals, refinement.triangles, ro);
+    m.error = compareAccessibility(m.accessibility, m.truth);
     return m;
 }
 
@@ -49,7 +50,8 @@ class Accuracy : public test::GpuTest {};
 TEST_F(Accuracy, BuiltinScenesStayWithinTheirBounds) {
     // name, time, MAE bound (measured values in docs/ACCURACY.md)
     const std::vector<std::tuple<std::string, float, double>> cases = {
-        {"tube", 2.0f, 0.02}, {"sphere-plane", 0.0f, 0.025}, {"hand", 1.5f, 0.03}, {"ball-bowl", 0.0f, 0.035}};
+        {"tube", 2.0f, 0.02}, {"sphere-plane", 0.0f, 0.025}, {"merged-sphere-plane", 0.0f, 0.025},
+        {"open-tube", 0.0f, 0.025}, {"hand", 1.5f, 0.03}, {"ball-bowl", 0.0f, 0.035}};
     for (const auto& [name, time, bound] : cases) {
         const Measured m = measure(*context, builtinScene(name), time, 1);
         std::printf("%-13s MAE %.4f p95 %.4f bias %+.4f\n", name.c_str(), m.error.mae, m.error.p95, m.error.bias);
@@ -57,14 +59,38 @@ TEST_F(Accuracy, BuiltinScenesStayWithinTheirBounds) {
     }
 }
 
-TEST_F(Accuracy, StraightUnderASphereOverAPlaneIsThreeQuarters) {
-    const Measured m = measure(*context, builtinScene("sphere-plane"), 0.0f, 2, 64);
-    size_t under = 0;
+// The plane vertex nearest to `point`.
+size_t nearestTo(const Measured& m, glm::vec3 point) {
+    size_t best = 0;
     for (size_t i = 1; i < m.positions.size(); ++i)
-        if (glm::length(m.positions[i]) < glm::length(m.positions[under])) under = i;
-    ASSERT_LT(glm::length(m.positions[under]), 1e-5f) << "the plane has a vertex at the origin";
-    // 1 - R^2/h^2 with R = 0.5, h = 1 (the subdivided sphere is a hair smaller: 0.7525).
-    EXPECT_NEAR(m.accessibility[under], 0.75f, 0.04f);
+        if (glm::length(m.positions[i] - point) < glm::length(m.positions[best] - point)) best = i;
+    return best;
+}
+
+TEST_F(Accuracy, StraightUnderASphereOverAPlaneIsThreeQuarters) {
+    // The same geometry as two primitives and merged into one: the facing rule decides per
+    // connected component, so the merged plane casts from both faces and the sphere from one.
+    for (const char* name : {"sphere-plane", "merged-sphere-plane"}) {
+        const Measured m = measure(*context, builtinScene(name), 0.0f, 2, 64);
+        const size_t under = nearestTo(m, glm::vec3(0.0f));
+        ASSERT_LT(glm::length(m.positions[under]), 1e-5f) << "the plane has a vertex at the origin";
+        // 1 - R^2/h^2 with R = 0.5, h = 1 (the subdivided sphere is a hair smaller: 0.7525).
+        EXPECT_NEAR(m.accessibility[under], 0.75f, 0.03f) << name;
+    }
+}
+
+TEST_F(Accuracy, UnderAnOpenTubeTheShadowIsCountedOnce) {
+    // An open pipe has a far side: cast from both faces, the rays through both walls would count
+    // twice (about 0.2 too dark under it). Cast from its back faces (the upper wall, seen from
+    // below), the rays that enter the lower wall and leave through an open end do not count: from
+    // under the middle, those with 0.25 < tan(elevation) < 0.75 along the axis. So dao is a little
+    // too light there (about 0.05 at subdiv 1), never too dark.
+    const Measured m = measure(*context, builtinScene("open-tube"), 0.0f, 1, 1024);
+    const size_t under = nearestTo(m, glm::vec3(0.0f));
+    ASSERT_LT(glm::length(m.positions[under]), 1e-5f);
+    EXPECT_LT(m.truth[under], 0.6f) << "the pipe shadows the plane under it";
+    EXPECT_GT(m.accessibility[under], m.truth[under] - 0.03f) << "counted twice";
+    EXPECT_LT(m.accessibility[under], m.truth[under] + 0.07f);
 }
 
 TEST_F(Accuracy, SharedModelsStayWithinTheirBounds) {

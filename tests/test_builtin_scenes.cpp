@@ -54,10 +54,12 @@ double signedVolume(const dao::Primitive& p) {
 }
 
 bool isGround(const dao::Mesh& mesh) { return mesh.name == "ground"; }
+// Surfaces that are neither a ground nor closed: the open pipe, and the sphere merged with its ground.
+bool isOpenSurface(const dao::Mesh& mesh) { return mesh.name == "pipe" || mesh.name == "sphere and ground"; }
 
 // The structural checks of the brief for one primitive: polygons, indices, welding, manifold and
 // orientation (closed surfaces), open grids facing up (grounds), normalised skin weights.
-void expectGoodPrimitive(const dao::Primitive& p, bool ground, bool skinned) {
+void expectGoodPrimitive(const dao::Primitive& p, bool ground, bool skinned, bool openSurface = false) {
     ASSERT_FALSE(p.positions.empty());
     ASSERT_EQ(p.normals.size(), p.positions.size());
     size_t total = 0;
@@ -103,8 +105,12 @@ void expectGoodPrimitive(const dao::Primitive& p, bool ground, bool skinned) {
             }
         }
     } else {
-        EXPECT_EQ(open, 0u) << "a closed surface has boundary edges";
-        EXPECT_GT(signedVolume(p), 0.0) << "faces wind inward";
+        if (openSurface) {
+            EXPECT_GT(open, 0u);
+        } else {
+            EXPECT_EQ(open, 0u) << "a closed surface has boundary edges";
+            EXPECT_GT(signedVolume(p), 0.0) << "faces wind inward";
+        }
         // Each face's (Newell) normal agrees with its vertex normals.
         size_t offset = 0;
         for (uint32_t count : p.faceVertexCounts) {
@@ -160,7 +166,7 @@ TEST(BuiltinScenes, EveryScenesCageIsWeldedManifoldAndOutward) {
             const dao::Mesh& mesh = s.meshes[size_t(inst.mesh)];
             for (const dao::Primitive& p : mesh.primitives) {
                 SCOPED_TRACE(mesh.name);
-                expectGoodPrimitive(p, isGround(mesh), inst.skin >= 0);
+                expectGoodPrimitive(p, isGround(mesh), inst.skin >= 0, isOpenSurface(mesh));
                 if (inst.skin >= 0) {
                     for (const glm::uvec4& j : p.joints)
                         for (int c = 0; c < 4; ++c) EXPECT_LT(j[c], s.skins[size_t(inst.skin)].joints.size());

@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
             }
             Scene s = loadGltf(file.string());
             const int a = findAnimation(s, "");
-            const float t = m == "CesiumMan" ? 1.0f : a >= 0 ? 0.5f * (s.animations[a].start + s.animations[a].end) : 0.0f;
+            const float t = m == "CesiumMan" ? 1.0f : m == "BrainStem" ? 5.0f : a >= 0 ? 0.5f * (s.animations[a].start + s.animations[a].end) : 0.0f;
             cases.push_back({m, std::move(s), t});
         }
 

@@ -295,7 +295,7 @@ int main(int argc, char** argv) {
     CLI::App app{"dao-bench: per-pass timings of the dynamic ambient occlusion pipeline.\n"
                  "Without MODEL it times a built-in scene."};
     app.add_option("model", o.model, "glTF 2.0 model (.gltf or .glb)");
-    app.add_option("--scene", o.scene, "built-in scene when no MODEL (tube, sphere-plane, ball-bowl, hand)");
+    app.add_option("--scene", o.scene, "built-in scene when no MODEL (tube, sphere-plane, merged-sphere-plane, open-tube, ball-bowl, hand)");
     app.add_option("--subdiv", o.subdiv, "refinement level")->capture_default_str();
     app.add_option("--frames", o.frames, "measured frames")->capture_default_str();
     app.add_option("--warmup", o.warmup, "frames rendered before measuring")->capture_default_str();

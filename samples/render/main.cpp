@@ -270,7 +270,7 @@ int main(int argc, char** argv) {
                  "(GPU skinning, OpenSubdiv refinement, disk hierarchy, two occlusion passes).\n"
                  "Without MODEL it renders a built-in animated sample."};
     app.add_option("model", o.model, "glTF 2.0 model (.gltf or .glb); none = a built-in scene");
-    app.add_option("--scene", o.scene, "built-in scene: tube (default), sphere-plane, ball-bowl, hand");
+    app.add_option("--scene", o.scene, "built-in scene: tube (default), sphere-plane, merged-sphere-plane, open-tube, ball-bowl, hand");
     app.add_option("--time", o.time, "render one frame at this time in seconds (default: clip start)");
     app.add_option("--frames", o.frames, "render a sequence of N frames into the --out folder");
     app.add_option("--fps", o.fps, "frames per second of the sequence")->capture_default_str();

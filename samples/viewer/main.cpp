@@ -347,7 +347,7 @@ int main(int argc, char** argv) {
                  "Left drag rotates, right/middle drag pans, wheel zooms, F frames, space plays/pauses;\n"
                  "drop a .glb/.gltf on the window to open it. Without MODEL it shows a built-in scene."};
     app.add_option("model", o.model, "glTF 2.0 model (.gltf or .glb)");
-    app.add_option("--scene", o.scene, "built-in scene when no MODEL (tube, sphere-plane, ball-bowl, hand)");
+    app.add_option("--scene", o.scene, "built-in scene when no MODEL (tube, sphere-plane, merged-sphere-plane, open-tube, ball-bowl, hand)");
     app.add_option("--anim", o.anim, "animation by name or index");
     app.add_option("--subdiv", o.subdiv, "refinement level")->capture_default_str();
     app.add_option("--size", o.size, "window and render size WxH")->capture_default_str();

@@ -48,10 +48,18 @@ std::vector<glm::mat4> scenePalette(const Scene& scene, const Cage& cage, const 
 /// CPU linear blend skinning of the whole cage (reference for tests, and bounds for the camera).
 std::vector<glm::vec3> skinCage(const Cage& cage, const std::vector<glm::mat4>& palette);
 
-/// An open sheet (a ground plane, a cape) rather than a closed surface: the part's boundary edges
-/// are long compared with its size (total boundary length > sqrt(area), at the rest pose); a closed
-/// body with small holes (eye sockets, a neck opening) still counts as closed.
-bool isOpenSheet(const Cage& cage, const CagePart& part);
+/// Faces sampled per connected component by openSheetVertices.
+constexpr size_t kFacingSamples = 128;
+
+/// Which cage vertices belong to an open sheet (a ground plane, a cape), per cage vertex: such
+/// surfaces cast shadow from both faces under the `auto` facing rule, every other surface from its
+/// back faces only. Decided per connected component of each part (faces joined by shared
+/// vertices), at the rest pose, by the question "does this surface have a far side?": from the
+/// centres of up to kFacingSamples of its faces, a ray along -normal either meets another face of
+/// the same component (a closed body, also one with holes; an open tube; a shell around a volume)
+/// or leaves (a floor, a cape, a bowl seen from inside). A component is an open sheet when less than
+/// half of the sampled area meets its own far side.
+std::vector<uint8_t> openSheetVertices(const Cage& cage);
 
 enum class Scheme { Loop, CatmullClark };
 
@@ -59,7 +67,6 @@ struct RefinedPart {
     uint32_t firstVertex = 0, vertexCount = 0;
     uint32_t firstFace = 0, faceCount = 0;
     Scheme scheme = Scheme::Loop;
-    bool openSheet = false;  ///< isOpenSheet() of the cage part
 };
 
 /// Receivers one level coarser (OcclusionSettings::coarseReceivers): at level L >= 1 only the
@@ -92,7 +99,7 @@ struct Refinement {
     std::vector<shader::AdjacencyRange> ownedRanges;  ///< one per refined vertex
     std::vector<uint32_t> ownedFaces;                 ///< indices into faces, ascending per vertex
     std::vector<glm::vec4> colors;                    ///< base colour per refined vertex
-    std::vector<uint8_t> openSheet;                   ///< per refined vertex: its part is an open sheet
+    std::vector<uint8_t> openSheet;                   ///< per refined vertex: openSheetVertices() of its cage vertex
     std::vector<RefinedPart> parts;                   ///< one per cage part
     ReceiverCarry carry;                              ///< receivers at level - 1 and the carry to this level
 

@@ -113,6 +113,10 @@ std::vector<std::string> builtinSceneNames();
 ///                  (plane half-size >= 20 R so its edges do not matter; accessibility at the plane point straight
 ///                  under the sphere is exactly 1 - R^2/h^2 = 0.75). A vertex of the plane lies exactly at (0,0,0)
 ///                  and the plane's grid is finer near the centre (spacing grows with distance).
+///   "merged-sphere-plane" the same sphere and plane as "sphere-plane" in one primitive of one mesh (exporters
+///                  merge meshes like this): 0.75 under the sphere as well.
+///   "open-tube"    a static pipe without caps (radius 0.5, length 4, axis along x at height 1.0) over the same
+///                  plane: an open surface that still has a far side.
 ///   "ball-bowl"    a static hemispherical bowl (with wall thickness: inner and outer surface joined by a rounded
 ///                  rim, a closed manifold) resting on a ground plane, with a ball resting inside it touching the
 ///                  bowl's inner bottom (tight contact): accessibility varies strongly near the contact.

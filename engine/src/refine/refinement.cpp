@@ -27,29 +27,6 @@ void onOsdError(Far::ErrorType, const char* message) { osdMessage = message ? me
 
 }  // namespace
 
-// Total length of the edges used by one face only, against the square root of the surface area.
-bool isOpenSheet(const Cage& cage, const CagePart& part) {
-    std::map<std::pair<uint32_t, uint32_t>, int> uses;
-    double area = 0.0;
-    size_t cursor = part.firstFaceIndex;
-    auto position = [&](uint32_t local) { return glm::dvec3(cage.vertices[part.firstVertex + local].restPosition); };
-    for (uint32_t f = 0; f < part.faceCount; ++f) {
-        const uint32_t n = cage.faceVertexCounts[part.firstFace + f];
-        const uint32_t* idx = cage.faceVertexIndices.data() + cursor;
-        for (uint32_t k = 0; k < n; ++k) {
-            const uint32_t a = idx[k], b = idx[(k + 1) % n];
-            uses[{std::min(a, b), std::max(a, b)}]++;
-        }
-        for (uint32_t k = 1; k + 1 < n; ++k)
-            area += 0.5 * glm::length(glm::cross(position(idx[k]) - position(idx[0]), position(idx[k + 1]) - position(idx[0])));
-        cursor += n;
-    }
-    double boundary = 0.0;
-    for (const auto& [edge, count] : uses)
-        if (count == 1) boundary += glm::length(position(edge.first) - position(edge.second));
-    return boundary > std::sqrt(area);
-}
-
 namespace {
 
 Scheme schemeOf(const Cage& cage, const CagePart& part) {
@@ -210,7 +187,6 @@ Refinement buildRefinement(const Cage& cage, int level) {
 
         RefinedPart rp;
         rp.scheme = schemeOf(cage, part);
-        rp.openSheet = isOpenSheet(cage, part);
         rp.firstVertex = r.vertexCount();
         rp.vertexCount = static_cast<uint32_t>(ps.ranges.size());
         rp.firstFace = static_cast<uint32_t>(r.faces.size());
@@ -219,7 +195,6 @@ Refinement buildRefinement(const Cage& cage, int level) {
         for (uint32_t s : ps.sources) r.stencilSources.push_back(s + part.firstVertex);
         r.stencilWeights.insert(r.stencilWeights.end(), ps.weights.begin(), ps.weights.end());
         r.colors.insert(r.colors.end(), rp.vertexCount, part.baseColor);
-        r.openSheet.insert(r.openSheet.end(), rp.vertexCount, rp.openSheet ? 1 : 0);
         for (const std::vector<uint32_t>& f : ps.faces) {
             const uint32_t b = rp.firstVertex;
             if (f.size() == 3 || f.size() == 4) {
@@ -282,6 +257,12 @@ Refinement buildRefinement(const Cage& cage, int level) {
         shader::AdjacencyRange& a = r.ownedRanges[owner[fi]];
         r.ownedFaces[a.begin + a.count++] = fi;
     }
+    // Facing: a refined vertex is a sum of cage vertices of one connected component, so it takes
+    // the classification of its first stencil source.
+    const std::vector<uint8_t> cageSheet = openSheetVertices(cage);
+    r.openSheet.resize(r.vertexCount());
+    for (uint32_t v = 0; v < r.vertexCount(); ++v)
+        r.openSheet[v] = r.stencilRanges[v].count > 0 ? cageSheet[r.stencilSources[r.stencilRanges[v].begin]] : 0;
     return r;
 }
 

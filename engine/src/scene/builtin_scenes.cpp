@@ -2,6 +2,8 @@
 //
 //   tube          builtin_scene.cpp: the skinned tube that folds over itself above a ground grid.
 //   sphere-plane  a static sphere over a large plane: the exact case A = 1 - R^2 / h^2 under it.
+//   merged-sphere-plane  the sphere-plane scene in one primitive, as exporters merge meshes.
+//   open-tube     a static open pipe lying over a large plane (a body with a far side, but open).
 //   ball-bowl     a static ball resting in a thick-walled hemispherical bowl on a ground plane.
 //   hand          a skinned hand whose four fingers curl onto the palm and open again.
 //
@@ -77,6 +79,41 @@ Scene spherePlane() {
                                                           kSphereBandCells),
                                                glm::vec4(0.55f, 0.7f, 0.95f, 1.0f))}});
     return staticScene("sphere-plane", std::move(meshes));
+}
+
+// merged-sphere-plane: the same sphere and plane as one primitive of one mesh. The facing rule
+// has to tell the closed sphere (its back faces cast) from the open plane (both faces cast) within
+// the primitive; under the sphere the value is the same 0.75.
+Scene mergedSpherePlane() {
+    const std::vector<float> axis = procedural::gradedAxis(kPlaneHalfSize, kPlaneCells, kPlaneGrowth);
+    Primitive merged = procedural::mergePrimitives(
+        coloured(procedural::gridPlane(axis, axis, 0.0f), kGroundColor),
+        cubeSphere(glm::vec3(0.0f, kSphereHeight, 0.0f), kSphereRadius, kSphereBandCells));
+    std::vector<Mesh> meshes;
+    meshes.push_back(Mesh{"sphere and ground", {std::move(merged)}});
+    return staticScene("merged-sphere-plane", std::move(meshes));
+}
+
+// ---------------------------------------------------------------------------------------------
+// open-tube: a pipe without caps, radius kSphereRadius, its axis along x at height kSphereHeight,
+// kTubeLength long, over the sphere-plane scene's ground. It is open, yet it has a far side: a ray
+// from the ground under it passes through both walls, so it must cast from its back faces only.
+// Under the middle of an infinitely long pipe the accessibility would be 1 - R / h = 0.5; the
+// finite pipe lets in a little more (the ray-traced reference is the check).
+
+constexpr float kTubeLength = 4.0f;
+constexpr int kTubeRings = 16;
+constexpr int kTubeSegments = 24;
+
+Scene openTube() {
+    const std::vector<float> axis = procedural::gradedAxis(kPlaneHalfSize, kPlaneCells, kPlaneGrowth);
+    const procedural::RevolveFrame frame{glm::vec3(-0.5f * kTubeLength, kSphereHeight, 0.0f), glm::vec3(1, 0, 0),
+                                         glm::vec3(0, 1, 0), glm::vec3(0, 0, 1)};
+    std::vector<Mesh> meshes;
+    meshes.push_back(Mesh{"ground", {coloured(procedural::gridPlane(axis, axis, 0.0f), kGroundColor)}});
+    meshes.push_back(Mesh{"pipe", {coloured(procedural::openTube(frame, kTubeLength, kSphereRadius, kTubeRings, kTubeSegments),
+                                            glm::vec4(0.9f, 0.6f, 0.35f, 1.0f))}});
+    return staticScene("open-tube", std::move(meshes));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -325,11 +362,15 @@ Scene hand() {
 
 }  // namespace
 
-std::vector<std::string> builtinSceneNames() { return {"tube", "sphere-plane", "ball-bowl", "hand"}; }
+std::vector<std::string> builtinSceneNames() {
+    return {"tube", "sphere-plane", "merged-sphere-plane", "open-tube", "ball-bowl", "hand"};
+}
 
 Scene builtinScene(const std::string& name) {
     if (name == "tube") return builtinScene();
     if (name == "sphere-plane") return spherePlane();
+    if (name == "merged-sphere-plane") return mergedSpherePlane();
+    if (name == "open-tube") return openTube();
     if (name == "ball-bowl") return ballBowl();
     if (name == "hand") return hand();
     std::string names;

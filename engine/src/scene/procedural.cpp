@@ -84,6 +84,39 @@ Primitive revolve(const RevolveFrame& frame, float firstPole, const std::vector<
     return p;
 }
 
+Primitive openTube(const RevolveFrame& frame, float length, float radius, int rings, int segments) {
+    Primitive p;
+    for (int r = 0; r <= rings; ++r) {
+        const float axial = length * float(r) / float(rings);
+        for (int j = 0; j < segments; ++j) {
+            const float theta = 2.0f * kPi * float(j) / float(segments);
+            const glm::vec3 radial = std::cos(theta) * frame.u + std::sin(theta) * frame.v;
+            p.positions.push_back(frame.origin + axial * frame.along + radius * radial);
+            p.normals.push_back(radial);
+        }
+    }
+    // Along increasing theta, then along the axis: (v x along) = u, away from the axis (as revolve).
+    const uint32_t n = uint32_t(segments);
+    const auto at = [n](uint32_t ring, uint32_t j) { return ring * n + j % n; };
+    for (uint32_t r = 0; r < uint32_t(rings); ++r) {
+        for (uint32_t j = 0; j < n; ++j) {
+            p.faceVertexCounts.push_back(4);
+            p.faceVertexIndices.insert(p.faceVertexIndices.end(), {at(r, j), at(r, j + 1), at(r + 1, j + 1), at(r + 1, j)});
+        }
+    }
+    return p;
+}
+
+Primitive mergePrimitives(const Primitive& a, const Primitive& b) {
+    Primitive m = a;
+    const uint32_t base = uint32_t(a.positions.size());
+    m.positions.insert(m.positions.end(), b.positions.begin(), b.positions.end());
+    m.normals.insert(m.normals.end(), b.normals.begin(), b.normals.end());
+    m.faceVertexCounts.insert(m.faceVertexCounts.end(), b.faceVertexCounts.begin(), b.faceVertexCounts.end());
+    for (uint32_t i : b.faceVertexIndices) m.faceVertexIndices.push_back(base + i);
+    return m;
+}
+
 std::vector<AxisSample> roundedAxis(const std::vector<float>& flats, int bandCells) {
     // Band sample k of bandCells sits at angle 45 degrees * k / bandCells from the middle of the
     // outer face it lies on (tan of that angle in units of the radius); k = bandCells is the

@@ -52,6 +52,14 @@ struct RevolveFrame {
 Primitive revolve(const RevolveFrame& frame, float firstPole, const std::vector<Ring>& rings, float lastPole,
                   int segments);
 
+/// An open tube (a pipe without caps): `rings` + 1 rings of radius `radius` from axial 0 to
+/// `length`, `segments` vertices each, quads facing away from the axis. Vertex r * segments + j is
+/// ring r at angle theta = 2 pi j / segments.
+Primitive openTube(const RevolveFrame& frame, float length, float radius, int rings, int segments);
+
+/// One primitive holding both: b's vertices follow a's, and its faces index them. The colour is a's.
+Primitive mergePrimitives(const Primitive& a, const Primitive& b);
+
 /// One lattice coordinate along an axis of a rounded box: `flat` is the coordinate on the inner
 /// box, `band` the offset into the rounded border in units of the rounding radius (-1 and 1 on
 /// the outer faces of the lattice, 0 inside the flat part).

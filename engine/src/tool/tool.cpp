@@ -54,9 +54,8 @@ void animationBounds(const Scene& scene, const Cage& cage, int animation, int sa
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
     const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
     const int n = animation >= 0 ? std::max(samples, 1) : 1;
-    std::vector<uint8_t> framed(cage.vertices.size(), 0);
-    for (const CagePart& part : cage.parts)
-        if (!isOpenSheet(cage, part)) std::fill_n(framed.begin() + part.firstVertex, part.vertexCount, 1);
+    std::vector<uint8_t> framed = openSheetVertices(cage);
+    for (uint8_t& f : framed) f = f ? 0 : 1;  // frame the bodies, not the floors
     if (std::find(framed.begin(), framed.end(), 1) == framed.end()) std::fill(framed.begin(), framed.end(), 1);
     for (int s = 0; s < n; ++s) {
         const float t = n == 1 ? start : start + (end - start) * float(s) / float(n - 1);
