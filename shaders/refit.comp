@@ -1,6 +1,6 @@
 #version 450
 // Refit pass: one dispatch per level of the disk hierarchy, leaves upward. Mode 0 rebuilds the
-// geometry (level 0 copies each leaf's disk; clusters take the area sum and area-weighted means);
+// geometry (level 0 copies each leaf's disk, buried ones with no area; clusters take the area sum and area-weighted means);
 // mode 1 refits pass-1 accessibility (level 0 copies the receiver's value; clusters average).
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
@@ -21,7 +21,8 @@ void main() {
     if (push.level == 0u) {
         if (push.mode == 0u) {
             Disk d = disks[links.w & DAO_VERTEX_MASK];
-            nodes[index].positionArea = d.positionArea;
+            // A buried disk casts nothing (DAO_BURIED_BIT); its parents' means skip it too.
+            nodes[index].positionArea = vec4(d.positionArea.xyz, (links.w & DAO_BURIED_BIT) != 0u ? 0.0 : d.positionArea.w);
             nodes[index].normalAccessibility.xyz = d.normal.xyz;
         } else {
             nodes[index].normalAccessibility.w = pass1[links.w & DAO_VERTEX_MASK].bentAccessibility.w;

@@ -62,11 +62,13 @@ using glm::normalize;
 #define DAO_FACING_AUTO 3u   // per emitter: BACK on closed surfaces, BOTH on open sheets (dao's default)
 
 // DiskNode.links.w: bit 31 marks a node made of open-sheet disks (DAO_FACING_AUTO casts from both
-// faces); the low 31 bits are a leaf's refined vertex.
+// faces); bit 30 a leaf whose disk lies inside another closed body (buriedVertices in geometry.h),
+// which the refit gives no area, so that it casts nothing; the low 30 bits are a leaf's refined vertex.
 #define DAO_OPEN_SHEET_BIT 0x80000000u
+#define DAO_BURIED_BIT 0x40000000u
 // Set in a receiver's evaluation count when the device ended its walk early.
 #define DAO_WALK_CUT_SHORT 0x80000000u
-#define DAO_VERTEX_MASK 0x7FFFFFFFu
+#define DAO_VERTEX_MASK 0x3FFFFFFFu
 
 #define DAO_PI 3.14159265358979f
 
@@ -101,7 +103,7 @@ struct Disk {
 // children of a cluster are contiguous. links = (firstChild or DAO_NO_VERTEX for a leaf, next
 // node of a stackless walk (the next sibling, else the parent's next; DAO_NO_VERTEX ends the walk),
 // child count, refined vertex of a leaf (DAO_VERTEX_MASK bits; all ones for clusters) with
-// DAO_OPEN_SHEET_BIT).
+// DAO_OPEN_SHEET_BIT and DAO_BURIED_BIT).
 struct DiskNode {
     vec4 positionArea;         // xyz area-weighted position, w area
     vec4 normalAccessibility;  // xyz area-weighted unit normal, w pass-1 accessibility (for pass 2)

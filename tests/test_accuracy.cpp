@@ -19,11 +19,12 @@ struct Measured {
     std::vector<float> truth;  // ray traced
 };
 
-Measured measure(gpu::Context& context, const Scene& scene, float time, int level, uint32_t rays = 512) {
+Measured measure(gpu::Context& context, const Scene& scene, float time, int level, uint32_t rays = 512,
+                 const HierarchySettings& hierarchySettings = {}) {
     const int animation = findAnimation(scene, "");
     const Cage cage = buildCage(scene);
     const Refinement refinement = buildRefinement(cage, level);
-    const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, {});
+    const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, hierarchySettings);
     Renderer renderer(context, cage, refinement, hierarchy, 16, 16);
     FrameInputs in;
     in.palette = scenePalette(scene, cage, poseNodes(scene, animation, time));
@@ -77,6 +78,31 @@ TEST_F(Accuracy, StraightUnderASphereOverAPlaneIsThreeQuarters) {
         // 1 - R^2/h^2 with R = 0.5, h = 1 (the subdivided sphere is a hair smaller: 0.7525).
         EXPECT_NEAR(m.accessibility[under], 0.75f, 0.03f) << name;
     }
+}
+
+TEST_F(Accuracy, ABodyInsideAnotherCastsNoSecondShadow) {
+    // sphere-plane with a second sphere (radius 0.3) inside the first: under them the value stays
+    // 0.75, because the inner sphere's disks are buried and cast nothing.
+    Scene scene = builtinScene("sphere-plane");
+    Mesh inner = scene.meshes[1];
+    inner.name = "inner sphere";
+    for (glm::vec3& p : inner.primitives[0].positions) p = glm::vec3(0.0f, 1.0f, 0.0f) + 0.6f * (p - glm::vec3(0.0f, 1.0f, 0.0f));
+    scene.meshes.push_back(inner);
+    Node node;
+    node.name = "inner sphere";
+    node.mesh = int(scene.meshes.size()) - 1;
+    node.parent = 0;
+    scene.nodes.push_back(node);
+    scene.nodes[0].children.push_back(int(scene.nodes.size()) - 1);
+    const Measured m = measure(*context, scene, 0.0f, 2, 64);
+    const size_t under = nearestTo(m, glm::vec3(0.0f));
+    ASSERT_LT(glm::length(m.positions[under]), 1e-5f);
+    EXPECT_NEAR(m.accessibility[under], 0.75f, 0.03f);
+    HierarchySettings keep;
+    keep.dropBuriedEmitters = false;
+    const Measured kept = measure(*context, scene, 0.0f, 2, 64, keep);
+    std::printf("under the spheres: %.4f dropping buried disks, %.4f keeping them\n", m.accessibility[under], kept.accessibility[under]);
+    EXPECT_LT(kept.accessibility[under], m.accessibility[under] - 0.03f) << "the inner sphere darkens when it casts";
 }
 
 TEST_F(Accuracy, UnderAnOpenTubeTheShadowIsCountedOnce) {

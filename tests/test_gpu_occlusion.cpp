@@ -128,6 +128,11 @@ TEST_F(GpuOcclusion, TwoRunsOfTheSameFrameAreIdentical) {
 TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     // Catmull-Clark level 2 of curled fingers: skewed quads, contact, the near field everywhere.
     const SceneSetup s = makeSetup(builtinScene("hand"), 2);
+    // The finger bases inside the palm are buried: the GPU refit must drop them as the CPU's does.
+    size_t buriedLeaves = 0;
+    for (uint32_t i = 0; i < s.hierarchy.levels[0].count; ++i)
+        buriedLeaves += (s.hierarchy.nodes[s.hierarchy.levels[0].first + i].links.w & DAO_BURIED_BIT) != 0;
+    EXPECT_GT(buriedLeaves, 100u);
     Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
     const OcclusionSettings settings;
     renderer.render(inputs(s, 1.5f, settings));

@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
     std::vector<int> directionals = {0, 1};
     float lodBand = OcclusionSettings{}.lodBand;
     std::string receivers = "auto";
+    bool dropBuried = HierarchySettings{}.dropBuriedEmitters;
     CLI::App app{"dao-accuracy: MAE of disk-based accessibility against a ray-traced reference over a grid of settings"};
     app.add_option("--models-dir", modelsDir, "folder with the shared models (each in its own subfolder)")->capture_default_str();
     app.add_option("--models", models, "shared models to include (missing ones are skipped)")->capture_default_str();
@@ -58,6 +59,8 @@ int main(int argc, char** argv) {
     app.add_option("--directional", directionals, "directional bins off (0) and/or on (1)")->capture_default_str();
     app.add_option("--lod-band", lodBand, "smooth level of detail band, for every row (0 = hard switches)")->capture_default_str();
     app.add_option("--receivers", receivers, "auto | fine | coarse, for every row")->capture_default_str();
+    app.add_option("--drop-buried", dropBuried, "1: disks inside another closed body cast nothing, 0: every disk casts")
+        ->capture_default_str();
     app.add_option("--markdown", markdown, "write the table as Markdown");
     app.add_option("--json", json, "write the results as JSON");
     if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
@@ -104,7 +107,9 @@ int main(int argc, char** argv) {
             const auto t0 = std::chrono::steady_clock::now();
             const std::vector<float> truth = rayTracedAccessibility(posed, normals, r.triangles, ro);
             const double refSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            Hierarchy h = tool::buildSceneHierarchy(c.scene, cage, r, a, {});
+            HierarchySettings hs;
+            hs.dropBuriedEmitters = dropBuried;
+            Hierarchy h = tool::buildSceneHierarchy(c.scene, cage, r, a, hs);
             std::fprintf(stderr, "%s: %zu disks, reference %.1f s\n", c.name.c_str(), disks.size(), refSeconds);
             out["scenes"][c.name] = {{"disks", disks.size()}, {"time", c.time}, {"reference_seconds", refSeconds}};
             for (const std::string& kernel : kernels)

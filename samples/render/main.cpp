@@ -235,7 +235,8 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     report["disks"] = hierarchy.leafCount();
     report["nodes"] = hierarchy.nodes.size();
     report["hierarchy"] = {{"levels", hierarchy.levels.size()}, {"build_ms", buildMs},
-                           {"k", o.hierarchy.childrenPerCluster}, {"normal_threshold", o.hierarchy.normalThreshold}};
+                           {"k", o.hierarchy.childrenPerCluster}, {"normal_threshold", o.hierarchy.normalThreshold},
+                           {"drop_buried", o.hierarchy.dropBuriedEmitters}};
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
@@ -305,6 +306,9 @@ int main(int argc, char** argv) {
                    "1: clamp shadow per direction bin (fixes layered occluders), 0: plain sum")
         ->capture_default_str();
     app.add_option("--cluster-size", o.hierarchy.childrenPerCluster, "k: children per cluster")->capture_default_str();
+    app.add_option("--drop-buried", o.hierarchy.dropBuriedEmitters,
+                   "1: disks inside another closed body cast nothing (they still receive); 0: every disk casts")
+        ->capture_default_str();
     app.add_option("--normal-threshold", o.hierarchy.normalThreshold, "delta: n . n_ref > delta joins a cluster")
         ->capture_default_str();
     app.add_flag("--ground", o.ground, "add a ground plane under the model (contact shadows)");

@@ -61,6 +61,20 @@ constexpr size_t kFacingSamples = 128;
 /// half of the sampled area meets its own far side.
 std::vector<uint8_t> openSheetVertices(const Cage& cage);
 
+struct Refinement;
+
+/// Which refined vertices lie inside another closed body (a part pushed into another, a joint
+/// cap inside the limb it turns in), at the given cage positions (a posed cage, in world space):
+/// a cage vertex is inside when its generalised winding number (Barill et al.'s fast evaluation)
+/// with respect to some closed component (openSheetVertices says which are closed) other than its
+/// own exceeds 0.5 in magnitude, and a refined vertex when every cage vertex of its stencil is. Such disks are hidden
+/// behind the body around them, which casts their shadow already; the hierarchy takes them out of
+/// the emitters (HierarchySettings::dropBuriedEmitters). They still receive. With candidates (one
+/// per refined vertex), only the vertices it marks are tested; the others come back 0.
+std::vector<uint8_t> buriedVertices(const Cage& cage, const Refinement& refinement,
+                                    const std::vector<glm::vec3>& cagePositions,
+                                    const std::vector<uint8_t>& candidates = {});
+
 enum class Scheme { Loop, CatmullClark };
 
 struct RefinedPart {

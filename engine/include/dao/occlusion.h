@@ -17,6 +17,9 @@ struct HierarchySettings {
     uint32_t childrenPerCluster = 8;  ///< k of the thesis's Algorithm 1: a cluster groups the k nearest similar nodes
     float normalThreshold = 0.3f;     ///< delta: nodes join a reference node's cluster when n . n_ref > delta
     uint32_t topLevelSize = 8;        ///< stop building when a level has at most this many nodes
+    /// Disks inside another closed body (buriedVertices) cast nothing: their leaves carry
+    /// DAO_BURIED_BIT and the refit gives them no area.
+    bool dropBuriedEmitters = true;
 };
 
 /// The disk hierarchy: nodes (leaves first, then each level of clusters, children contiguous),
@@ -41,9 +44,10 @@ struct Hierarchy {
 /// within delta of it, and group the k nearest of them (searched in a uniform grid, so a level
 /// costs O(n)). Nodes with no similar neighbour are promoted alone. O(n log n) overall.
 /// openSheet (optional, one per disk): disks of open sheets; such disks never share a cluster with
-/// closed-surface disks, and their nodes carry DAO_OPEN_SHEET_BIT.
+/// closed-surface disks, and their nodes carry DAO_OPEN_SHEET_BIT. buried (optional, one per disk,
+/// used when settings.dropBuriedEmitters): leaves that carry DAO_BURIED_BIT.
 Hierarchy buildHierarchy(const std::vector<shader::Disk>& disks, const HierarchySettings& settings = {},
-                         const std::vector<uint8_t>& openSheet = {});
+                         const std::vector<uint8_t>& openSheet = {}, const std::vector<uint8_t>& buried = {});
 
 enum class Kernel : uint32_t { FormFactor = DAO_KERNEL_FORMFACTOR, Bunnell = DAO_KERNEL_BUNNELL };
 /// Which face of an emitter casts shadow. Auto: the back face on closed surfaces (so a receiver

@@ -35,9 +35,15 @@ Scene loadScene(const std::string& path);
 /// plane) are left out unless the scene has nothing else, so the camera frames the characters.
 void animationBounds(const Scene& scene, const Cage& cage, int animation, int samples, glm::vec3& lo, glm::vec3& hi);
 
+/// Poses of the clip at which buriedVertices is asked (a disk is dropped from the emitters only when
+/// it is buried at all of them).
+constexpr int kBuriedPoses = 8;
+
 /// The disk hierarchy of the whole scene, built on the disks of the refined surface posed at the
 /// start of the animation (the rest pose when there is none). Static meshes sit where their
-/// nodes put them, so the hierarchy's clusters follow the scene's layout.
+/// nodes put them, so the hierarchy's clusters follow the scene's layout. With
+/// settings.dropBuriedEmitters, the disks buried at every one of kBuriedPoses poses evenly spread
+/// over the clip cast nothing.
 Hierarchy buildSceneHierarchy(const Scene& scene, const Cage& cage, const Refinement& refinement, int animation,
                               const HierarchySettings& settings);
 

@@ -149,7 +149,7 @@ BuildNode clusterOf(const std::vector<BuildNode>& children, uint32_t first, uint
 }  // namespace
 
 Hierarchy buildHierarchy(const std::vector<shader::Disk>& disks, const HierarchySettings& settings,
-                         const std::vector<uint8_t>& openSheet) {
+                         const std::vector<uint8_t>& openSheet, const std::vector<uint8_t>& buried) {
     for (const shader::Disk& d : disks)
         if (!std::isfinite(d.positionArea.x) || !std::isfinite(d.positionArea.y) || !std::isfinite(d.positionArea.z) ||
             !std::isfinite(d.positionArea.w) || !std::isfinite(d.normal.x) || !std::isfinite(d.normal.y) ||
@@ -199,8 +199,9 @@ Hierarchy buildHierarchy(const std::vector<shader::Disk>& disks, const Hierarchy
             node.normalAccessibility = glm::vec4(b.normal, 1.0f);
             const uint32_t firstChild = l == 0 ? DAO_NO_VERTEX : h.levels[l - 1].first + b.childFirst;
             const uint32_t vertex = l == 0 ? b.vertex : DAO_VERTEX_MASK;
+            const bool hidden = l == 0 && settings.dropBuriedEmitters && b.vertex < buried.size() && buried[b.vertex];
             node.links = glm::uvec4(firstChild, DAO_NO_VERTEX, b.childCount,
-                                    vertex | (b.openSheet ? DAO_OPEN_SHEET_BIT : 0u));
+                                    vertex | (b.openSheet ? DAO_OPEN_SHEET_BIT : 0u) | (hidden ? DAO_BURIED_BIT : 0u));
             if (l == 0) h.leafOfVertex[b.vertex] = h.levels[0].first + i;
         }
     // Stackless walk: next = the next sibling, or the parent's next for the last child; top-level

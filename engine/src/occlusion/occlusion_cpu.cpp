@@ -127,7 +127,7 @@ void refitGeometry(Hierarchy& h, const std::vector<shader::Disk>& disks) {
     for (uint32_t i = 0; i < h.levels[0].count; ++i) {
         shader::DiskNode& leaf = h.nodes[h.levels[0].first + i];
         const shader::Disk& d = disks[leaf.links.w & DAO_VERTEX_MASK];
-        leaf.positionArea = d.positionArea;
+        leaf.positionArea = glm::vec4(glm::vec3(d.positionArea), (leaf.links.w & DAO_BURIED_BIT) ? 0.0f : d.positionArea.w);
         leaf.normalAccessibility = glm::vec4(glm::vec3(d.normal), leaf.normalAccessibility.w);
     }
     for (size_t l = 1; l < h.levels.size(); ++l)

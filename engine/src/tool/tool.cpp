@@ -75,7 +75,21 @@ Hierarchy buildSceneHierarchy(const Scene& scene, const Cage& cage, const Refine
                               const HierarchySettings& settings) {
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
     const std::vector<glm::vec3> posed = skinCage(cage, scenePalette(scene, cage, poseNodes(scene, animation, start)));
-    return buildHierarchy(computeDisks(refinement, applyStencils(refinement, posed)), settings, refinement.openSheet);
+    // Buried throughout the clip: inside another body at every one of kBuriedPoses poses from
+    // start to end (a finger base that leaves the palm as the finger bends must keep casting).
+    std::vector<uint8_t> buried;
+    if (settings.dropBuriedEmitters) {
+        const float end = animation >= 0 ? scene.animations[animation].end : start;
+        const int poses = animation >= 0 && end > start ? kBuriedPoses : 1;
+        for (int k = 0; k < poses; ++k) {
+            const float t = poses == 1 ? start : start + (end - start) * float(k) / float(poses - 1);
+            buried = buriedVertices(
+                cage, refinement, k == 0 ? posed : skinCage(cage, scenePalette(scene, cage, poseNodes(scene, animation, t))),
+                buried);  // from the second pose on, only the vertices buried so far
+            if (std::find(buried.begin(), buried.end(), 1) == buried.end()) break;
+        }
+    }
+    return buildHierarchy(computeDisks(refinement, applyStencils(refinement, posed)), settings, refinement.openSheet, buried);
 }
 
 void parseSize(const std::string& text, uint32_t& width, uint32_t& height) {
