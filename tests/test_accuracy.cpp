@@ -133,3 +133,15 @@ TEST_F(Accuracy, SharedModelsStayWithinTheirBounds) {
     }
     if (ran == 0) GTEST_SKIP() << "no shared models at " << test::modelsDir();
 }
+
+TEST_F(Accuracy, BrainStemsLayeredPartsStayWithinTheirBounds) {
+    // 59 parts, many open, plates pushed into plates: per-component facing and buried disks
+    // (docs/ACCURACY.md). Per primitive the MAE was 0.119; per component with the buried disks
+    // still casting, 0.076.
+    const std::string path = test::sharedModel("BrainStem");
+    if (path.empty()) GTEST_SKIP() << "no BrainStem at " << test::modelsDir();
+    const Measured m = measure(*context, loadGltf(path), 5.0f, 0, 256);
+    std::printf("BrainStem     MAE %.4f p95 %.4f bias %+.4f\n", m.error.mae, m.error.p95, m.error.bias);
+    EXPECT_LE(m.error.mae, 0.072);
+    EXPECT_GT(m.error.bias, -0.045) << "too dark";
+}
