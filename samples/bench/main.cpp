@@ -29,7 +29,7 @@ struct Options {
     std::string model, scene, device, json, plot, timing = "auto", kernel = "formfactor", facing = "auto", receivers = "auto";
     int subdiv = 2, frames = 10, warmup = 3, passes = 1, popping = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
-    float lodBand = OcclusionSettings{}.lodBand;
+    float lodBand = OcclusionSettings{}.lodBand, coarseTolerance = OcclusionSettings{}.coarseTolerance;
     bool bins = OcclusionSettings{}.directional;
     bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false;
     uint32_t sweepMax = 250000, bruteMax = 15000;
@@ -75,6 +75,7 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     in.occlusion.nearField = o.nearField;
     in.occlusion.coarseReceivers = coarseReceiversFor(parseReceivers(o.receivers), refinement);
     in.occlusion.lodBand = o.lodBand;
+    in.occlusion.coarseTolerance = o.coarseTolerance;
     in.occlusion.directional = o.bins;
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
     const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
@@ -255,6 +256,7 @@ int run(const Options& o) {
         settings.nearField = o.nearField;
         settings.coarseReceivers = coarseReceiversFor(parseReceivers(o.receivers), refinement);
         settings.lodBand = o.lodBand;
+        settings.coarseTolerance = o.coarseTolerance;
         settings.directional = o.bins;
         const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
         const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
@@ -308,6 +310,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--bins", o.bins, "1: clamp shadow per direction bin, 0: plain sum")->capture_default_str();
     app.add_option("--lod-band", o.lodBand, "smooth level of detail band (0 = hard switches)")->capture_default_str();
+    app.add_option("--coarse-tolerance", o.coarseTolerance,
+                   "coarse receivers: a carried vertex whose parents differ by about this much is computed directly")
+        ->capture_default_str();
     app.add_option("--receivers", o.receivers, "auto | fine | coarse (the vertices of subdiv level - 1 receive; auto: from subdiv 2, and at subdiv 1 from 4096 vertices)")
         ->capture_default_str();
     app.add_flag("--brute", o.brute, "also time the O(n^2) brute force in the same run");

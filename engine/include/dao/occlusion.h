@@ -78,8 +78,8 @@ struct OcclusionSettings {
     bool coarseReceivers = false;
     /// With coarseReceivers: a carried vertex whose parents' pass-1 accessibility spans more than
     /// this (a contact, a crease) is computed directly instead (refineByTolerance in geometry.h).
-    /// 1 = carry everything.
-    float coarseTolerance = 0.1f;
+    /// 1 = carry everything. 0.15 measured best for the cost (docs/PERFORMANCE.md, session 5).
+    float coarseTolerance = 0.15f;
 };
 
 Kernel parseKernel(const std::string& name);  ///< "formfactor" | "bunnell"; InputError otherwise
