@@ -235,33 +235,48 @@ DAO_FN float lambertEdge(vec3 n, vec3 a, vec3 b) {
     return s > 1e-12f ? atan(s, dot(an, bn)) * dot(n, g) / s : 0.0f;
 }
 
-// A polygon clipped to a receiver's hemisphere, built one vertex at a time (no array: on llvmpipe
-// a dynamically indexed local array goes through memory lane by lane).
+// A polygon clipped to a receiver's hemisphere, summed one edge at a time (no array: on llvmpipe
+// a dynamically indexed local array goes through memory lane by lane). Each edge of the polygon
+// adds the part of it above the tangent plane; the clipped polygon's edges along the horizon join
+// the point where the boundary goes below to the next point where it comes back. One Lambert term
+// per edge and one per horizon edge, with no branch around them (a GPU runs both sides of a
+// branch anyway, and llvmpipe always does).
 struct ClippedPolygon {
-    vec3 first;   // first vertex, for the closing edge
-    vec3 last;    // latest vertex
-    vec3 middle;  // sum of the vertices
-    float sum;    // Lambert's sum over the edges so far
-    uint count;   // vertices so far
-    uint corner;  // 1: a vertex sits on the receiver
+    vec3 middle;     // sum of the clipped polygon's vertices
+    float sum;       // Lambert's sum over its edges so far
+    uint count;      // its vertices so far
+    uint corner;     // 1: a vertex sits on the receiver
+    vec3 exit;       // the latest point where the boundary went below the plane
+    uint hasExit;    // 1: `exit` is waiting for the next point where it comes back
+    vec3 firstEntry; // where it first came back while no exit was waiting (joined at the end)
+    uint hasEntry;
 };
 
-DAO_FN void addClippedVertex(DAO_INOUT(ClippedPolygon) c, vec3 n, vec3 v) {
-    if (dot(v, v) <= 1e-24f) c.corner = 1u;
-    if (c.count == 0u) c.first = v;
-    else c.sum += lambertEdge(n, c.last, v);
-    c.last = v;
-    c.middle += v;
-    c.count++;
-}
-
 // One edge (a, b) of the polygon, relative to the receiver, against the tangent plane of n
-// (Sutherland-Hodgman): keeps a when it is above, and the crossing point when the edge crosses.
+// (Sutherland-Hodgman's vertices: a when it is above, the crossing point when the edge crosses).
 DAO_FN void clipEdge(DAO_INOUT(ClippedPolygon) c, vec3 n, vec3 a, vec3 b) {
     float da = dot(n, a);
     float db = dot(n, b);
-    if (da >= 0.0f) addClippedVertex(c, n, a);
-    if ((da >= 0.0f) != (db >= 0.0f)) addClippedVertex(c, n, a + (da / (da - db)) * (b - a));
+    bool aAbove = da >= 0.0f, bAbove = db >= 0.0f;
+    vec3 x = aAbove != bAbove ? a + (da / (da - db)) * (b - a) : a;  // the crossing point
+    if (aAbove && dot(a, a) <= 1e-24f) c.corner = 1u;
+    if (aAbove != bAbove && dot(x, x) <= 1e-24f) c.corner = 1u;
+    c.middle += (aAbove ? a : vec3(0.0f)) + (aAbove != bAbove ? x : vec3(0.0f));
+    c.count += (aAbove ? 1u : 0u) + (aAbove != bAbove ? 1u : 0u);
+    // The edge's part above the plane: a or the crossing point, to b or the crossing point.
+    c.sum += aAbove || bAbove ? lambertEdge(n, aAbove ? a : x, bAbove ? b : x) : 0.0f;
+    // Coming back above: the horizon edge from the waiting exit point to here.
+    bool entry = !aAbove && bAbove;
+    c.sum += entry && c.hasExit != 0u ? lambertEdge(n, c.exit, x) : 0.0f;
+    if (entry && c.hasExit == 0u && c.hasEntry == 0u) {
+        c.firstEntry = x;
+        c.hasEntry = 1u;
+    }
+    if (entry) c.hasExit = 0u;
+    if (aAbove && !bAbove) {
+        c.exit = x;
+        c.hasExit = 1u;
+    }
 }
 
 // Form factor from a receiver point (p, unit normal n) to the polygon q[0 .. count) (count 3 or
@@ -277,22 +292,21 @@ DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
     if (facing == DAO_FACING_FRONT && side <= 0.0f) return vec4(0.0f);
     if (facing == DAO_FACING_BACK && side >= 0.0f) return vec4(0.0f);
     ClippedPolygon c;
-    c.first = vec3(0.0f);
-    c.last = vec3(0.0f);
     c.middle = vec3(0.0f);
     c.sum = 0.0f;
     c.count = 0u;
     c.corner = 0u;
+    c.exit = vec3(0.0f);
+    c.hasExit = 0u;
+    c.firstEntry = vec3(0.0f);
+    c.hasEntry = 0u;
     clipEdge(c, n, q[0] - p, q[1] - p);
     clipEdge(c, n, q[1] - p, q[2] - p);
-    if (count == 3u) {
-        clipEdge(c, n, q[2] - p, q[0] - p);
-    } else {
-        clipEdge(c, n, q[2] - p, q[3] - p);
-        clipEdge(c, n, q[3] - p, q[0] - p);
-    }
+    clipEdge(c, n, q[2] - p, (count == 3u ? q[0] : q[3]) - p);
+    if (count == 4u) clipEdge(c, n, q[3] - p, q[0] - p);
     if (c.count < 3u || c.corner != 0u) return vec4(0.0f);
-    c.sum += lambertEdge(n, c.last, c.first);
+    // The horizon edge from the last exit round to the first entry.
+    c.sum += c.hasExit != 0u && c.hasEntry != 0u ? lambertEdge(n, c.exit, c.firstEntry) : 0.0f;
     float ml = length(c.middle);
     return vec4(ml > 0.0f ? c.middle / ml : n, min(abs(c.sum) / (2.0f * DAO_PI), 1.0f));
 }

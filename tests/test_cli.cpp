@@ -264,11 +264,15 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
     EXPECT_LE(p["p99"].get<double>(), p["p999"].get<double>());
     EXPECT_LE(p["p999"].get<double>(), p["max"].get<double>());
     EXPECT_GT(p["max"].get<double>(), 0.0);  // the hierarchy's level switches move with the pose
+    // The second difference over three frames: |e2 - 2 e1 + e0| <= |e2 - e1| + |e1 - e0|.
+    EXPECT_LE(p["jumps_p999"].get<double>(), p["jumps_max"].get<double>());
+    EXPECT_LE(p["jumps_max"].get<double>(), 2.0 * p["max"].get<double>() + 1e-6);
     // A walk that opens every cluster evaluates what brute force does: no popping at all. (Without
     // the near field: on this coarse cage nearly every leaf is near every receiver, more than the
     // walk's near-field list holds.)
     const nlohmann::json exact = bench("--popping 3 --dt 0.05 --time 0.5 --threshold 1e30 --near-field 0");
     EXPECT_LE(exact["popping"]["max"].get<double>(), 1e-4);
+    EXPECT_LE(exact["popping"]["jumps_max"].get<double>(), 2e-4);
 }
 
 TEST(BenchTool, RooflineKernelsMatchTheNativeSum) {

@@ -94,6 +94,74 @@ TEST(Kernels, PointOnPlaneUnderSphere) {
     }
 }
 
+namespace {
+
+// Independent reference for polygonShadow: Sutherland-Hodgman into a list, then Lambert's formula
+// in double precision over the clipped polygon's edges; returns F (0 when the receiver sits on it).
+double clippedFormFactor(glm::dvec3 p, glm::dvec3 n, const std::vector<glm::dvec3>& polygon) {
+    std::vector<glm::dvec3> clipped;
+    for (size_t i = 0; i < polygon.size(); ++i) {
+        const glm::dvec3 a = polygon[i] - p, b = polygon[(i + 1) % polygon.size()] - p;
+        const double da = glm::dot(n, a), db = glm::dot(n, b);
+        if (da >= 0.0) clipped.push_back(a);
+        if ((da >= 0.0) != (db >= 0.0)) clipped.push_back(a + (da / (da - db)) * (b - a));
+    }
+    if (clipped.size() < 3) return 0.0;
+    double sum = 0.0;
+    for (size_t i = 0; i < clipped.size(); ++i) {
+        const glm::dvec3 a = glm::normalize(clipped[i]), b = glm::normalize(clipped[(i + 1) % clipped.size()]);
+        const glm::dvec3 g = glm::cross(a, b);
+        const double s = glm::length(g);
+        if (s > 1e-15) sum += std::atan2(s, glm::dot(a, b)) * glm::dot(n, g) / s;
+    }
+    return std::min(std::abs(sum) / (2.0 * 3.14159265358979323846), 1.0);
+}
+
+float polygonFormFactor(glm::vec3 p, glm::vec3 n, const std::vector<glm::vec3>& polygon) {
+    glm::vec3 q[4] = {polygon[0], polygon[1], polygon[2], polygon.size() == 4 ? polygon[3] : polygon[2]};
+    return shader::polygonShadow(p, n, q, uint32_t(polygon.size()), uint32_t(Facing::Both)).w;
+}
+
+}  // namespace
+
+TEST(Polygons, SquareAboveTheReceiverIsTheAnalyticFormFactor) {
+    // A square of half-side a at height c, centred over the receiver and parallel to it: four times
+    // the corner form factor of an a x a rectangle, (1 / 2pi) (X / sqrt(1 + X^2) atan(Y / sqrt(1 +
+    // X^2)) + Y / sqrt(1 + Y^2) atan(X / sqrt(1 + Y^2))) with X = Y = a / c.
+    for (float a : {0.2f, 1.0f, 3.0f})
+        for (float c : {0.5f, 2.0f}) {
+            const double x = double(a) / c, r = std::sqrt(1.0 + x * x);
+            const double expected = 4.0 * (2.0 * x / r * std::atan(x / r)) / (2.0 * 3.14159265358979323846);
+            const float f = polygonFormFactor({0, 0, 0}, {0, 1, 0}, {{-a, c, -a}, {a, c, -a}, {a, c, a}, {-a, c, a}});
+            EXPECT_NEAR(f, expected, 1e-5) << "a " << a << " c " << c;
+        }
+}
+
+TEST(Polygons, ClippedToTheHemisphereLikeAnIndependentClipper) {
+    // Random triangles and (non-planar) quads around a receiver, many of them crossing its tangent
+    // plane once or twice, against Sutherland-Hodgman and Lambert in double precision.
+    uint32_t state = 12345u;
+    auto uniform = [&state]() {
+        state = state * 1664525u + 1013904223u;
+        return float(state >> 8) / float(1u << 24) * 2.0f - 1.0f;
+    };
+    int crossing = 0;
+    for (int i = 0; i < 4000; ++i) {
+        const glm::vec3 n = glm::normalize(glm::vec3(uniform(), uniform(), uniform()) + glm::vec3(0, 0.01f, 0));
+        const glm::vec3 p(uniform(), uniform(), uniform());
+        const glm::vec3 center = p + 1.5f * glm::vec3(uniform(), uniform(), uniform());
+        std::vector<glm::vec3> polygon(i % 2 == 0 ? 3 : 4);
+        for (glm::vec3& q : polygon) q = center + glm::vec3(uniform(), uniform(), uniform());
+        std::vector<glm::dvec3> reference(polygon.begin(), polygon.end());
+        bool above = false, below = false;
+        for (const glm::vec3& q : polygon) (glm::dot(n, q - p) >= 0.0f ? above : below) = true;
+        crossing += above && below;
+        const double expected = clippedFormFactor(p, n, reference);
+        EXPECT_NEAR(polygonFormFactor(p, n, polygon), expected, 2e-4 + 1e-3 * expected) << "polygon " << i;
+    }
+    EXPECT_GT(crossing, 1000) << "the cases must exercise the clipping";
+}
+
 TEST(Hierarchy, StructureIsAForestWithContiguousChildren) {
     const std::vector<shader::Disk> disks = builtinDisks(1);
     const Hierarchy h = buildHierarchy(disks);

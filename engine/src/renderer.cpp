@@ -316,6 +316,14 @@ std::vector<uint32_t> Renderer::evaluations() {
     return v;
 }
 
+std::vector<uint32_t> Renderer::refinedEvaluations() {
+    if (!lastCoarse_) return {};
+    std::vector<uint32_t> v = receiverCounts(true);
+    v.erase(v.begin(), v.begin() + std::ptrdiff_t(coarseReceivers_.size()));
+    for (uint32_t& e : v) e &= ~DAO_WALK_CUT_SHORT;
+    return v;
+}
+
 void Renderer::checkWalksComplete() {
     const std::vector<uint32_t> v = receiverCounts(true);
     const size_t cut = size_t(std::count_if(v.begin(), v.end(), [](uint32_t e) { return (e & DAO_WALK_CUT_SHORT) != 0; }));

@@ -81,6 +81,8 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
     std::map<std::string, std::vector<double>> ms;
     double evaluations = 0.0;
+    size_t refined = 0;
+    double refinedEvaluations = 0.0;
     const int total = o.warmup + o.frames;
     for (int f = 0; f < total; ++f) {
         const float t = start + (end - start) * float(f % 16) / 16.0f;
@@ -91,6 +93,12 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
             const std::vector<uint32_t> e = renderer.evaluations();
             for (uint32_t c : e) evaluations += c;
             evaluations /= std::max<size_t>(1, e.size());
+        }
+        if (f == total - 1) {  // the last frame
+            const std::vector<uint32_t> r = renderer.refinedEvaluations();
+            refined = r.size();
+            for (uint32_t c : r) refinedEvaluations += c;
+            refinedEvaluations /= std::max<size_t>(1, r.size());
         }
         if (f < o.warmup) continue;
         double frame = 0.0;
@@ -103,6 +111,10 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
                      o.frames);
     }
     std::fprintf(stderr, "\n");
+    if (in.occlusion.coarseReceivers)
+        std::fprintf(stderr,
+                     "coarse receivers: %zu carried vertices computed directly in the last frame (%.0f evaluations each)\n",
+                     refined, refinedEvaluations);
     nlohmann::json r;
     r["device"] = context.deviceName();
     r["model"] = name;
@@ -116,6 +128,10 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     r["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     r["hierarchy_build_ms"] = buildMs;
     r["evaluations_per_receiver"] = evaluations;
+    if (in.occlusion.coarseReceivers) {  // last frame: carried vertices computed directly
+        r["refined_receivers"] = refined;
+        r["evaluations_per_refined_receiver"] = refinedEvaluations;
+    }
     for (const auto& [pass, v] : ms) {
         const Stats s = statsOf(v);
         if (pass == "frame") r["frame_ms"] = {{"median", s.median}, {"min", s.min}, {"max", s.max}};

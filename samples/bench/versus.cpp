@@ -123,7 +123,10 @@ nlohmann::json popping(gpu::Context& context, const Subject& s, const OcclusionS
     Renderer renderer(context, s.cage, s.refinement, s.hierarchy, 64, 64);
     OcclusionSettings brute = settings;
     brute.brute = true;
-    std::vector<float> previous, changes;
+    // changes: |e(t) - e(t - dt)| per vertex and step, of the error e = hierarchy - brute force;
+    // jumps: |e(t) - 2 e(t - dt) + e(t - 2 dt)|, which is O(dt^2) where e moves smoothly and keeps
+    // the size of a step where it jumps, so it tells a pop from fast but smooth drift.
+    std::vector<float> previous, beforePrevious, changes, jumps;
     for (int k = 0; k <= steps; ++k) {
         const float t = time + float(k) * dt;
         renderer.render(frameAt(s, t, settings));
@@ -135,16 +138,24 @@ nlohmann::json popping(gpu::Context& context, const Subject& s, const OcclusionS
         for (size_t v = 0; v < difference.size(); ++v) difference[v] -= exact[v];
         if (k > 0)
             for (size_t v = 0; v < difference.size(); ++v) changes.push_back(std::abs(difference[v] - previous[v]));
+        if (k > 1)
+            for (size_t v = 0; v < difference.size(); ++v)
+                jumps.push_back(std::abs(difference[v] - 2.0f * previous[v] + beforePrevious[v]));
+        beforePrevious = std::move(previous);
         previous = std::move(difference);
         tool::progress("popping: frame " + std::to_string(k + 1) + "/" + std::to_string(steps + 1));
     }
     tool::endProgress();
     const double p99 = quantile(changes, 0.99), p999 = quantile(changes, 0.999);
     const double most = changes.empty() ? 0.0 : *std::max_element(changes.begin(), changes.end());
+    const double jump999 = quantile(jumps, 0.999);
+    const double jumpMax = jumps.empty() ? 0.0 : *std::max_element(jumps.begin(), jumps.end());
     std::printf("popping over %d steps of %.4f s: frame-to-frame change of (hierarchy - brute): p99 %.4f  p99.9 %.4f  "
-                "max %.4f\n",
-                steps, dt, p99, p999, most);
-    return {{"frames", steps}, {"dt", dt}, {"time", time}, {"p99", p99}, {"p999", p999}, {"max", most}};
+                "max %.4f; second difference (jumps): p99.9 %.4f  max %.4f\n",
+                steps, dt, p99, p999, most, jump999, jumpMax);
+    return {{"frames", steps}, {"dt", dt},           {"time", time},
+            {"p99", p99},       {"p999", p999},       {"max", most},
+            {"jumps_p999", jump999}, {"jumps_max", jumpMax}};
 }
 
 }  // namespace dao::bench

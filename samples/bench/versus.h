@@ -32,7 +32,9 @@ nlohmann::json versusRays(gpu::Context& context, const Subject& subject, const O
 /// Renders K + 1 frames at time, time + dt, ..., with the hierarchy and with brute force (same
 /// settings otherwise). Per vertex and step, the change from one frame to the next of
 /// (hierarchy - brute force): the part of the motion that only the hierarchy's level switches
-/// cause. Prints and returns the JSON `popping` object: {frames: K, dt, time, p99, p999, max}.
+/// cause. Also the second difference of (hierarchy - brute force) over three frames, which is
+/// O(dt^2) where the error drifts smoothly and stays the size of a jump where it pops. Prints and
+/// returns the JSON `popping` object: {frames: K, dt, time, p99, p999, max, jumps_p999, jumps_max}.
 nlohmann::json popping(gpu::Context& context, const Subject& subject, const OcclusionSettings& settings, float time,
                        int steps, float dt);
 

@@ -62,6 +62,9 @@ public:
     /// Emitters evaluated by each receiver in the last pass, in ascending vertex order (every
     /// refined vertex, or only the coarse receivers when the last frame used coarseReceivers).
     std::vector<uint32_t> evaluations();
+    /// Emitters evaluated by each carried vertex the last frame computed directly (coarse
+    /// receivers' refine list, in list order; empty with fine receivers).
+    std::vector<uint32_t> refinedEvaluations();
     /// Throws DeviceError when the device cut an occlusion walk short in the last frame (lavapipe
     /// ends a shader invocation after 65535 loop iterations: brute force over ~15k disks).
     void checkWalksComplete();
