@@ -235,6 +235,21 @@ std::vector<Variant> bufferVariants() {
                         [](Gltf& g) { g.doc["buffers"][0]["byteLength"] = uint64_t(1) << 53; }));
     v.push_back(fromDoc("buffer with a missing external file", E::Reject, "File not found : missing_buffer.bin",
                         [](Gltf& g) { g.doc["buffers"][0]["uri"] = "missing_buffer.bin"; }));
+    // External files outside the model's folder (docs/RELIABILITY.md, "Threat model").
+    for (const auto& [uri, why] : std::vector<std::pair<std::string, std::string>>{
+             {"../../../../../../../../etc/passwd", "leaves the model's folder"},
+             {"%2e%2e/%2e%2e/%2e%2e/%2e%2e/%2e%2e/etc/passwd", "leaves the model's folder"},
+             {"/etc/passwd", "is an absolute path"},
+             {"/dev/zero", "is an absolute path"},
+             {"file:///etc/passwd", "uses the scheme \"file:\""},
+             {"https://example.com/arm.bin", "uses the scheme \"https:\""},
+             {"arm%zz.bin", "is not a valid percent-encoded URI"}}) {
+        const std::string u = uri;
+        v.push_back(fromDoc("buffer uri " + uri, E::Reject, "buffer 0 uri \"" + uri + "\" " + why,
+                            [u](Gltf& g) { g.doc["buffers"][0]["uri"] = u; }));
+    }
+    v.push_back(fromDoc("image uri out of the folder", E::Reject, "image 0 uri \"../../etc/passwd\" leaves the model's folder",
+                        [](Gltf& g) { g.doc["images"] = nlohmann::json::array({{{"uri", "../../etc/passwd"}}}); }));
     // The same document as .gltf, its buffer a base64 data: URI: intact, then with invalid base64.
     Gltf embedded = serialise(baseArm());
     embedded.doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + dao::test::base64(embedded.bin);
@@ -557,6 +572,16 @@ std::vector<Variant> primitiveVariants() {
 std::vector<Variant> animationVariants() {
     using E = Expect;
     std::vector<Variant> v;
+    // Resource bounds (docs/RELIABILITY.md): an animation with 10^9 keys is refused by its size,
+    // whether its data is there or not, before anything is allocated.
+    v.push_back(fromDoc("10^9 animation keys", E::Reject,
+                        "accessor 5 (animation input of animation 0 sampler 0) claims an absurd count of 1000000000",
+                        [](Gltf& g) { g.accessor(5)["count"] = 1000000000; }));
+    v.push_back(fromDoc("10^9 animation keys without a buffer view", E::Reject,
+                        "claims an absurd count of 1000000000", [](Gltf& g) {
+                            g.accessor(5)["count"] = 1000000000;
+                            g.accessor(5).erase("bufferView");
+                        }));
     v.push_back(fromArm("NaN key time", E::Reject,
                         "accessor 5 (animation input of animation 0 sampler 0) holds a non-finite value in element 1",
                         [](Arm& a) { a.keyTimes[1] = NAN; }));
@@ -680,7 +705,11 @@ TEST(BrokenVariants, CpuPipelineRefusesOrRepairsEveryVariantInProcess) {
         }
         refused += !error.empty();
         if (v.expect == Expect::Reject && v.message.find("File not found") == 0) continue;  // a path beside the file
-        if (v.expect == Expect::Reject) {
+        const bool fileUri = v.message.find(" uri \"") != std::string::npos && v.message.find("scheme") == std::string::npos &&
+                             v.message.find("percent") == std::string::npos;
+        if (v.expect == Expect::Reject && fileUri) {  // from memory no file is read at all
+            EXPECT_NE(error.find("a model read from memory has no folder"), std::string::npos) << v.name << ": " << error;
+        } else if (v.expect == Expect::Reject) {
             EXPECT_NE(error.find(v.message), std::string::npos) << v.name << ": " << error;
         } else if (v.expect == Expect::Render) {
             EXPECT_EQ(error, "") << v.name;

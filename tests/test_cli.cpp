@@ -122,6 +122,34 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
     }
 }
 
+TEST(RenderTool, AModelCannotPullAFileFromOutsideItsFolderIntoItsOutputs) {
+    DAO_REQUIRE_DEVICE();
+    // Issue 14's case: 3 vertices read as normalized UNSIGNED_BYTE positions (KHR_mesh_quantization)
+    // from a file two folders up, which the PLY's coordinates would spell out.
+    const fs::path base = temp("containment"), model = fs::path(base) / "a" / "b";
+    fs::remove_all(base);
+    fs::create_directories(model);
+    std::ofstream(fs::path(base) / "secret.txt") << "secret!!!";  // 9 bytes: 3 VEC3 of UNSIGNED_BYTE
+    std::ofstream(model / "steal.gltf")
+        << R"({"asset":{"version":"2.0"},"extensionsUsed":["KHR_mesh_quantization"],)"
+           R"("extensionsRequired":["KHR_mesh_quantization"],"buffers":[{"byteLength":9,"uri":"../../secret.txt"}],)"
+           R"("bufferViews":[{"buffer":0,"byteLength":9}],"accessors":[{"bufferView":0,"componentType":5121,)"
+           R"("normalized":true,"count":3,"type":"VEC3"}],"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],)"
+           R"("nodes":[{"mesh":0}],"scenes":[{"nodes":[0]}]})";
+    const std::string png = (fs::path(base) / "out.png").string(), ply = (fs::path(base) / "out.ply").string();
+    const std::string args = (model / "steal.gltf").string() + " --subdiv 0 --out " + png + " --export-ply " + ply;
+    std::string err;
+    EXPECT_EQ(runRender(args, &err), 1);
+    EXPECT_EQ(err, "error: " + (model / "steal.gltf").string() +
+                       ": buffer 0 uri \"../../secret.txt\" leaves the model's folder (--allow-external-files reads it)\n");
+    EXPECT_FALSE(fs::exists(png));
+    EXPECT_FALSE(fs::exists(ply));
+    // Trusted local use: the flag reads it, as before containment.
+    EXPECT_EQ(runRender(args + " --allow-external-files", &err), 0) << err;
+    EXPECT_TRUE(fs::exists(ply));
+    fs::remove_all(base);
+}
+
 TEST(RenderTool, UnknownDeviceExitsThree) {
     DAO_REQUIRE_DEVICE();
     std::string err;

@@ -79,6 +79,21 @@ TEST(Cage, NothingDrawableIsAnInputError) {
     EXPECT_THROW(buildCage(s), InputError);
 }
 
+TEST(Refinement, TooManyRefinedFacesAreRefusedBeforeAnyAllocation) {
+    // Resource bound (docs/RELIABILITY.md): at most kMaxRefinedFaces refined faces. A cage whose
+    // face list claims 2^17 faces at level 4 (2^25 refined) is refused from its counts alone.
+    dao::Cage cage;
+    cage.faceVertexCounts.assign(size_t(1) << 17, 4);
+    try {
+        dao::buildRefinement(cage, 4);
+        ADD_FAILURE() << "refined";
+    } catch (const dao::InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("would make 33554432 faces from 131072 (the limit is 16777216)"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 TEST(Refinement, LoopCountsFollowTheScheme) {
     const Cage cage = buildCage(splitOctahedron());
     Refinement prev = buildRefinement(cage, 0);

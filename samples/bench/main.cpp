@@ -31,7 +31,7 @@ struct Options {
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, coarseTolerance = OcclusionSettings{}.coarseTolerance;
     bool bins = OcclusionSettings{}.directional;
-    bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false;
+    bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false, allowExternalFiles = false;
     uint32_t sweepMax = 250000, bruteMax = 15000;
 };
 
@@ -219,7 +219,7 @@ int run(const Options& o) {
     const Timing timing = tool::chooseTiming(context, o.timing);
 
     const std::string name = o.model.empty() ? "builtin:" + (o.scene.empty() ? builtinSceneNames().front() : o.scene) : o.model;
-    const Scene scene = o.model.empty() ? builtinScene(o.scene.empty() ? builtinSceneNames().front() : o.scene) : loadGltf(o.model);
+    const Scene scene = o.model.empty() ? builtinScene(o.scene.empty() ? builtinSceneNames().front() : o.scene) : loadGltf(o.model, LoadOptions{o.allowExternalFiles});
     std::vector<nlohmann::json> points;
     printHeader();
     if (!o.sweep) {
@@ -355,6 +355,7 @@ int main(int argc, char** argv) {
     app.add_option("--plot", o.plot, "write a log-log SVG plot of occlusion time against disks");
     app.add_option("--device", o.device, "Vulkan device: index or name substring");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
+    tool::addAllowExternalFiles(app, o.allowExternalFiles);
     if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
     return tool::run([&] { return run(o); });
 }

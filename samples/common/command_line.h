@@ -25,4 +25,12 @@ inline std::optional<int> parseCommandLine(CLI::App& app, int argc, char** argv)
     return std::nullopt;
 }
 
+/// --allow-external-files, the same in every tool that opens a model (docs/RELIABILITY.md, "Threat
+/// model"): by default a model reads no file outside its own folder.
+inline void addAllowExternalFiles(CLI::App& app, bool& allow) {
+    app.add_flag("--allow-external-files", allow,
+                 "let the model's buffer and image URIs name files outside its folder (absolute paths, ../): only for "
+                 "models you trust");
+}
+
 }  // namespace dao::tool

@@ -35,7 +35,7 @@ struct Options {
     OcclusionSettings occlusion;
     HierarchySettings hierarchy;
     uint32_t clusterLevel = 2, referenceRays = 0;
-    bool ground = false, validate = false, listDevices = false, isolate = false, timeGiven = false;
+    bool ground = false, validate = false, listDevices = false, isolate = false, timeGiven = false, allowExternalFiles = false;
     std::string timing = "auto";
 };
 
@@ -103,7 +103,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     if (!o.model.empty() && !o.scene.empty()) throw InputError("give a MODEL or --scene, not both");
 
     Scene scene = o.model.empty() ? builtinScene(o.scene.empty() ? builtinSceneNames().front() : o.scene)
-                                  : loadGltf(o.model);
+                                  : loadGltf(o.model, LoadOptions{o.allowExternalFiles});
     const int animation = findAnimation(scene, o.anim);
     glm::vec3 lo, hi;
     if (o.ground) {
@@ -319,6 +319,7 @@ int main(int argc, char** argv) {
     app.add_option("--json", o.json, "write a machine-readable report");
     app.add_option("--device", o.device, "Vulkan device: index or name substring (default: discrete GPU, else lavapipe)");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
+    tool::addAllowExternalFiles(app, o.allowExternalFiles);
     app.add_flag("--list-devices", o.listDevices, "print the Vulkan devices and exit");
     app.add_option("--timing", o.timing,
                    "auto (each pass in its own submission on CPU devices, whose timestamps miss compute work; GPU "

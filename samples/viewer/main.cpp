@@ -31,7 +31,7 @@ namespace {
 struct Options {
     std::string model, scene, screenshot, device, size = "1280x720", anim;
     int subdiv = 1, frames = 0;
-    bool validate = false, noVsync = false, exerciseWindow = false;
+    bool validate = false, noVsync = false, exerciseWindow = false, allowExternalFiles = false;
 };
 
 // Everything that depends on the loaded scene and the structural settings; rebuilt on change.
@@ -83,9 +83,13 @@ void checkVk(VkResult r) {
     if (r != VK_SUCCESS) throw DeviceError(std::string("Dear ImGui's Vulkan backend: ") + gpu::resultName(r));
 }
 
-void load(Loaded& l, const std::string& model, const std::string& sceneName, const std::string& anim) {
+// allowExternalFiles: the model on the command line with --allow-external-files; a dropped file is
+// always held to its folder.
+void load(Loaded& l, const std::string& model, const std::string& sceneName, const std::string& anim,
+          bool allowExternalFiles = false) {
     l.name = model.empty() ? "builtin:" + (sceneName.empty() ? builtinSceneNames().front() : sceneName) : model;
-    l.source = model.empty() ? builtinScene(sceneName.empty() ? builtinSceneNames().front() : sceneName) : loadGltf(model);
+    l.source = model.empty() ? builtinScene(sceneName.empty() ? builtinSceneNames().front() : sceneName)
+                             : loadGltf(model, LoadOptions{allowExternalFiles});
     l.animation = findAnimation(l.source, anim);
 }
 
@@ -131,7 +135,7 @@ int run(const Options& o) {
     Loaded l;
     int subdiv = o.subdiv;
     bool ground = false;
-    load(l, o.model, o.scene, o.anim);
+    load(l, o.model, o.scene, o.anim, o.allowExternalFiles);
     rebuild(l, context, subdiv, ground, width, height);
     Orbit orbit;
     orbit.frame(l.lo, l.hi);
@@ -357,6 +361,7 @@ int main(int argc, char** argv) {
     app.add_flag("--exercise-window", o.exerciseWindow, "test hook: resize and iconify the window and replace its surface during the run");
     app.add_option("--device", o.device, "Vulkan device: index or name substring");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
+    tool::addAllowExternalFiles(app, o.allowExternalFiles);
     if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
     return tool::run([&] { return run(o); }, [&] {
         if (!o.screenshot.empty()) removeFile(o.screenshot);

@@ -95,10 +95,20 @@ struct Scene {
 /// rigidly to the skin's first joint; missing normals are computed (area-weighted face normals);
 /// non-indexed primitives get 0..n-1; triangle strips and fans become triangles; point and line
 /// primitives are skipped. A scene without a single triangle is an error.
-Scene loadGltf(const std::string& path);
+///
+/// A model reads no file outside its own folder: every external buffer or image URI must, after
+/// percent-decoding and following symbolic links, name a regular file in the folder of `path`.
+/// Other schemes than data:, absolute paths, paths or links that lead out, devices, FIFOs and
+/// folders are refused with an InputError naming the object and the URI (docs/RELIABILITY.md,
+/// "Threat model"). allowExternalFiles lifts the folder rule for trusted local files.
+struct LoadOptions {
+    bool allowExternalFiles = false;
+};
+Scene loadGltf(const std::string& path, const LoadOptions& options = {});
 
 /// The same from bytes in memory (a .glb when they start with "glTF", else .gltf JSON); `name`
-/// prefixes the error messages. Buffers must be embedded (GLB chunk or data: URIs).
+/// prefixes the error messages. Buffers must be embedded (GLB chunk or data: URIs): any external
+/// URI is refused.
 Scene loadGltfFromMemory(const void* data, size_t size, const std::string& name);
 
 /// The built-in animated sample: a skinned capsule-shaped tube of quads, bending over joints in a

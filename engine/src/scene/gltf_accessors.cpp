@@ -304,9 +304,10 @@ std::string lastLine(const std::string& err) {
     return printable(last, 300);
 }
 
-// Parses a whole .glb (binary) or .gltf file held in memory; external files resolve against baseDir.
-void parseBytes(const unsigned char* data, size_t size, bool binary, const std::string& baseDir,
-                const std::string& name, tinygltf::Model& model) {
+// Parses a whole .glb (binary) or .gltf file held in memory; external files resolve against the
+// folder of `access`, and only as it allows.
+void parseBytes(const unsigned char* data, size_t size, bool binary, FileAccess access, const std::string& name,
+                tinygltf::Model& model) {
     if (size > 0xFFFFFFFFu) fail(name, "larger than 4 GiB");
     GlbLayout glb;
     if (binary) {
@@ -316,8 +317,11 @@ void parseBytes(const unsigned char* data, size_t size, bool binary, const std::
     const char* json = reinterpret_cast<const char*>(data) + (binary ? 20 : 0);
     const size_t jsonLength = binary ? glb.jsonLength : size;
     checkJsonDepth(json, jsonLength, name);
+    checkExternalFiles(json, jsonLength, access, name);
+    const std::string baseDir = access.folder.string();
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(skipImage, nullptr);
+    restrictFiles(loader, access);
     std::string err, warn;
     bool ok = false;
     try {
@@ -335,7 +339,7 @@ void parseBytes(const unsigned char* data, size_t size, bool binary, const std::
 
 }  // namespace
 
-void parseFile(const std::string& path, tinygltf::Model& model) {
+void parseFile(const std::string& path, tinygltf::Model& model, bool allowExternalFiles) {
     const bool binary = endsWithNoCase(path, ".glb");
     if (!binary && !endsWithNoCase(path, ".gltf"))
         fail(path, "not a glTF file (expected the extension .gltf or .glb)");
@@ -347,12 +351,12 @@ void parseFile(const std::string& path, tinygltf::Model& model) {
     std::vector<unsigned char> bytes(static_cast<size_t>(size));
     std::ifstream in(path, std::ios::binary);
     if (!in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(size))) fail(path, "cannot read the file");
-    parseBytes(bytes.data(), bytes.size(), binary, std::filesystem::path(path).parent_path().string(), path, model);
+    parseBytes(bytes.data(), bytes.size(), binary, fileAccessFor(path, allowExternalFiles), path, model);
 }
 
 void parseMemory(const unsigned char* data, size_t size, const std::string& name, tinygltf::Model& model) {
     if (size == 0) fail(name, "no data");
-    parseBytes(data, size, size >= 4 && std::memcmp(data, "glTF", 4) == 0, "", name, model);
+    parseBytes(data, size, size >= 4 && std::memcmp(data, "glTF", 4) == 0, FileAccess{}, name, model);
 }
 
 size_t accessorCount(const tinygltf::Model& model, int index, const AccessorRule& rule, const std::string& owner,

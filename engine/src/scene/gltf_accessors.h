@@ -14,8 +14,11 @@
 
 #include "dao/scene.h"
 
+#include <filesystem>
+
 namespace tinygltf {
 class Model;
+class TinyGLTF;
 }
 
 namespace dao::gltf {
@@ -30,11 +33,30 @@ std::string printable(const std::string& text, size_t limit = 1000);
 
 /// Parses a .gltf or .glb file (chosen by extension, case-insensitive) with tinygltf into `model`,
 /// buffers loaded, images left undecoded. Any failure: InputError saying what is wrong (see
-/// diagnoseRefusal), else tinygltf's last error line.
-void parseFile(const std::string& path, tinygltf::Model& model);
-/// The same from bytes in memory (binary when they start with the GLB magic "glTF"); external
-/// buffers cannot be resolved and are reported as missing.
+/// diagnoseRefusal), else tinygltf's last error line. External files: see checkExternalFiles.
+void parseFile(const std::string& path, tinygltf::Model& model, bool allowExternalFiles);
+/// The same from bytes in memory (binary when they start with the GLB magic "glTF"): they have no
+/// folder, so any external buffer or image URI is refused.
 void parseMemory(const unsigned char* data, size_t size, const std::string& name, tinygltf::Model& model);
+
+/// The files a model may make dao read (gltf_files.cpp): those in `folder` (absolute, symbolic
+/// links resolved; empty for a model in memory), or with allowExternalFiles any regular file.
+struct FileAccess {
+    std::filesystem::path folder;
+    bool allowExternalFiles = false;
+};
+FileAccess fileAccessFor(const std::string& modelPath, bool allowExternalFiles);
+/// Refuses (InputError naming the object and its URI) any buffer or image URI of the glTF JSON
+/// that is neither a data: URI nor, after percent-decoding and following symbolic links, a
+/// regular file in access.folder: other schemes, absolute paths, paths that climb out, links that
+/// point out, devices, FIFOs, sockets and folders. allowExternalFiles lifts the folder (and
+/// absolute paths), not the rest.
+void checkExternalFiles(const char* json, size_t length, const FileAccess& access, const std::string& name);
+/// Makes `loader` read files only as `access` allows (tinygltf would also look in the working
+/// directory), with no path expansion and no writes. `access` must outlive the loader's use.
+void restrictFiles(tinygltf::TinyGLTF& loader, FileAccess& access);
+/// RFC 3986 percent-decoding; false on a malformed escape.
+bool percentDecode(const std::string& uri, std::string& out);
 
 /// Byte counts of a checked GLB container: JSON data at [20, 20 + jsonLength), BIN data (when
 /// binLength > 0) at [28 + jsonLength, 28 + jsonLength + binLength).

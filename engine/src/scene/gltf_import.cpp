@@ -464,9 +464,9 @@ private:
 
 }  // namespace
 
-Scene loadGltf(const std::string& path) {
+Scene loadGltf(const std::string& path, const LoadOptions& options) {
     tinygltf::Model model;
-    gltf::parseFile(path, model);
+    gltf::parseFile(path, model, options.allowExternalFiles);
     return Importer(model, path).run();
 }
 
