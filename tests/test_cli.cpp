@@ -361,6 +361,34 @@ TEST(RenderTool, OutputIsByteIdenticalAcrossRuns) {
     }
 }
 
+TEST(EveryTool, AReportThatCannotBeWrittenIsAnErrorAndLeavesNothing) {
+    DAO_REQUIRE_DEVICE();
+    // The reports go through the one atomic writer: a folder that is a file makes every write fail.
+    const std::string blocker = temp("not_a_folder");
+    std::ofstream(blocker) << "a file";
+    const std::string out = blocker + "/report";
+    const std::string cheapAccuracy = " --models none --subdiv 0 --rays 8 --kernels formfactor --facings auto --taus 8 "
+                                      "--near-fields 16 --directional 1";
+    for (const std::string& cmd :
+         {std::string(DAO_RENDER_EXE) + " --subdiv 0 --size 32x32 --out " + temp("w.png") + " --json " + out + ".json",
+          std::string(DAO_BENCH_EXE) + " --subdiv 0 --frames 1 --warmup 0 --json " + out + ".json",
+          std::string(DAO_BENCH_EXE) + " --subdiv 0 --frames 1 --warmup 0 --plot " + out + ".svg",
+          std::string(DAO_ACCURACY_EXE) + cheapAccuracy + " --json " + out + ".json",
+          std::string(DAO_ACCURACY_EXE) + cheapAccuracy + " --markdown " + out + ".md"}) {
+        const std::string errFile = temp("report_stderr.txt");
+        const int status = std::system((cmd + " >/dev/null 2>" + errFile).c_str());
+        std::ifstream f(errFile);
+        const std::string err((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+        EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : 128, 1) << cmd;
+        // The last line (progress lines of the work done come before it).
+        const size_t start = err.rfind('\n', err.size() >= 2 ? err.size() - 2 : 0);
+        const std::string last = start == std::string::npos ? err : err.substr(start + 1);
+        EXPECT_EQ(last.rfind("error: " + out, 0), 0u) << cmd << ": " << err;
+        EXPECT_NE(last.find(": cannot write the "), std::string::npos) << cmd << ": " << err;
+    }
+    EXPECT_FALSE(fs::exists(temp("w.png"))) << "a failed run leaves no PNG";
+}
+
 TEST(EveryTool, HelpUsageErrorsAndBrokenModelsFollowTheContract) {
     DAO_REQUIRE_DEVICE();
     std::vector<std::string> tools = {DAO_RENDER_EXE, DAO_BENCH_EXE, DAO_ACCURACY_EXE};

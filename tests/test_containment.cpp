@@ -153,3 +153,15 @@ TEST(Containment, AModelInMemoryReadsNoFile) {
             << e.what();
     }
 }
+
+TEST(ResourceBounds, AModelFileOver4GiBIsRefusedBeforeItIsRead) {
+    // A sparse file: 4 GiB + 1 byte of size, no disk space, and dao must not try to read it.
+    const fs::path path = fs::path(testing::TempDir()) / ("dao_huge_" + std::to_string(getpid()) + ".glb");
+    {
+        std::ofstream f(path, std::ios::binary);
+    }
+    fs::resize_file(path, (uintmax_t(1) << 32) + 1);
+    const std::string e = loadError(path);
+    fs::remove(path);
+    EXPECT_NE(e.find("larger than 4 GiB"), std::string::npos) << e;
+}

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dao/error.h"
+#include "dao/io.h"
 #include "dao/occlusion.h"
 #include "dao/reference.h"
 #include "dao/tool.h"
@@ -180,8 +181,8 @@ int main(int argc, char** argv) {
             table += cell;
         }
         std::printf("%s", table.c_str());
-        if (!markdown.empty()) std::ofstream(markdown) << table;
-        if (!json.empty()) std::ofstream(json) << out.dump(2) << "\n";
+        if (!markdown.empty()) writeTextFile(markdown, "Markdown table", table);
+        if (!json.empty()) writeTextFile(json, "JSON report", out.dump(2) + "\n");
         return int(tool::kOk);
     });
 }

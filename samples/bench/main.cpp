@@ -8,11 +8,13 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <sstream>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "dao/error.h"
+#include "dao/io.h"
 #include "dao/renderer.h"
 #include "dao/tool.h"
 #include "command_line.h"
@@ -175,7 +177,7 @@ void writePlot(const std::string& path, const std::vector<nlohmann::json>& point
     const double ly0 = std::floor(std::log10(ymin)), ly1 = std::ceil(std::log10(ymax));
     auto X = [&](double x) { return left + (std::log10(x) - lx0) / std::max(lx1 - lx0, 1.0) * (w - left - right); };
     auto Y = [&](double y) { return h - bottom - (std::log10(y) - ly0) / std::max(ly1 - ly0, 1.0) * (h - top - bottom); };
-    std::ofstream f(path);
+    std::ostringstream f;
     f << "<svg xmlns='http://www.w3.org/2000/svg' width='" << w << "' height='" << h << "' font-family='sans-serif' font-size='12'>\n";
     f << "<rect width='100%' height='100%' fill='white'/>\n";
     f << "<text x='" << left << "' y='22' font-size='14'>occlusion time per frame against disks (" << device << ")</text>\n";
@@ -201,7 +203,7 @@ void writePlot(const std::string& path, const std::vector<nlohmann::json>& point
           << (brute ? "brute force (every disk)" : "hierarchy walk") << "</text>\n";
     }
     f << "</svg>\n";
-    if (!f) throw InputError(path + ": cannot write the plot");
+    writeTextFile(path, "SVG plot", f.str());
 }
 
 int run(const Options& o) {
@@ -298,9 +300,7 @@ int run(const Options& o) {
         if (!versus.is_null()) out["versus_rays"] = versus;
         if (!popping.is_null()) out["popping"] = popping;
         if (!roof.is_null()) out["roofline"] = roof;
-        std::ofstream f(o.json);
-        f << out.dump(2) << "\n";
-        if (!f) throw InputError(o.json + ": cannot write the JSON report");
+        writeTextFile(o.json, "JSON report", out.dump(2) + "\n");
     }
     if (!o.plot.empty()) writePlot(o.plot, points, context.deviceName());
     return tool::kOk;

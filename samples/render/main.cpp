@@ -57,17 +57,7 @@ double median(std::vector<double> v) {
 double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
 void writeJson(const std::string& path, const nlohmann::json& report) {
-    const std::string partial = path + ".partial";
-    bool ok;
-    {
-        std::ofstream f(partial);
-        f << report.dump(2) << "\n";
-        ok = bool(f);
-    }
-    if (!ok || std::rename(partial.c_str(), path.c_str()) != 0) {
-        removeFile(partial);
-        throw InputError(path + ": cannot write the JSON report");
-    }
+    writeTextFile(path, "JSON report", report.dump(2) + "\n");
 }
 
 // Creates the folders of `dir` that do not exist yet, remembering them (outermost first) so a

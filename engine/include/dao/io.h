@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -47,5 +49,14 @@ PlyData readPly(const std::string& path);
 
 /// Removes a file if it exists (used to clean up after a failed run).
 void removeFile(const std::string& path);
+
+/// The one way dao writes an output file (PNG, PLY, JSON, SVG, Markdown): `write` fills a stream
+/// for PATH.partial, which replaces PATH only when every byte was written. On any failure the
+/// partial file is removed, PATH is left as it was, and InputError("PATH: cannot write the WHAT")
+/// is thrown.
+void writeFileAtomically(const std::string& path, const std::string& what,
+                         const std::function<void(std::ostream&)>& write);
+/// writeFileAtomically with a whole text.
+void writeTextFile(const std::string& path, const std::string& what, const std::string& text);
 
 }  // namespace dao

@@ -13,10 +13,7 @@ namespace dao {
 void writePly(const std::string& path, const PlyMesh& mesh) {
     const bool ao = !mesh.accessibility.empty();
     const bool bent = !mesh.bentNormals.empty();
-    const std::string partial = path + ".partial";
-    {
-        std::ofstream out(partial, std::ios::binary);
-        if (!out) throw InputError(path + ": cannot write the PLY file");
+    writeFileAtomically(path, "PLY file", [&](std::ostream& out) {
         out << "ply\nformat binary_little_endian 1.0\ncomment dao: refined, posed, world-space mesh\n";
         out << "element vertex " << mesh.positions.size() << "\n";
         for (const char* p : {"x", "y", "z", "nx", "ny", "nz"}) out << "property float " << p << "\n";
@@ -40,16 +37,7 @@ void writePly(const std::string& path, const PlyMesh& mesh) {
                 out.write(reinterpret_cast<const char*>(&idx), 4);
             }
         }
-        if (!out.flush()) {
-            out.close();
-            removeFile(partial);
-            throw InputError(path + ": cannot write the PLY file");
-        }
-    }
-    if (std::rename(partial.c_str(), path.c_str()) != 0) {
-        removeFile(partial);
-        throw InputError(path + ": cannot move the PLY file into place");
-    }
+    });
 }
 
 PlyData readPly(const std::string& path) {

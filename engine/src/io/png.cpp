@@ -9,19 +9,15 @@
 
 namespace dao {
 
-void removeFile(const std::string& path) { std::remove(path.c_str()); }
-
 void writePng(const std::string& path, uint32_t width, uint32_t height, const std::vector<uint8_t>& rgba) {
     if (rgba.size() != size_t(width) * height * 4) throw InputError(path + ": image size does not match its pixels");
-    const std::string partial = path + ".partial";
-    if (!stbi_write_png(partial.c_str(), int(width), int(height), 4, rgba.data(), int(width * 4))) {
-        removeFile(partial);
-        throw InputError(path + ": cannot write the PNG file");
-    }
-    if (std::rename(partial.c_str(), path.c_str()) != 0) {
-        removeFile(partial);
-        throw InputError(path + ": cannot move the PNG file into place");
-    }
+    writeFileAtomically(path, "PNG file", [&](std::ostream& out) {
+        auto put = [](void* context, void* data, int size) {
+            static_cast<std::ostream*>(context)->write(static_cast<const char*>(data), size);
+        };
+        if (!stbi_write_png_to_func(put, &out, int(width), int(height), 4, rgba.data(), int(width * 4)))
+            out.setstate(std::ios::failbit);
+    });
 }
 
 std::vector<uint8_t> downscaleImage(const std::vector<uint8_t>& rgba, uint32_t width, uint32_t height,
