@@ -10,7 +10,7 @@ foreach(src ${DAO_SHADERS})
   set(out ${DAO_SHADER_OUT}/${var}.h)
   add_custom_command(
     OUTPUT ${out}
-    COMMAND Vulkan::glslangValidator -V --target-env vulkan1.2 --vn ${var}_spv
+    COMMAND Vulkan::glslangValidator -V --target-env vulkan1.3 --vn ${var}_spv
             -I${CMAKE_CURRENT_SOURCE_DIR} -o ${out} ${CMAKE_CURRENT_SOURCE_DIR}/${src}
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${src} ${CMAKE_CURRENT_SOURCE_DIR}/shared.h ${CMAKE_CURRENT_SOURCE_DIR}/roofline.glsl
     COMMENT "glslangValidator ${src}"

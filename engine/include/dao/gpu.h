@@ -25,7 +25,6 @@ void checkCreate(VkResult result, Handle& handle, const char* what) {
     if (result != VK_SUCCESS) handle = VK_NULL_HANDLE;
     check(result, what);
 }
-#define DAO_VK(call) ::dao::gpu::check((call), #call)
 
 const char* resultName(VkResult result);
 
@@ -205,7 +204,9 @@ public:
         double milliseconds;
     };
     std::vector<Scope> read();
-    bool supported() const { return supported_; }
+    /// Whether the device can time compute and graphics work on dao's queue; without it
+    /// read() would give 0 ms, so tools time each pass in its own submission instead.
+    static bool available(const Context& context);
 
 private:
     Context& context_;

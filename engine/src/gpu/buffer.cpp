@@ -157,7 +157,7 @@ void Buffer::download(void* data, VkDeviceSize bytes) {
         VkMappedMemoryRange range{VK_STRUCTURE_TYPE_MAPPED_MEMORY_RANGE};
         range.memory = memory_;
         range.size = VK_WHOLE_SIZE;
-        vkInvalidateMappedMemoryRanges(context_->device, 1, &range);
+        check(vkInvalidateMappedMemoryRanges(context_->device, 1, &range), "vkInvalidateMappedMemoryRanges");
         std::memcpy(data, mapped_, bytes);
         return;
     }

@@ -239,12 +239,16 @@ Context::Context(const ContextOptions& options) : printMessages_(options.printMe
         VkPhysicalDeviceFeatures2 have{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
         have.pNext = &have13;
         vkGetPhysicalDeviceFeatures2(physicalDevice, &have);
-        if (!have13.dynamicRendering || !have13.synchronization2)
-            throw DeviceError(std::string(properties.deviceName) + " lacks dynamicRendering or synchronization2");
+        // All three are required of every Vulkan 1.3 device; maintenance4 because the shaders are
+        // SPIR-V for Vulkan 1.3, which sizes workgroups with LocalSizeId.
+        if (!have13.dynamicRendering || !have13.synchronization2 || !have13.maintenance4)
+            throw DeviceError(std::string(properties.deviceName) +
+                              " lacks dynamicRendering, synchronization2 or maintenance4");
 
         VkPhysicalDeviceVulkan13Features want13{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES};
         want13.dynamicRendering = VK_TRUE;
         want13.synchronization2 = VK_TRUE;
+        want13.maintenance4 = VK_TRUE;
         VkPhysicalDeviceFeatures2 want{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2};
         want.pNext = &want13;
         want.features.fillModeNonSolid = have.features.fillModeNonSolid;

@@ -1,4 +1,5 @@
-// Compile-time checks that the C++ view of shaders/shared.h matches std430 in GLSL.
+// Compile-time checks that the C++ view of shaders/shared.h matches std430 in GLSL: the size and
+// the offsets of every struct the shaders share (storage buffer elements and push constants).
 #include <cstddef>
 
 #include "shared.h"
@@ -16,6 +17,15 @@ static_assert(sizeof(DiskNode) == 48 && offsetof(DiskNode, links) == 32);
 static_assert(sizeof(glm::uvec4) == 16 && sizeof(mat4) == 64);
 static_assert(offsetof(ShadePush, cameraPosition) == 64 && offsetof(ShadePush, lightDirection) == 80 &&
               offsetof(ShadePush, mode) == 96);
-static_assert(sizeof(ShadePush) <= 128, "push constants must fit the guaranteed 128 bytes");
+static_assert(sizeof(Occlusion) == 16);
+// Push constants: scalars only (4 bytes each, std430 offsets = C++ offsets), the sizes the
+// pipelines are created with, and within the 128 bytes every device guarantees.
+static_assert(sizeof(SkinPush) == 4 && sizeof(StencilPush) == 4 && sizeof(DisksPush) == 4);
+static_assert(sizeof(RefitPush) == 16 && offsetof(RefitPush, mode) == 12);
+static_assert(sizeof(OcclusionPush) == 68 && offsetof(OcclusionPush, threshold) == 32 &&
+              offsetof(OcclusionPush, listed) == 60 && offsetof(OcclusionPush, lodBand) == 64);
+static_assert(sizeof(RooflinePush) == 8 && sizeof(CarryPush) == 12 && offsetof(CarryPush, tolerance) == 8);
+static_assert(sizeof(ShadePush) == 108 && offsetof(ShadePush, vertexCount) == 104);
+static_assert(sizeof(ShadePush) <= 128 && sizeof(OcclusionPush) <= 128, "push constants must fit the guaranteed 128 bytes");
 
 }  // namespace dao::shader

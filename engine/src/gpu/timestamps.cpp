@@ -3,13 +3,17 @@
 
 namespace dao::gpu {
 
-Timestamps::Timestamps(Context& context, uint32_t maxScopes) : context_(context), maxScopes_(maxScopes) {
+bool Timestamps::available(const Context& context) {
     uint32_t count = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(context.physicalDevice, &count, nullptr);
     std::vector<VkQueueFamilyProperties> families(count);
     vkGetPhysicalDeviceQueueFamilyProperties(context.physicalDevice, &count, families.data());
-    supported_ = context.properties.limits.timestampComputeAndGraphics &&
-                 families[context.queueFamily].timestampValidBits > 0;
+    return context.properties.limits.timestampComputeAndGraphics && context.queueFamily < count &&
+           families[context.queueFamily].timestampValidBits > 0;
+}
+
+Timestamps::Timestamps(Context& context, uint32_t maxScopes) : context_(context), maxScopes_(maxScopes) {
+    supported_ = available(context);
     periodNs_ = context.properties.limits.timestampPeriod;
     if (!supported_) return;
     VkQueryPoolCreateInfo info{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};

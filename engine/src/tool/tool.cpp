@@ -103,10 +103,16 @@ void parseSize(const std::string& text, uint32_t& width, uint32_t& height) {
 }
 
 Timing chooseTiming(const gpu::Context& context, const std::string& mode) {
+    const bool timestamps = gpu::Timestamps::available(context);
+    if (mode == "timestamps" && !timestamps)
+        throw InputError("--timing timestamps: " + context.deviceName() +
+                         " cannot time work on its queue (no timestamps); use --timing isolated");
     if (mode == "timestamps") return Timing::GpuTimestamps;
     if (mode == "isolated") return Timing::Isolated;
     if (mode != "auto") throw InputError("--timing " + mode + ": expected auto, timestamps or isolated");
-    return context.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? Timing::Isolated : Timing::GpuTimestamps;
+    // auto: CPU devices' timestamps miss compute work (lavapipe), and some devices have none.
+    return context.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU || !timestamps ? Timing::Isolated
+                                                                                        : Timing::GpuTimestamps;
 }
 
 }  // namespace dao::tool
