@@ -42,6 +42,10 @@ layout(push_constant) uniform Push { OcclusionPush push; };
 float shadow = 0.0;
 vec3 bent;
 uint count = 0u;
+// Loop iterations so far, against push.iterationLimit: every loop below stops there, and the walk
+// is complete only when it reached its own end first. (A test of the loop variable after a loop
+// that only ends one way could be folded to true by a compiler; this one cannot.)
+uint iterations = 0u;
 // Directional mode: far-field (disk) and near-field (face) shadow per direction bin, bin b in
 // component b % 4 of vector b / 4. Named vectors instead of an array indexed by the bin: on
 // llvmpipe a dynamically indexed local array is a per-lane scatter through memory.
@@ -116,7 +120,8 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
     float weight = 1.0;
     uint facing = 0u;
     bool done = false;
-    while (true) {
+    while (iterations < push.iterationLimit) {
+        iterations++;
         if (k == end) {  // the next leaf
             if (bits == 0u) {
                 if (i == blockCount) {
@@ -202,17 +207,17 @@ void leaveBlend(uint node) {
 // The brute-force baseline: every leaf in [emitterBegin, emitterEnd), each lane on its own.
 // Returns false when the device ended the loop early.
 bool bruteForce(vec3 p, vec3 n, uint receiver) {
-    uint done = push.emitterBegin;
-    for (uint i = push.emitterBegin; i < push.emitterEnd; ++i) {
+    uint i = push.emitterBegin;
+    for (; i < push.emitterEnd && iterations < push.iterationLimit; ++i) {
+        iterations++;
         DiskNode e = nodes[i];
         vec3 d = e.positionArea.xyz - p;
         count++;
         float share = diskShare(e, dot(d, d));
         if (share < 1.0) faceShadow(p, n, receiver, e, 1.0 - share);
         if (share > 0.0) diskShadow(p, n, e, share);
-        done = i + 1u;
     }
-    return done == push.emitterEnd;
+    return i == push.emitterEnd;
 }
 
 // The subgroup's lockstep walk (see the top of the file). `hasReceiver` is false for lanes past
@@ -233,7 +238,7 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
     uint nearCount = 0u;
     uint openBlock = 0u, openMask = 0u;
     float openScale = 1.0;
-    while (node != DAO_NO_VERTEX) {
+    while (node != DAO_NO_VERTEX && iterations < push.iterationLimit) {
         // A run of siblings starting at `node`, one per lane: lane l holds node + l while each
         // node's next is the node after it (a last child's next lies on a higher level).
         uint mine = min(node + lane, nodeCount - 1u);
@@ -248,6 +253,7 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
     run = min(run, subgroupBallotBitCount(subgroupBallot(true)));
         uint following = DAO_NO_VERTEX;
         for (uint c = 0u; c < run; ++c) {
+            iterations++;
             DiskNode e;
             e.positionArea = subgroupShuffle(runPositionArea, c);
             e.normalAccessibility = subgroupShuffle(runNormalAccessibility, c);

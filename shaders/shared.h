@@ -66,7 +66,8 @@ using glm::normalize;
 // which the refit gives no area, so that it casts nothing; the low 30 bits are a leaf's refined vertex.
 #define DAO_OPEN_SHEET_BIT 0x80000000u
 #define DAO_BURIED_BIT 0x40000000u
-// Set in a receiver's evaluation count when the device ended its walk early.
+// Set in a receiver's evaluation count when its walk ended early: it ran OcclusionPush's
+// iterationLimit loop iterations, or the device stopped it (llvmpipe: 65,535 iterations).
 #define DAO_WALK_CUT_SHORT 0x80000000u
 #define DAO_VERTEX_MASK 0x3FFFFFFFu
 
@@ -164,6 +165,7 @@ struct OcclusionPush {
     uint listed;        // receiver of invocation i: 0 leaf i; 1 leaf receiverLeaves[i] (coarse receivers);
                         // 2 vertex refineVertices[i] of the carry's refine list (DAO_RECEIVERS_REFINED)
     float lodBand;      // smooth level of detail: lodWeight's band (0: hard switches)
+    uint iterationLimit;  // loop iterations a receiver's walk may run (OcclusionSettings::iterationLimit)
 };
 
 // dao-bench --roofline's minimal disk-sum kernels (shaders/roofline.glsl).

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "dao/error.h"
 #include "dao/renderer.h"
 #include "dao/tool.h"
 #include "test_support.h"
@@ -170,6 +171,30 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     occlusionPass(cpu, s.refinement, disks, coarse, 1, &cpuEvaluations);
     EXPECT_EQ(cpuEvaluations.size(), s.refinement.carry.receivers.size());
     EXPECT_EQ(cpuEvaluations, renderer.evaluations());
+}
+
+TEST_F(GpuOcclusion, AWalkCutShortIsFlaggedAndRefused) {
+    // The walk counts its loop iterations against a limit; a walk that reaches it stops and is
+    // flagged, and the renderer refuses the frame. Here the limit is set low on purpose: lavapipe
+    // imposes 65,535 of its own, which is flagged the same way.
+    const SceneSetup s = makeSetup(builtinScene(), 1);
+    Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    for (const bool brute : {false, true}) {
+        SCOPED_TRACE(brute ? "brute force" : "hierarchy");
+        OcclusionSettings settings;
+        settings.brute = brute;
+        renderer.render(inputs(s, 1.0f, settings));
+        EXPECT_NO_THROW(renderer.checkWalksComplete());
+        const std::vector<uint32_t> full = renderer.evaluations();
+        settings.iterationLimit = 40;
+        renderer.render(inputs(s, 1.0f, settings));
+        EXPECT_THROW(renderer.checkWalksComplete(), DeviceError);
+        const std::vector<uint32_t> cut = renderer.evaluations();
+        ASSERT_EQ(cut.size(), full.size());
+        size_t fewer = 0;
+        for (size_t v = 0; v < cut.size(); ++v) fewer += cut[v] < full[v];
+        EXPECT_GT(fewer, cut.size() / 2) << "the cut walks evaluated fewer emitters";
+    }
 }
 
 TEST_F(GpuOcclusion, ChunkedBruteForceMatchesCpu) {

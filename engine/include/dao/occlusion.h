@@ -80,6 +80,11 @@ struct OcclusionSettings {
     /// this (a contact, a crease) is computed directly instead (refineByTolerance in geometry.h).
     /// 1 = carry everything. 0.15 measured best for the cost (docs/PERFORMANCE.md, session 5).
     float coarseTolerance = 0.15f;
+    /// Loop iterations one receiver's walk may run (the walk's steps and its near faces, or brute
+    /// force's emitters) before it stops and flags itself cut short (DAO_WALK_CUT_SHORT), which
+    /// Renderer::checkWalksComplete reports. Devices may impose a lower limit of their own (llvmpipe
+    /// ends an invocation after 65,535 iterations): a walk they end is flagged the same way.
+    uint32_t iterationLimit = 0xFFFFFFFFu;
 };
 
 Kernel parseKernel(const std::string& name);  ///< "formfactor" | "bunnell"; InputError otherwise

@@ -22,7 +22,7 @@ static_assert(sizeof(Occlusion) == 16);
 // pipelines are created with, and within the 128 bytes every device guarantees.
 static_assert(sizeof(SkinPush) == 4 && sizeof(StencilPush) == 4 && sizeof(DisksPush) == 4);
 static_assert(sizeof(RefitPush) == 16 && offsetof(RefitPush, mode) == 12);
-static_assert(sizeof(OcclusionPush) == 68 && offsetof(OcclusionPush, threshold) == 32 &&
+static_assert(sizeof(OcclusionPush) == 72 && offsetof(OcclusionPush, iterationLimit) == 68 && offsetof(OcclusionPush, threshold) == 32 &&
               offsetof(OcclusionPush, listed) == 60 && offsetof(OcclusionPush, lodBand) == 64);
 static_assert(sizeof(RooflinePush) == 8 && sizeof(CarryPush) == 12 && offsetof(CarryPush, tolerance) == 8);
 static_assert(sizeof(ShadePush) == 108 && offsetof(ShadePush, vertexCount) == 104);

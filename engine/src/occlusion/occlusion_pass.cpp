@@ -38,6 +38,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& s, uint
     push.nearField = s.nearField;
     push.lodBand = s.lodBand;
     push.directional = s.directional ? 1u : 0u;
+    push.iterationLimit = s.iterationLimit;
     if (!s.brute) {
         push.chunkFlags = DAO_CHUNK_FIRST | DAO_CHUNK_LAST;
         pipeline_.dispatch(cmd, set_, &push, push.receiverCount);
