@@ -1,6 +1,7 @@
 // Accuracy of the whole GPU pipeline (default settings) against the Embree ray-traced reference
-// on the same refined posed mesh. The bounds sit a margin above what docs/ACCURACY.md measured, so
-// a regression in any pass (or in the defaults) fails here.
+// on the same refined posed mesh. Both sides are deterministic, so each MAE bound is about 1.25x the
+// value measured (and printed) here at the time it was set: a regression of a quarter in any pass
+// (or in the defaults) fails.
 #include <gtest/gtest.h>
 
 #include "dao/reference.h"
@@ -49,10 +50,11 @@ Measured measure(gpu::Context& context, const Scene& scene, float time, int leve
 class Accuracy : public test::GpuTest {};
 
 TEST_F(Accuracy, BuiltinScenesStayWithinTheirBounds) {
-    // name, time, MAE bound (measured values in docs/ACCURACY.md)
+    // name, time, MAE bound (measured 2026-12-17, 512 rays: tube 0.0078, sphere-plane and merged
+    // 0.0067, open-tube 0.0143, hand 0.0141, ball-bowl 0.0155)
     const std::vector<std::tuple<std::string, float, double>> cases = {
-        {"tube", 2.0f, 0.02}, {"sphere-plane", 0.0f, 0.025}, {"merged-sphere-plane", 0.0f, 0.025},
-        {"open-tube", 0.0f, 0.025}, {"hand", 1.5f, 0.03}, {"ball-bowl", 0.0f, 0.035}};
+        {"tube", 2.0f, 0.0098}, {"sphere-plane", 0.0f, 0.0084}, {"merged-sphere-plane", 0.0f, 0.0084},
+        {"open-tube", 0.0f, 0.018}, {"hand", 1.5f, 0.0176}, {"ball-bowl", 0.0f, 0.0194}};
     for (const auto& [name, time, bound] : cases) {
         const Measured m = measure(*context, builtinScene(name), time, 1);
         std::printf("%-13s MAE %.4f p95 %.4f bias %+.4f\n", name.c_str(), m.error.mae, m.error.p95, m.error.bias);
@@ -120,8 +122,9 @@ TEST_F(Accuracy, UnderAnOpenTubeTheShadowIsCountedOnce) {
 }
 
 TEST_F(Accuracy, SharedModelsStayWithinTheirBounds) {
+    // Measured 2026-12-17, 512 rays: CesiumMan 0.0044, Fox 0.0044, RiggedFigure 0.0102, RiggedSimple 0.0008.
     const std::vector<std::tuple<std::string, float, double>> cases = {
-        {"CesiumMan", 1.0f, 0.012}, {"Fox", 1.0f, 0.012}, {"RiggedFigure", 0.5f, 0.025}, {"RiggedSimple", 1.0f, 0.005}};
+        {"CesiumMan", 1.0f, 0.0055}, {"Fox", 1.0f, 0.0055}, {"RiggedFigure", 0.5f, 0.0128}, {"RiggedSimple", 1.0f, 0.001}};
     size_t ran = 0;
     for (const auto& [name, time, bound] : cases) {
         const std::string path = test::sharedModel(name);
@@ -142,6 +145,6 @@ TEST_F(Accuracy, BrainStemsLayeredPartsStayWithinTheirBounds) {
     if (path.empty()) GTEST_SKIP() << "no BrainStem at " << test::modelsDir();
     const Measured m = measure(*context, loadGltf(path), 5.0f, 0, 256);
     std::printf("BrainStem     MAE %.4f p95 %.4f bias %+.4f\n", m.error.mae, m.error.p95, m.error.bias);
-    EXPECT_LE(m.error.mae, 0.072);
-    EXPECT_GT(m.error.bias, -0.045) << "too dark";
+    EXPECT_LE(m.error.mae, 0.072);  // measured 0.0674
+    EXPECT_GT(m.error.bias, -0.045) << "too dark";  // measured -0.034
 }

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -21,6 +23,49 @@ std::string corpusDir() {
     if (const char* env = std::getenv("DAO_ASSIMP_GLTF_DIR")) return env;
     return "/usr/share/assimp/models/glTF2";
 }
+
+// The outcome of every file of Debian 12's assimp-testmodels glTF2 corpus, pinned: these are
+// refused with this message (after "error: <file>: "), every other file renders. A change of
+// outcome, either way, fails the test.
+const std::map<std::string, std::string> kRefused = {
+        {"BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb",
+         "accessor 2 (POSITION of mesh 0 primitive 0) holds a non-finite value in element 0"},
+        {"IncorrectVertexArrays/Cube.gltf",
+         "mesh 1 primitive 0 has 35 triangle indices, not a multiple of 3"},
+        {"IndexOutOfRange/AllIndicesOutOfRange.gltf",
+         "mesh 0 primitive 0: index 65535 (at 0) is not below the vertex count 24"},
+        {"IndexOutOfRange/IndexOutOfRange.gltf",
+         "mesh 0 primitive 0: index 255 (at 0) is not below the vertex count 24"},
+        {"MissingBin/BoxTextured.gltf",
+         "File not found : BoxTextured0.bin"},
+        {"RecursiveNodes/RecursiveNodes.gltf",
+         "node 0 is part of a cycle"},
+        {"SchemaFailures/sceneWrongType.gltf",
+         "File not found : BoxTextured0.bin"},
+        {"TestNoRootNode/NoScene.gltf",
+         "the default scene refers to scene 0, but there are 0"},
+        {"TestNoRootNode/SceneWithoutNodes.gltf",
+         "the scene contains no triangles: none of its nodes has a mesh"},
+        {"draco/2CylinderEngine.gltf",
+         "mesh 0 primitive 0 is Draco-compressed (KHR_draco_mesh_compression), which dao does not support"},
+        {"glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_00.gltf",
+         "the scene contains no triangles: mesh 0 primitive 0 draws points (mode 0), which dao skips"},
+        {"glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_01.gltf",
+         "the scene contains no triangles: mesh 0 primitive 0 draws lines (mode 1), which dao skips"},
+        {"glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_02.gltf",
+         "the scene contains no triangles: mesh 0 primitive 0 draws lines (mode 2), which dao skips"},
+        {"glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_03.gltf",
+         "the scene contains no triangles: mesh 0 primitive 0 draws lines (mode 3), which dao skips"},
+        {"glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_07.gltf",
+         "the scene contains no triangles: mesh 0 primitive 0 draws points (mode 0), which dao skips"},
+        {"glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_08.gltf",
+         "the scene contains no triangles: mesh 0 primitive 0 draws lines (mode 1), which dao skips"},
+        {"glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_09.gltf",
+         "the scene contains no triangles: mesh 0 primitive 0 draws lines (mode 2), which dao skips"},
+        {"glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_10.gltf",
+         "the scene contains no triangles: mesh 0 primitive 0 draws lines (mode 3), which dao skips"},
+        {"wrongTypes/badArray.gltf",
+         "the scene contains no triangles: mesh 0 has no primitives"}};
 
 }  // namespace
 
@@ -39,6 +84,7 @@ TEST(BadInput, AssimpCorpusRendersOrIsRefusedCleanly) {
     fs::create_directories(dir);
     const fs::path png = dir / "out.png", ply = dir / "out.ply", err = dir / "stderr.txt";
     size_t rendered = 0, refused = 0;
+    std::set<std::string> seen;
     for (const fs::path& f : files) {
         SCOPED_TRACE(f.string());
         fs::remove(png);
@@ -55,19 +101,28 @@ TEST(BadInput, AssimpCorpusRendersOrIsRefusedCleanly) {
         ASSERT_LT(code, 128) << "killed by signal " << code - 128;
         std::ifstream in(err);
         const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::string relative = fs::relative(f, corpusDir()).string();
+        const auto expected = kRefused.find(relative);
+        seen.insert(relative);
         if (code == 0) {
             ++rendered;
             EXPECT_TRUE(fs::exists(png));
             EXPECT_TRUE(fs::exists(ply));
+            EXPECT_EQ(expected, kRefused.end()) << relative << " rendered; it was refused with: " << expected->second;
         } else {
             ++refused;
             EXPECT_EQ(code, 1) << text;
             EXPECT_EQ(text.rfind("error: ", 0), 0u) << text;
+            if (expected == kRefused.end())
+                ADD_FAILURE() << relative << " was refused; it rendered before: " << text;
+            else
+                EXPECT_EQ(text, "error: " + f.string() + ": " + expected->second + "\n") << relative;
             EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
             EXPECT_FALSE(fs::exists(png));
             EXPECT_FALSE(fs::exists(ply));
         }
     }
     std::printf("assimp corpus: %zu files, %zu rendered, %zu refused\n", files.size(), rendered, refused);
+    for (const auto& [file, message] : kRefused) EXPECT_TRUE(seen.count(file)) << file << " is not in the corpus";
     fs::remove_all(dir);
 }
