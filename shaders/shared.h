@@ -53,7 +53,7 @@ using glm::normalize;
 #define DAO_MODE_BENT 3u
 #define DAO_MODE_CLUSTERS 4u
 
-// Emitter kernels (DESIGN.md section 2) and which face of an emitter casts shadow.
+// Emitter kernels (docs/ARCHITECTURE.md) and which face of an emitter casts shadow.
 #define DAO_KERNEL_FORMFACTOR 0u
 #define DAO_KERNEL_BUNNELL 1u
 #define DAO_FACING_FRONT 0u  // the emitter's front faces the receiver (Hoberock): cos_e = -n_e . v

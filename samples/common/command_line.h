@@ -1,4 +1,4 @@
-// What every dao tool does with its command line (DESIGN.md's contract): --help prints the usage
+// What every dao tool does with its command line (the tools' contract: README.md, docs/ARCHITECTURE.md): --help prints the usage
 // and exits 0; a usage error prints one line "error: ... (see --help)" and exits 2.
 #pragma once
 

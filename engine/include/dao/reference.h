@@ -1,7 +1,7 @@
 // dao: the ray-traced ground truth (Embree 3) that every disk-based approximation is measured
 // against, and the error statistics used to compare the two.
 //
-// Accessibility is the cosine-weighted visible fraction of a vertex's hemisphere (DESIGN.md §2):
+// Accessibility is the cosine-weighted visible fraction of a vertex's hemisphere (docs/ARCHITECTURE.md, "The method in one paragraph"):
 // A = 1 - (1/pi) * integral over the hemisphere of V(p,w) (n.w) dw, so an unoccluded vertex has 1 and
 // a fully enclosed one has 0. The reference estimates it with cosine-distributed rays: with that
 // sampling density the estimate is simply the fraction of rays that escape.
