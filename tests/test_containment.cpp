@@ -76,6 +76,9 @@ TEST(Containment, FilesInTheModelsFolderLoad) {
         EXPECT_EQ(loadError(f.write("in.gltf", uri)), "") << uri;
     fs::create_symlink("sub/quad.bin", f.model / "inner_link.bin");  // a link that stays inside
     EXPECT_EQ(loadError(f.write("in.gltf", "inner_link.bin")), "");
+    fs::copy_file(f.model / "quad.bin", f.model / "a b.bin");  // "+" is a space, as tinygltf reads it
+    EXPECT_EQ(loadError(f.write("in.gltf", "a+b.bin")), "");
+    EXPECT_EQ(loadError(f.write("in.gltf", "a%20b.bin")), "");
 }
 
 TEST(Containment, EveryWayOutIsRefusedWithTheObjectAndItsUri) {
@@ -85,6 +88,8 @@ TEST(Containment, EveryWayOutIsRefusedWithTheObjectAndItsUri) {
     fs::create_symlink(f.outside, f.model / "linked_folder");
     ASSERT_EQ(mkfifo((f.model / "fifo.bin").c_str(), 0600), 0);
     fs::create_directories(f.model / "folder.bin");
+    fs::create_directories(f.model / "data:");
+    fs::create_directories(f.model / "data:x");
     const struct {
         std::string uri, why;
     } cases[] = {
@@ -103,6 +108,9 @@ TEST(Containment, EveryWayOutIsRefusedWithTheObjectAndItsUri) {
         {"folder.bin", "is not a regular file"},
         {"quad%zz.bin", "is not a valid percent-encoded URI"},
         {"quad.bin%00", "holds a NUL byte"},
+        // Not a data: URI tinygltf decodes, so a file name: held to the same rules.
+        {"data:/../../outside/quad.bin", "leaves the model's folder"},
+        {"data:x/../../outside/quad.bin", "leaves the model's folder"},
     };
     for (const auto& c : cases) {
         const std::string e = loadError(f.write("out.gltf", c.uri));

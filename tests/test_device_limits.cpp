@@ -101,7 +101,7 @@ TEST_F(DeviceLimits, BufferOverStorageRangeIsRefused) {
     const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
     std::printf("[          ] %s\n", e.c_str());
     EXPECT_NE(e.find("exceeds the device's storage buffer range (65536 bytes)"), std::string::npos) << e;
-    EXPECT_NE(e.find("does not fit " + context->deviceName() + "; a lower --subdiv does"), std::string::npos) << e;
+    EXPECT_NE(e.find("does not fit " + context->deviceName() + "; a lower subdivision level does"), std::string::npos) << e;
     for (VkDeviceSize bytes : context->heapBytesInUse) EXPECT_EQ(bytes, 0u) << "memory left allocated";
 }
 

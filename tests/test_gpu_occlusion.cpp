@@ -188,7 +188,7 @@ TEST_F(GpuOcclusion, AWalkCutShortIsFlaggedAndRefused) {
         const std::vector<uint32_t> full = renderer.evaluations();
         settings.iterationLimit = 40;
         renderer.render(inputs(s, 1.0f, settings));
-        EXPECT_THROW(renderer.checkWalksComplete(), DeviceError);
+        EXPECT_THROW(renderer.checkWalksComplete(), WalkCutShortError);
         const std::vector<uint32_t> cut = renderer.evaluations();
         ASSERT_EQ(cut.size(), full.size());
         size_t fewer = 0;

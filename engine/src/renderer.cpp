@@ -187,7 +187,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
     // The members built so far are already destroyed; say what was too large and what helps.
     throw DeviceLimitError("the scene (" + std::to_string(refinement.vertexCount()) + " refined vertices, " +
                       std::to_string(hierarchy.nodes.size()) + " disk nodes) does not fit " + context.deviceName() +
-                      "; a lower --subdiv does: " + e.what());
+                      "; a lower subdivision level does: " + e.what());
 }
 
 Renderer::~Renderer() = default;
@@ -273,9 +273,9 @@ void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
 
 void Renderer::render(const FrameInputs& in, Timing timing) {
     if (in.palette.size() != paletteSize_) throw InputError("the joint palette does not match the scene");
-    if (in.occlusion.passes != 1 && in.occlusion.passes != 2) throw InputError("--passes must be 1 or 2");
+    if (in.occlusion.passes != 1 && in.occlusion.passes != 2) throw InputError("occlusion passes must be 1 or 2 (not " + std::to_string(in.occlusion.passes) + ")");
     if (in.occlusion.brute && refinedCount_ > kBruteMaxDisks)
-        throw InputError("--brute is limited to " + std::to_string(kBruteMaxDisks) + " disks (this scene has " +
+        throw InputError("brute force is limited to " + std::to_string(kBruteMaxDisks) + " disks (this scene has " +
                          std::to_string(refinedCount_) + "): it is the O(n^2) baseline");
     palette_.upload(in.palette.data(), in.palette.size() * sizeof(glm::mat4));
     lastCoarse_ = in.occlusion.coarseReceivers;
@@ -328,10 +328,11 @@ void Renderer::checkWalksComplete() {
     const std::vector<uint32_t> v = receiverCounts(true);
     const size_t cut = size_t(std::count_if(v.begin(), v.end(), [](uint32_t e) { return (e & DAO_WALK_CUT_SHORT) != 0; }));
     if (cut > 0)
-        throw DeviceError(context_.deviceName() + " ended the occlusion walk of " + std::to_string(cut) + " of " +
+        throw WalkCutShortError(context_.deviceName() + " ended the occlusion walk of " + std::to_string(cut) + " of " +
                           std::to_string(v.size()) +
-                          " receivers early (its shaders stop after 65535 loop iterations); use the hierarchy "
-                          "instead of --brute, or fewer disks, on this device");
+                          " receivers early (a walk stops at its iteration limit, and lavapipe stops any shader after "
+                          "65535 loop iterations); use the hierarchy rather than brute force, or fewer disks, on this "
+                          "device");
 }
 
 }  // namespace dao

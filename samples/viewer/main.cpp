@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <deque>
 #include <memory>
+#include <tuple>
 #include <utility>
 
 #define GLFW_INCLUDE_VULKAN
@@ -31,7 +32,7 @@ namespace {
 struct Options {
     std::string model, scene, screenshot, device, size = "1280x720", anim;
     int subdiv = 1, frames = 0;
-    bool validate = false, noVsync = false, exerciseWindow = false, allowExternalFiles = false;
+    bool validate = false, noVsync = false, exerciseWindow = false, exerciseFailures = false, allowExternalFiles = false;
 };
 
 // Everything that depends on the loaded scene and the structural settings; rebuilt on change.
@@ -93,21 +94,26 @@ void load(Loaded& l, const std::string& model, const std::string& sceneName, con
     l.animation = findAnimation(l.source, anim);
 }
 
+// Rebuilds the structures of `l` for the settings. All or nothing: on failure (a level too large
+// for the host or the device, a bad model) it throws and `l` keeps its previous scene and renderer.
 void rebuild(Loaded& l, gpu::Context& context, int subdiv, bool ground, uint32_t width, uint32_t height) {
-    Scene drawn = l.source;
+    Loaded next;
+    next.name = l.name;
+    next.source = l.source;
+    next.animation = l.animation;
+    next.drawn = l.source;
     if (ground) {
         glm::vec3 lo, hi;
-        tool::animationBounds(drawn, buildCage(drawn), l.animation, 8, lo, hi);
-        addGroundPlane(drawn, lo, hi);
+        tool::animationBounds(next.drawn, buildCage(next.drawn), next.animation, 8, lo, hi);
+        addGroundPlane(next.drawn, lo, hi);
     }
-    l.renderer.reset();
+    next.cage = buildCage(next.drawn);
+    next.refinement = buildRefinement(next.cage, subdiv);
+    next.hierarchy = tool::buildSceneHierarchy(next.drawn, next.cage, next.refinement, next.animation, {});
+    tool::animationBounds(next.drawn, next.cage, next.animation, 16, next.lo, next.hi);
     vkDeviceWaitIdle(context.device);
-    l.drawn = std::move(drawn);
-    l.cage = buildCage(l.drawn);
-    l.refinement = buildRefinement(l.cage, subdiv);
-    l.hierarchy = tool::buildSceneHierarchy(l.drawn, l.cage, l.refinement, l.animation, {});
-    tool::animationBounds(l.drawn, l.cage, l.animation, 16, l.lo, l.hi);
-    l.renderer = std::make_unique<Renderer>(context, l.cage, l.refinement, l.hierarchy, width, height);
+    next.renderer = std::make_unique<Renderer>(context, next.cage, next.refinement, next.hierarchy, width, height);
+    l = std::move(next);
 }
 
 int run(const Options& o) {
@@ -169,21 +175,34 @@ int run(const Options& o) {
     } imguiGuard;
 
     OcclusionSettings occlusion;
-    int mode = 0, clusterLevel = 2, kernel = 0, facing = 3;
+    int mode = 0, clusterLevel = 2, kernel = 0, facing = 3;  // indices into the tables below
     const char* modeNames[] = {"shaded", "normals", "ao", "bent", "clusters"};
+    const uint32_t modes[] = {DAO_MODE_SHADED, DAO_MODE_NORMALS, DAO_MODE_AO, DAO_MODE_BENT, DAO_MODE_CLUSTERS};
     const char* kernelNames[] = {"formfactor", "bunnell"};
+    const Kernel kernels[] = {Kernel::FormFactor, Kernel::Bunnell};
     const char* facingNames[] = {"front", "back", "both", "auto"};
+    const Facing facings[] = {Facing::Front, Facing::Back, Facing::Both, Facing::Auto};
     const char* receiverNames[] = {"auto", "fine", "coarse"};
     int receivers = 0;
+    struct LastGood {
+        OcclusionSettings occlusion;
+        int kernel, facing, receivers;
+    } lastGood{occlusion, kernel, facing, 0};  // the settings of the last frame that rendered
     bool playing = true;
     float time = l.animation >= 0 ? l.drawn.animations[l.animation].start : 0.0f, speed = 1.0f;
     std::deque<float> history;
-    std::string message;
+    std::string message;  // shown in the panel: what the last failed change said
+    // A failed change becomes a message and the previous scene and settings keep running.
+    auto say = [&](const std::string& text) {
+        message = text;
+        if (o.exerciseFailures) std::printf("viewer message: %s\n", text.c_str());
+    };
+    std::pair<int, bool> built{subdiv, ground};  // the subdivision and ground plane drawn now
     const Timing timing = tool::chooseTiming(context, "auto");
     double lastX = 0, lastY = 0;
     glfwGetCursorPos(window, &lastX, &lastY);
     auto last = std::chrono::steady_clock::now();
-    int shown = 0;
+    int shown = 0, failureStep = 0;
     bool rebuildNeeded = false;
 
     while (!glfwWindowShouldClose(window) && (o.frames == 0 || shown < o.frames)) {
@@ -195,6 +214,15 @@ int run(const Options& o) {
             static bool surfaceReplaced = false;
             if (shown == 5 && !std::exchange(surfaceReplaced, true))
                 presenter->recreateSurface();  // as after VK_ERROR_SURFACE_LOST_KHR
+        }
+        if (o.exerciseFailures && shown >= 2 && failureStep == shown - 2 && failureStep < 4) {
+            // Test hook: one change the viewer must survive per frame, each as a user could make it.
+            switch (failureStep++) {
+                case 0: subdiv = 7, rebuildNeeded = true; break;  // beyond what refinement allows
+                case 1: occlusion.iterationLimit = 20; break;     // every walk cut short
+                case 2: occlusion.passes = 3; break;              // a value the renderer refuses
+                default: droppedPath = "/no/such/model.glb"; break;
+            }
         }
         glfwPollEvents();
         int fw = 0, fh = 0;
@@ -213,12 +241,24 @@ int run(const Options& o) {
                 time = l.animation >= 0 ? l.drawn.animations[l.animation].start : 0.0f;
                 message.clear();
             } catch (const InputError& e) {
-                message = e.what();
+                say(e.what());
+            } catch (const DeviceLimitError& e) {
+                say(e.what());
             }
             droppedPath.clear();
         }
         if (rebuildNeeded) {
-            rebuild(l, context, subdiv, ground, width, height);
+            try {
+                rebuild(l, context, subdiv, ground, width, height);
+                built = {subdiv, ground};
+                message.clear();
+            } catch (const InputError& e) {
+                say(e.what());
+            } catch (const DeviceLimitError& e) {
+                say(e.what());
+            }
+            subdiv = built.first;  // what is drawn (the request when it worked)
+            ground = built.second;
             rebuildNeeded = false;
         }
         const auto now = std::chrono::steady_clock::now();
@@ -264,16 +304,38 @@ int run(const Options& o) {
             fDown = f;
         }
 
-        FrameInputs in;
-        in.palette = scenePalette(l.drawn, l.cage, poseNodes(l.drawn, l.animation, time));
-        in.camera = orbit.camera(float(width) / float(height));
-        in.mode = uint32_t(mode);
-        in.occlusion = occlusion;
-        in.occlusion.kernel = Kernel(kernel);
-        in.occlusion.facing = Facing(facing);
-        in.occlusion.coarseReceivers = coarseReceiversFor(parseReceivers(receiverNames[receivers]), l.refinement);
-        in.clusterLevel = uint32_t(clusterLevel);
-        l.renderer->render(in, timing);
+        // A setting the renderer refuses (brute force above its limit, a walk the device cut
+        // short) becomes a message, and the last settings that worked are restored.
+        const auto inputs = [&]() {
+            FrameInputs in;
+            in.palette = scenePalette(l.drawn, l.cage, poseNodes(l.drawn, l.animation, time));
+            in.camera = orbit.camera(float(width) / float(height));
+            in.mode = modes[mode];
+            in.occlusion = occlusion;
+            in.occlusion.kernel = kernels[kernel];
+            in.occlusion.facing = facings[facing];
+            in.occlusion.coarseReceivers = coarseReceiversFor(parseReceivers(receiverNames[receivers]), l.refinement);
+            in.clusterLevel = uint32_t(clusterLevel);
+            return in;
+        };
+        bool rendered = false;
+        try {
+            l.renderer->render(inputs(), timing);
+            l.renderer->checkWalksComplete();
+            lastGood = {occlusion, kernel, facing, receivers};
+            rendered = true;
+        } catch (const InputError& e) {
+            say(e.what());
+        } catch (const DeviceLimitError& e) {
+            say(e.what());
+        } catch (const WalkCutShortError& e) {  // any other DeviceError (a lost device) ends the viewer
+            say(e.what());
+        }
+        if (!rendered) {
+            std::tie(occlusion, kernel, facing, receivers) =
+                std::tie(lastGood.occlusion, lastGood.kernel, lastGood.facing, lastGood.receivers);
+            l.renderer->render(inputs(), timing);
+        }
         double frameMs = 0.0;
         for (const auto& s : l.renderer->passTimes()) frameMs += s.milliseconds;
         history.push_back(float(frameMs));
@@ -359,6 +421,9 @@ int main(int argc, char** argv) {
     app.add_option("--screenshot", o.screenshot, "write the last frame as PNG on exit");
     app.add_flag("--no-vsync", o.noVsync, "present without waiting for vertical sync");
     app.add_flag("--exercise-window", o.exerciseWindow, "test hook: resize and iconify the window and replace its surface during the run");
+    app.add_flag("--exercise-failures", o.exerciseFailures,
+                 "test hook: from frame 2, ask for a subdivision too large, walks cut short, 3 passes and a missing dropped "
+                 "file, one per frame, and print each message the panel shows");
     app.add_option("--device", o.device, "Vulkan device: index or name substring");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
     tool::addAllowExternalFiles(app, o.allowExternalFiles);

@@ -26,4 +26,10 @@ struct DeviceLimitError : DeviceError {
     using DeviceError::DeviceError;
 };
 
+/// The device (or the walk's own iteration limit) ended an occlusion walk early, so the frame is
+/// wrong (Renderer::checkWalksComplete). Exit code 3; the viewer shows it and goes on.
+struct WalkCutShortError : DeviceError {
+    using DeviceError::DeviceError;
+};
+
 }  // namespace dao

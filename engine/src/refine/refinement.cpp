@@ -167,12 +167,12 @@ PartStencils partStencils(const Cage& cage, const CagePart& part, int level) {
 }  // namespace
 
 Refinement buildRefinement(const Cage& cage, int level) {
-    if (level < 0 || level > 6) throw InputError("--subdiv " + std::to_string(level) + " is outside 0..6");
+    if (level < 0 || level > 6) throw InputError("subdivision level " + std::to_string(level) + " is outside 0..6");
     // Every level multiplies the faces by 4 (quads and triangles alike): refuse before OpenSubdiv
     // allocates what the host does not have.
     const uint64_t refinedFaces = uint64_t(cage.faceVertexCounts.size()) << (2 * level);
     if (refinedFaces > kMaxRefinedFaces)
-        throw InputError("--subdiv " + std::to_string(level) + " would make " + std::to_string(refinedFaces) +
+        throw InputError("subdivision level " + std::to_string(level) + " would make " + std::to_string(refinedFaces) +
                          " faces from " + std::to_string(cage.faceVertexCounts.size()) + " (the limit is " +
                          std::to_string(kMaxRefinedFaces) + "); use a lower level");
     Refinement r;

@@ -317,7 +317,11 @@ void parseBytes(const unsigned char* data, size_t size, bool binary, FileAccess 
     const char* json = reinterpret_cast<const char*>(data) + (binary ? 20 : 0);
     const size_t jsonLength = binary ? glb.jsonLength : size;
     checkJsonDepth(json, jsonLength, name);
-    checkExternalFiles(json, jsonLength, access, name);
+    try {
+        checkExternalFiles(json, jsonLength, access, name);
+    } catch (const std::bad_alloc&) {
+        fail(name, "too large to check its URIs");
+    }
     const std::string baseDir = access.folder.string();
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(skipImage, nullptr);

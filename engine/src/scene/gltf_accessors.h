@@ -55,7 +55,7 @@ void checkExternalFiles(const char* json, size_t length, const FileAccess& acces
 /// Makes `loader` read files only as `access` allows (tinygltf would also look in the working
 /// directory), with no path expansion and no writes. `access` must outlive the loader's use.
 void restrictFiles(tinygltf::TinyGLTF& loader, FileAccess& access);
-/// RFC 3986 percent-decoding; false on a malformed escape.
+/// Percent-decoding as tinygltf decodes a URI ("+" is a space); false on a malformed escape.
 bool percentDecode(const std::string& uri, std::string& out);
 
 /// Byte counts of a checked GLB container: JSON data at [20, 20 + jsonLength), BIN data (when

@@ -1,7 +1,12 @@
 // dao: which files a glTF model may make dao read (its external buffer and image URIs), and the
 // tinygltf file callbacks that hold it to that. docs/RELIABILITY.md ("Threat model") says why.
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
+#include <climits>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
@@ -34,12 +39,8 @@ std::string schemeOf(const std::string& uri) {
 
 // True when `path` (absolute, normalised) is `folder` or lies below it.
 bool isWithin(const fs::path& path, const fs::path& folder) {
-    auto p = path.begin(), f = folder.begin();
-    for (; f != folder.end(); ++f, ++p) {
-        if (f->empty()) continue;  // a trailing separator
-        if (p == path.end() || *p != *f) return false;
-    }
-    return true;
+    const fs::path rel = path.lexically_relative(folder);
+    return !rel.empty() && *rel.begin() != "..";
 }
 
 // The file `uri` names: `folder / decoded uri`, every symbolic link followed (as far as it exists).
@@ -51,9 +52,12 @@ fs::path resolve(const fs::path& folder, const std::string& decoded) {
 
 // The refusal of one external URI, or "" when dao may read it.
 std::string refusal(const std::string& uri, const FileAccess& access) {
+    // A data: URI tinygltf decodes in memory; any other "data:..." it reads as a file name, so it
+    // is held to the rules for files below.
+    if (tinygltf::IsDataURI(uri)) return "";
     const std::string scheme = schemeOf(uri);
-    if (scheme == "data:") return "";
-    if (!scheme.empty()) return "uses the scheme \"" + scheme + "\"; dao reads only data: URIs and files beside the model";
+    if (!scheme.empty() && scheme != "data:")
+        return "uses the scheme \"" + scheme + "\"; dao reads only data: URIs and files beside the model";
     std::string decoded;
     if (!percentDecode(uri, decoded)) return "is not a valid percent-encoded URI";
     if (decoded.find('\0') != std::string::npos) return "holds a NUL byte";
@@ -77,12 +81,50 @@ bool fileExists(const std::string& path, void* user) {
     return fs::is_regular_file(file, ec);
 }
 
+// Reads the file itself rather than through tinygltf: opened without blocking (a FIFO swapped in
+// since the check cannot hang the read), then checked on the open descriptor: a regular file, at
+// most 4 GiB, and (unless allowExternalFiles) really inside the folder, links resolved by the
+// kernel, so that nothing changed between the check and the read can lead outside.
 bool readWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
-    if (!fileExists(path, user)) {  // checked again: the file may have changed since
-        if (err) *err += "File not found : " + path + "\n";
+    const FileAccess& access = *static_cast<const FileAccess*>(user);
+    const auto refuse = [&](const std::string& why) {
+        if (err) *err += "File not found : " + path + " (" + why + ")\n";
         return false;
+    };
+    if (!fileExists(path, user)) return refuse("not a file dao may read");
+    const int fd = open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0) return refuse("cannot open it");
+    struct Closer {
+        int fd;
+        ~Closer() { close(fd); }
+    } closer{fd};
+    struct stat st {};
+    if (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) return refuse("not a regular file");
+    if (uint64_t(st.st_size) > 0xFFFFFFFFu) return refuse("larger than 4 GiB");
+    if (!access.allowExternalFiles) {
+        char target[PATH_MAX + 1];
+        const std::string link = "/proc/self/fd/" + std::to_string(fd);
+        const ssize_t n = readlink(link.c_str(), target, PATH_MAX);
+        if (n > 0) {
+            if (!isWithin(fs::path(std::string(target, size_t(n))), access.folder))
+                return refuse("outside the model's folder");
+        } else {  // no /proc: the open file must be the one the check resolved inside the folder
+            std::error_code ec;
+            struct stat checked {};
+            const fs::path resolved = fs::weakly_canonical(fs::path(path), ec);
+            if (ec || !isWithin(resolved, access.folder) || stat(resolved.c_str(), &checked) != 0 ||
+                checked.st_dev != st.st_dev || checked.st_ino != st.st_ino)
+                return refuse("outside the model's folder");
+        }
     }
-    return tinygltf::ReadWholeFile(out, err, path, nullptr);
+    out->resize(size_t(st.st_size));
+    size_t done = 0;
+    while (done < out->size()) {
+        const ssize_t n = read(fd, out->data() + done, out->size() - done);
+        if (n <= 0) return refuse("cannot read it");
+        done += size_t(n);
+    }
+    return true;
 }
 
 // No ~ or $VAR expansion. tinygltf joins the folder and the URI with "/", so an absolute URI
@@ -106,6 +148,10 @@ bool refuseWrite(std::string* err, const std::string&, const std::vector<unsigne
 bool percentDecode(const std::string& uri, std::string& out) {
     out.clear();
     for (size_t i = 0; i < uri.size(); ++i) {
+        if (uri[i] == '+') {  // as tinygltf decodes it (dlib's urldecode)
+            out += ' ';
+            continue;
+        }
         if (uri[i] != '%') {
             out += uri[i];
             continue;
@@ -137,6 +183,7 @@ void checkExternalFiles(const char* json, size_t length, const FileAccess& acces
             const nlohmann::json& item = (*list)[i];
             if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
             const std::string uri = item["uri"].get<std::string>();
+            if (uri.empty()) continue;  // a GLB's buffer 0: its BIN chunk
             const std::string why = refusal(uri, access);
             if (why.empty()) continue;
             const std::string object = std::string(kind) == "buffers" ? "buffer" : "image";
