@@ -318,23 +318,26 @@ int run(const Options& o) {
             in.clusterLevel = uint32_t(clusterLevel);
             return in;
         };
-        bool rendered = false;
-        try {
-            l.renderer->render(inputs(), timing);
-            l.renderer->checkWalksComplete();
+        const auto tryRender = [&]() {
+            try {
+                l.renderer->render(inputs(), timing);
+                l.renderer->checkWalksComplete();
+                return true;
+            } catch (const InputError& e) {
+                say(e.what());
+            } catch (const DeviceLimitError& e) {
+                say(e.what());
+            } catch (const WalkCutShortError& e) {  // any other DeviceError (a lost device) ends the viewer
+                say(e.what());
+            }
+            return false;
+        };
+        if (tryRender()) {
             lastGood = {occlusion, kernel, facing, receivers};
-            rendered = true;
-        } catch (const InputError& e) {
-            say(e.what());
-        } catch (const DeviceLimitError& e) {
-            say(e.what());
-        } catch (const WalkCutShortError& e) {  // any other DeviceError (a lost device) ends the viewer
-            say(e.what());
-        }
-        if (!rendered) {
+        } else {  // back to what worked; should even that fail at this pose, the message stays up
             std::tie(occlusion, kernel, facing, receivers) =
                 std::tie(lastGood.occlusion, lastGood.kernel, lastGood.facing, lastGood.receivers);
-            l.renderer->render(inputs(), timing);
+            tryRender();
         }
         double frameMs = 0.0;
         for (const auto& s : l.renderer->passTimes()) frameMs += s.milliseconds;
