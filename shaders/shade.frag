@@ -1,14 +1,17 @@
 #version 450
-// Shade pass, fragment stage. shaded: a sky/ground environment looked up with the bent normal and
-// scaled by accessibility, plus a key light on the surface normal; ao: accessibility as grey; bent:
-// the bent normal as colour; clusters: a colour per hierarchy cluster; normals: surface normals.
+// Shade pass, fragment stage. shaded: the base colour (factor x COLOR_0 x texture) lit by a
+// sky/ground environment looked up with the bent normal and scaled by accessibility, plus a key
+// light on the surface normal; albedo: the base colour unlit; ao: accessibility as grey; bent: the
+// bent normal as colour; clusters: a colour per hierarchy cluster; normals: surface normals.
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 
 layout(push_constant) uniform Push { ShadePush push; };
 
 layout(location = 0) in vec4 inSurface;  // see shade.vert
-layout(location = 1) flat in uint inFlat;
+layout(location = 1) in vec4 inColor;
+// The base colour texture of the draw (sRGB, decoded by the sampler); white for none.
+layout(set = 1, binding = 0) uniform sampler2D baseColorTexture;
 
 layout(location = 0) out vec4 outColor;
 
@@ -19,17 +22,10 @@ vec3 storeAsBytes(vec3 v) {
     return mix(v / 12.92, pow((v + 0.055) / 1.055, vec3(2.4)), greaterThan(v, vec3(0.04045)));
 }
 
-vec3 clusterColor(uint id) {
-    uint h = id * 2654435761u;
-    h ^= h >> 15;
-    h *= 2246822519u;
-    h ^= h >> 13;
-    return vec3(float(h & 255u), float((h >> 8) & 255u), float((h >> 16) & 255u)) / 255.0 * 0.8 + 0.2;
-}
-
 void main() {
-    if (push.mode == DAO_MODE_CLUSTERS) {
-        outColor = vec4(storeAsBytes(clusterColor(inFlat)), 1.0);
+    vec3 albedo = inColor.rgb * texture(baseColorTexture, vec2(inSurface.w, inColor.w)).rgb;
+    if (push.mode == DAO_MODE_ALBEDO) {
+        outColor = vec4(albedo, 1.0);
     } else if (push.mode != DAO_MODE_SHADED) {
         outColor = vec4(storeAsBytes(inSurface.rgb), 1.0);
     } else {
@@ -38,7 +34,6 @@ void main() {
         float accessibility = inSurface.x;
         float bentY = side * inSurface.y;
         float lightCosine = side * inSurface.z;
-        vec3 albedo = unpackUnorm4x8(inFlat).rgb;
         // Irradiance of a sky/ground hemisphere environment, linear in the bent normal's y.
         vec3 sky = vec3(0.62, 0.70, 0.85);
         vec3 ground = vec3(0.32, 0.29, 0.26);

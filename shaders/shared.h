@@ -11,6 +11,7 @@
 #include <glm/glm.hpp>
 namespace dao::shader {
 using uint = uint32_t;
+using vec2 = glm::vec2;
 using vec4 = glm::vec4;
 using uvec4 = glm::uvec4;
 using vec3 = glm::vec3;
@@ -52,6 +53,7 @@ using glm::normalize;
 #define DAO_MODE_AO 2u
 #define DAO_MODE_BENT 3u
 #define DAO_MODE_CLUSTERS 4u
+#define DAO_MODE_ALBEDO 5u  // the base colour alone, unlit (texture x COLOR_0 x factor)
 
 // Emitter kernels (docs/ARCHITECTURE.md) and which face of an emitter casts shadow.
 #define DAO_KERNEL_FORMFACTOR 0u
@@ -117,6 +119,15 @@ struct BruteState {
     uvec4 countFlags;  // x evaluations, y 1 when a chunk was cut short
     vec4 farBins[4];   // DAO_BINS = 16 floats
     vec4 nearBins[4];
+};
+
+// A point the raster pass draws: a refined vertex with one of its face-varying surface values
+// (a vertex on a UV seam has one point per side). Static: built once at load.
+struct SurfacePoint {
+    uint vertex;  // refined vertex (position, disk normal, occlusion)
+    uint unused;
+    vec2 uv;      // TEXCOORD of the base colour texture
+    vec4 color;   // linear base colour: baseColorFactor x COLOR_0
 };
 
 // Per receiver (refined vertex): xyz bent normal, w accessibility.

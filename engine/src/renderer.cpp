@@ -136,7 +136,6 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       cageCount_(static_cast<uint32_t>(cage.vertices.size())),
       refinedCount_(refinement.vertexCount()),
       paletteSize_(cage.paletteSize),
-      indexCount_(static_cast<uint32_t>(refinement.triangles.size())),
       levelCount_(static_cast<uint32_t>(hierarchy.levels.size())),
       cage_(makeStorage(context, cage.vertices)),
       palette_(gpu::storageBuffer(context, cage.paletteSize * sizeof(glm::mat4), gpu::MemoryUse::Upload)),
@@ -163,8 +162,8 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       carrySources_(makeStorage(context, refinement.carry.sources)),
       carryWeights_(makeStorage(context, refinement.carry.weights)),
       refineList_(gpu::storageBuffer(context, (1 + 2 * refinement.carry.carried.size()) * sizeof(uint32_t))),
-      colors_(makeStorage(context, refinement.colors)),
-      triangles_(makeStorage(context, refinement.triangles)),
+      surfacePoints_(makeStorage(context, refinement.surfacePoints)),
+      surfaceTriangles_(makeStorage(context, refinement.surfaceTriangles)),
       clusters_(makeStorage(context, clusterTable(hierarchy))),
       target_(context, width, height),
       timestamps_(context, 8) {
@@ -182,7 +181,9 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                                                  static_cast<uint32_t>(refinement.carry.carried.size()), hierarchy);
     carry_ = std::make_unique<CarryPass>(context, pass1_, final_, carried_, carryRanges_, carrySources_, carryWeights_,
                                          refineList_, static_cast<uint32_t>(refinement.carry.carried.size()));
-    shade_ = std::make_unique<ShadePass>(context, refined_, disks_, colors_, final_, clusters_, triangles_, indexCount_);
+    textures_ = std::make_unique<BaseColorTextures>(context, cage.textures);
+    shade_ = std::make_unique<ShadePass>(context, surfacePoints_, refined_, disks_, final_, clusters_, surfaceTriangles_,
+                                         refinement.draws, *textures_);
 } catch (const DeviceLimitError& e) {
     // The members built so far are already destroyed; say what was too large and what helps.
     throw DeviceLimitError("the scene (" + std::to_string(refinement.vertexCount()) + " refined vertices, " +
@@ -262,7 +263,7 @@ void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
     push.mode = in.mode;
     push.clusterLevel = std::min(in.clusterLevel, levelCount_ - 1);
     push.vertexCount = refinedCount_;
-    shade_->record(cmd, push);
+    shade_->record(cmd, push, in.textures);
     target_.endRenderingAndCopy(cmd);
     // Later readbacks of the compute results copy these buffers or, when they are mapped, read them
     // directly: make the writes visible to transfers and to the host.

@@ -34,7 +34,7 @@ struct Options {
     int frames = 0, subdiv = 1;
     OcclusionSettings occlusion;
     HierarchySettings hierarchy;
-    uint32_t clusterLevel = 2, referenceRays = 0;
+    uint32_t clusterLevel = 2, referenceRays = 0, textures = 1;
     bool ground = false, validate = false, listDevices = false, isolate = false, timeGiven = false, allowExternalFiles = false;
     std::string timing = "auto";
 };
@@ -42,9 +42,9 @@ struct Options {
 uint32_t modeOf(const std::string& m) {
     static const std::map<std::string, uint32_t> modes = {{"shaded", DAO_MODE_SHADED}, {"ao", DAO_MODE_AO},
                                                           {"bent", DAO_MODE_BENT}, {"clusters", DAO_MODE_CLUSTERS},
-                                                          {"normals", DAO_MODE_NORMALS}};
+                                                          {"normals", DAO_MODE_NORMALS}, {"albedo", DAO_MODE_ALBEDO}};
     auto it = modes.find(m);
-    if (it == modes.end()) throw InputError("--mode " + m + ": expected shaded, ao, bent, clusters or normals");
+    if (it == modes.end()) throw InputError("--mode " + m + ": expected shaded, ao, bent, clusters, normals or albedo");
     return it->second;
 }
 
@@ -140,6 +140,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
         in.palette = scenePalette(scene, cage, poseNodes(scene, animation, times[i]));
         in.camera = camera;
         in.mode = mode;
+        in.textures = o.textures != 0;
         in.occlusion = o.occlusion;
         in.clusterLevel = o.clusterLevel;
         t0 = Clock::now();
@@ -267,7 +268,9 @@ int main(int argc, char** argv) {
     app.add_option("--fps", o.fps, "frames per second of the sequence")->capture_default_str();
     app.add_option("--anim", o.anim, "animation by name or index (default: the first)");
     app.add_option("--subdiv", o.subdiv, "OpenSubdiv refinement level, 0 = the cage itself")->capture_default_str();
-    app.add_option("--mode", o.mode, "shading: shaded | ao | bent | clusters | normals")->capture_default_str();
+    app.add_option("--mode", o.mode, "shading: shaded | ao | bent | clusters | normals | albedo (base colour, unlit)")->capture_default_str();
+    app.add_option("--textures", o.textures, "draw the base colour textures (0: factor and vertex colours only)")
+        ->capture_default_str()->check(CLI::Range(0, 1));
     app.add_option("--cluster-level", o.clusterLevel, "hierarchy level coloured by --mode clusters")->capture_default_str();
     app.add_option("--passes", o.occlusion.passes, "occlusion passes, 1 or 2")->capture_default_str()->check(CLI::Range(1, 2));
     app.add_option("--kernel", o.kernel, "emitter kernel: formfactor | bunnell")->capture_default_str();

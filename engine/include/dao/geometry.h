@@ -25,13 +25,43 @@ struct CagePart {
     uint32_t firstFace = 0, faceCount = 0;      ///< range in Cage::faceVertexCounts
     uint32_t firstFaceIndex = 0;                ///< start in Cage::faceVertexIndices
     glm::vec4 baseColor{1.0f};
+    /// Face-varying surface values (texture coordinates, colour): Cage::values[firstValue ..
+    /// firstValue + valueCount), indexed per face corner by Cage::faceValueIndices. A part without
+    /// texture coordinates and vertex colours has none (valueCount 0): its colour is baseColor.
+    uint32_t firstValue = 0, valueCount = 0;
+    int texture = -1;  ///< index into Cage::textures of its base colour texture; -1 for none
+};
+
+/// What a surface carries beside its position, per face corner: a UV seam or a colour seam splits
+/// the values of a vertex that the position weld joins. Interpolated as OpenSubdiv face-varying
+/// data (Clear and AddWithWeight are what Far::PrimvarRefiner calls).
+struct SurfaceValue {
+    glm::vec2 uv{0.0f};
+    glm::vec4 color{1.0f};  ///< linear: baseColorFactor times COLOR_0
+    void Clear(void* = nullptr) {
+        uv = glm::vec2(0.0f);
+        color = glm::vec4(0.0f);
+    }
+    void AddWithWeight(const SurfaceValue& src, float w) {
+        uv += w * src.uv;
+        color += w * src.color;
+    }
+};
+
+/// A base colour texture as the cage draws it: its image (decoded, RGBA8 sRGB) and sampler.
+struct CageTexture {
+    Image image;
+    TextureSampler sampler;
 };
 
 struct Cage {
     std::vector<shader::CageVertex> vertices;  ///< joints already offset into the scene palette
     std::vector<uint32_t> faceVertexCounts;
     std::vector<uint32_t> faceVertexIndices;   ///< local to the part (0 .. part.vertexCount)
+    std::vector<SurfaceValue> values;          ///< face-varying values of the parts that have them
+    std::vector<uint32_t> faceValueIndices;    ///< parallel to faceVertexIndices, local to the part (0 for a part without values)
     std::vector<CagePart> parts;
+    std::vector<CageTexture> textures;         ///< the base colour textures the parts use
     std::vector<Instance> instances;
     std::vector<uint32_t> paletteBase;         ///< per instance: first matrix in the palette
     uint32_t paletteSize = 0;
@@ -77,6 +107,12 @@ std::vector<uint8_t> buriedVertices(const Cage& cage, const Refinement& refineme
 
 enum class Scheme { Loop, CatmullClark };
 
+/// surfaceTriangles[firstIndex .. firstIndex + indexCount) drawn with one base colour texture.
+struct SurfaceDraw {
+    uint32_t firstIndex = 0, indexCount = 0;
+    int texture = -1;  ///< index into Cage::textures; -1 for none
+};
+
 struct RefinedPart {
     uint32_t firstVertex = 0, vertexCount = 0;
     uint32_t firstFace = 0, faceCount = 0;
@@ -112,7 +148,11 @@ struct Refinement {
     /// casts the faces its vertex owns (so each face is cast once, not once per corner).
     std::vector<shader::AdjacencyRange> ownedRanges;  ///< one per refined vertex
     std::vector<uint32_t> ownedFaces;                 ///< indices into faces, ascending per vertex
-    std::vector<glm::vec4> colors;                    ///< base colour per refined vertex
+    /// What the raster pass draws: a refined vertex with one of its surface values (a vertex on a
+    /// UV seam has one per side). A part without values has one per vertex, its base colour.
+    std::vector<shader::SurfacePoint> surfacePoints;
+    std::vector<uint32_t> surfaceTriangles;           ///< triangles over surfacePoints, as `triangles` over vertices
+    std::vector<SurfaceDraw> draws;                   ///< runs of surfaceTriangles with one texture
     std::vector<uint8_t> openSheet;                   ///< per refined vertex: openSheetVertices() of its cage vertex
     std::vector<RefinedPart> parts;                   ///< one per cage part
     ReceiverCarry carry;                              ///< receivers at level - 1 and the carry to this level

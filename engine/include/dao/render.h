@@ -5,6 +5,7 @@
 #include <glm/glm.hpp>
 #include <vector>
 
+#include "dao/geometry.h"
 #include "dao/gpu.h"
 #include "shared.h"
 
@@ -55,29 +56,64 @@ private:
     gpu::Buffer readback_;
 };
 
-/// Shade (raster): draws the refined mesh from the storage buffers (positions, disk normals, base
-/// colours, accessibility and bent normals, cluster ids), index buffer = triangles.
+/// The cage's base colour textures on the GPU: each an R8G8B8A8_SRGB image with a mip chain
+/// blitted from its first level (when the sampler uses mipmaps and the device can blit), the
+/// glTF sampler, and a descriptor set (one combined image sampler, set 1 of the shade pass). A 1x1
+/// white texture stands for "no texture". Throws DeviceError when an image exceeds the device's
+/// maxImageDimension2D.
+class BaseColorTextures {
+public:
+    BaseColorTextures(gpu::Context& context, const std::vector<CageTexture>& textures);
+    ~BaseColorTextures();
+    BaseColorTextures(const BaseColorTextures&) = delete;
+    BaseColorTextures& operator=(const BaseColorTextures&) = delete;
+
+    VkDescriptorSetLayout setLayout() const { return setLayout_; }
+    /// The set of cage texture `texture`; the white texture for -1.
+    VkDescriptorSet set(int texture) const;
+
+private:
+    void destroy();
+    struct Entry {
+        VkImage image = VK_NULL_HANDLE;
+        VkDeviceMemory memory = VK_NULL_HANDLE;
+        VkImageView view = VK_NULL_HANDLE;
+        VkSampler sampler = VK_NULL_HANDLE;
+        VkDescriptorSet set = VK_NULL_HANDLE;
+        uint32_t levels = 1;
+    };
+    gpu::Context& context_;
+    VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
+    VkDescriptorPool pool_ = VK_NULL_HANDLE;
+    std::vector<Entry> entries_;  ///< the white texture first, then the cage's
+};
+
+/// Shade (raster): draws the refined surface from the storage buffers (surface points, positions,
+/// disk normals, accessibility and bent normals, cluster ids), index buffer = surface triangles,
+/// one draw per run of triangles with the same base colour texture.
 class ShadePass {
 public:
-    ShadePass(gpu::Context& context, const gpu::Buffer& positions, const gpu::Buffer& disks, const gpu::Buffer& colors,
-              const gpu::Buffer& occlusion, const gpu::Buffer& clusters, const gpu::Buffer& triangles,
-              uint32_t indexCount);
+    ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, const gpu::Buffer& positions,
+              const gpu::Buffer& disks, const gpu::Buffer& occlusion, const gpu::Buffer& clusters,
+              const gpu::Buffer& surfaceTriangles, std::vector<SurfaceDraw> draws, const BaseColorTextures& textures);
     ~ShadePass();
     ShadePass(const ShadePass&) = delete;
     ShadePass& operator=(const ShadePass&) = delete;
 
-    /// Draws inside target.beginRendering()/endRenderingAndCopy().
-    void record(VkCommandBuffer cmd, const shader::ShadePush& push);
+    /// Draws inside target.beginRendering()/endRenderingAndCopy(); without `textured` every
+    /// surface samples the white texture (its factor and vertex colours stay).
+    void record(VkCommandBuffer cmd, const shader::ShadePush& push, bool textured = true);
 
 private:
     void destroy();
     gpu::Context& context_;
+    const BaseColorTextures& textures_;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
     VkPipeline pipeline_ = VK_NULL_HANDLE;
     VkDescriptorSet set_ = VK_NULL_HANDLE;
     VkBuffer indexBuffer_;
-    uint32_t indexCount_;
+    std::vector<SurfaceDraw> draws_;
 };
 
 }  // namespace dao

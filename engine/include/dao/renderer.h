@@ -34,6 +34,7 @@ struct FrameInputs {
     uint32_t mode = DAO_MODE_SHADED;
     OcclusionSettings occlusion;
     uint32_t clusterLevel = 2;  ///< DAO_MODE_CLUSTERS: colour by the ancestor at this level
+    bool textures = true;       ///< draw the base colour textures (else factor x COLOR_0 only)
 };
 
 class Renderer {
@@ -80,7 +81,7 @@ private:
     std::vector<gpu::Timestamps::Scope> passTimes_;
 
     gpu::Context& context_;
-    uint32_t cageCount_, refinedCount_, paletteSize_, indexCount_, levelCount_;
+    uint32_t cageCount_, refinedCount_, paletteSize_, levelCount_;
     gpu::Buffer cage_, palette_, skinned_;
     gpu::Buffer stencilRanges_, stencilSources_, stencilWeights_, refined_;
     gpu::Buffer faces_, adjacencyRanges_, adjacentFaces_, ownedRanges_, ownedFaces_, disks_;
@@ -88,7 +89,7 @@ private:
     std::vector<uint32_t> coarseReceivers_;  ///< Refinement::carry.receivers
     bool lastCoarse_ = false;                ///< the last frame used coarseReceivers
     gpu::Buffer receiverLeaves_, carried_, carryRanges_, carrySources_, carryWeights_, refineList_;
-    gpu::Buffer colors_, triangles_, clusters_;
+    gpu::Buffer surfacePoints_, surfaceTriangles_, clusters_;
     OffscreenTarget target_;
     gpu::Timestamps timestamps_;
     std::unique_ptr<SkinPass> skin_;
@@ -97,6 +98,7 @@ private:
     std::unique_ptr<RefitPass> refit_;
     std::unique_ptr<OcclusionPass> occlusion_;
     std::unique_ptr<CarryPass> carry_;
+    std::unique_ptr<BaseColorTextures> textures_;
     std::unique_ptr<ShadePass> shade_;
 };
 

@@ -25,6 +25,43 @@ struct Primitive {
     std::vector<uint32_t> faceVertexCounts;
     std::vector<uint32_t> faceVertexIndices;
     glm::vec4 baseColor{1.0f};        ///< material's baseColorFactor (linear), white when none
+    int material = -1;                ///< index into Scene::materials; -1 for the default material
+    /// The texture coordinates the material's base colour texture reads (TEXCOORD_n, n its texCoord);
+    /// empty when the material has no base colour texture.
+    std::vector<glm::vec2> texcoords;
+    std::vector<glm::vec4> colors;    ///< COLOR_0 as linear RGBA (alpha 1 for RGB); empty when none
+};
+
+/// How a texture is filtered and wrapped (glTF sampler; the defaults are glTF's when none is given).
+enum class TextureFilter { Nearest, Linear };
+enum class TextureWrap { Repeat, ClampToEdge, MirroredRepeat };
+struct TextureSampler {
+    TextureFilter magFilter = TextureFilter::Linear;
+    TextureFilter minFilter = TextureFilter::Linear;
+    bool mipmaps = true;                                ///< minFilter samples a mip chain
+    TextureFilter mipFilter = TextureFilter::Linear;    ///< between mip levels
+    TextureWrap wrapS = TextureWrap::Repeat, wrapT = TextureWrap::Repeat;
+};
+
+/// A decoded image: RGBA8, rows top to bottom, sRGB-encoded colour (base colour textures are sRGB).
+struct Image {
+    std::string name;
+    uint32_t width = 0, height = 0;
+    std::vector<uint8_t> rgba;
+};
+
+struct Texture {
+    int image = -1;  ///< index into Scene::images
+    TextureSampler sampler;
+};
+
+/// The part of a glTF material dao draws: the base colour (metallic-roughness model), i.e. the
+/// factor times the texture (sampled with the primitive's TEXCOORD_<texCoord>) times COLOR_0.
+struct Material {
+    std::string name;
+    glm::vec4 baseColorFactor{1.0f};
+    int baseColorTexture = -1;  ///< index into Scene::textures; -1 for none
+    int texCoord = 0;
 };
 
 struct Mesh {
@@ -87,6 +124,9 @@ struct Scene {
     std::vector<Skin> skins;
     std::vector<Animation> animations;
     std::vector<int> roots;  ///< root nodes of the displayed glTF scene
+    std::vector<Material> materials;
+    std::vector<Texture> textures;  ///< only those a material's base colour uses are decoded
+    std::vector<Image> images;
 };
 
 /// Loads a .gltf or .glb file. Throws InputError with a one-line message saying what is wrong and

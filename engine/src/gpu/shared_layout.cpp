@@ -18,6 +18,7 @@ static_assert(sizeof(glm::uvec4) == 16 && sizeof(mat4) == 64);
 static_assert(offsetof(ShadePush, cameraPosition) == 64 && offsetof(ShadePush, lightDirection) == 80 &&
               offsetof(ShadePush, mode) == 96);
 static_assert(sizeof(Occlusion) == 16);
+static_assert(sizeof(SurfacePoint) == 32 && offsetof(SurfacePoint, uv) == 8 && offsetof(SurfacePoint, color) == 16);
 // Push constants: scalars only (4 bytes each, std430 offsets = C++ offsets), the sizes the
 // pipelines are created with, and within the 128 bytes every device guarantees.
 static_assert(sizeof(SkinPush) == 4 && sizeof(StencilPush) == 4 && sizeof(DisksPush) == 4);

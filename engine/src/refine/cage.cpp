@@ -34,9 +34,31 @@ PositionKey keyOf(glm::vec3 p) {
     return k;
 }
 
+// A face corner's value, keyed by its welded vertex and the bits of what it carries.
+struct ValueKey {
+    uint32_t vertex;
+    uint32_t bits[6];
+    bool operator==(const ValueKey& o) const { return vertex == o.vertex && std::memcmp(bits, o.bits, sizeof bits) == 0; }
+};
+
+struct ValueKeyHash {
+    size_t operator()(const ValueKey& k) const {
+        uint64_t h = k.vertex * 0x9E3779B97F4A7C15ull;
+        for (uint32_t b : k.bits) h = (h ^ b) * 0xBF58476D1CE4E5B9ull;
+        return static_cast<size_t>(h ^ (h >> 31));
+    }
+};
+
+ValueKey valueKeyOf(uint32_t vertex, const SurfaceValue& v) {
+    ValueKey k{vertex, {}};
+    const float f[6] = {v.uv.x + 0.0f, v.uv.y + 0.0f, v.color.r + 0.0f, v.color.g + 0.0f, v.color.b + 0.0f, v.color.a + 0.0f};
+    std::memcpy(k.bits, f, sizeof f);
+    return k;
+}
+
 // Welds one primitive into `cage` as a new part.
 void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int primitive, uint32_t paletteBase,
-             bool skinned) {
+             bool skinned, int texture) {
     // 0. Coordinates whose squares overflow a float make every area and distance infinite.
     for (const glm::vec3& p : prim.positions)
         if (!(std::abs(p.x) <= 1e15f && std::abs(p.y) <= 1e15f && std::abs(p.z) <= 1e15f))
@@ -53,6 +75,7 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
     }
     // 2. faces over welded vertices; drop those that repeat a vertex.
     std::vector<uint32_t> counts, indices;
+    std::vector<uint8_t> kept;  // per face of the primitive
     size_t cursor = 0;
     for (uint32_t c : prim.faceVertexCounts) {
         bool degenerate = false;
@@ -62,6 +85,7 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
                     degenerate = true;
                     break;
                 }
+        kept.push_back(!degenerate);
         if (!degenerate) {
             counts.push_back(c);
             for (uint32_t a = 0; a < c; ++a) indices.push_back(weldedOf[prim.faceVertexIndices[cursor + a]]);
@@ -79,6 +103,33 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
     part.firstFace = static_cast<uint32_t>(cage.faceVertexCounts.size());
     part.firstFaceIndex = static_cast<uint32_t>(cage.faceVertexIndices.size());
     part.baseColor = prim.baseColor;
+    part.texture = prim.texcoords.empty() ? -1 : texture;
+    // Face-varying values: one per distinct (welded vertex, uv, colour) of the part's corners.
+    const bool hasValues = !prim.texcoords.empty() || !prim.colors.empty();
+    part.firstValue = static_cast<uint32_t>(cage.values.size());
+    std::vector<uint32_t> valueIndices;
+    if (hasValues) {
+        std::unordered_map<ValueKey, uint32_t, ValueKeyHash> valueOf;
+        size_t corner = 0;
+        for (size_t f = 0; f < prim.faceVertexCounts.size(); ++f) {
+            const uint32_t c = prim.faceVertexCounts[f];
+            for (uint32_t a = 0; a < c && kept[f]; ++a) {
+                const uint32_t o = prim.faceVertexIndices[corner + a];
+                SurfaceValue value;
+                if (!prim.texcoords.empty()) value.uv = prim.texcoords[o];
+                value.color = prim.baseColor * (prim.colors.empty() ? glm::vec4(1.0f) : prim.colors[o]);
+                auto it = valueOf.emplace(valueKeyOf(weldedOf[o], value), part.valueCount).first;
+                if (it->second == part.valueCount) {
+                    cage.values.push_back(value);
+                    part.valueCount++;
+                }
+                valueIndices.push_back(it->second);
+            }
+            corner += c;
+        }
+    } else {
+        valueIndices.assign(indices.size(), 0u);
+    }
     for (uint32_t& v : indices) {
         if (local[v] == DAO_NO_VERTEX) {
             local[v] = part.vertexCount++;
@@ -98,13 +149,25 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
     part.faceCount = static_cast<uint32_t>(counts.size());
     cage.faceVertexCounts.insert(cage.faceVertexCounts.end(), counts.begin(), counts.end());
     cage.faceVertexIndices.insert(cage.faceVertexIndices.end(), indices.begin(), indices.end());
+    cage.faceValueIndices.insert(cage.faceValueIndices.end(), valueIndices.begin(), valueIndices.end());
     cage.parts.push_back(part);
+}
+
+// The cage texture of the primitive's base colour texture (added on first use).
+int cageTexture(const Scene& scene, const Primitive& prim, Cage& cage, std::unordered_map<int, int>& textureOf) {
+    const int texture = scene.materials.at(size_t(prim.material)).baseColorTexture;
+    auto it = textureOf.find(texture);
+    if (it != textureOf.end()) return it->second;
+    const Texture& t = scene.textures.at(size_t(texture));
+    cage.textures.push_back({scene.images.at(size_t(t.image)), t.sampler});
+    return textureOf[texture] = static_cast<int>(cage.textures.size()) - 1;
 }
 
 }  // namespace
 
 Cage buildCage(const Scene& scene) {
     Cage cage;
+    std::unordered_map<int, int> textureOf;  // scene texture -> cage texture
     cage.instances = sceneInstances(scene);
     for (size_t i = 0; i < cage.instances.size(); ++i) {
         const Instance& inst = cage.instances[i];
@@ -113,8 +176,11 @@ Cage buildCage(const Scene& scene) {
         const bool skinned = inst.skin >= 0;
         cage.paletteSize += skinned ? static_cast<uint32_t>(scene.skins[inst.skin].joints.size()) : 1u;
         const Mesh& mesh = scene.meshes[inst.mesh];
-        for (size_t p = 0; p < mesh.primitives.size(); ++p)
-            addPart(cage, mesh.primitives[p], static_cast<int>(i), inst.mesh, static_cast<int>(p), base, skinned);
+        for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+            const Primitive& prim = mesh.primitives[p];
+            addPart(cage, prim, static_cast<int>(i), inst.mesh, static_cast<int>(p), base, skinned,
+                    prim.texcoords.empty() ? -1 : cageTexture(scene, prim, cage, textureOf));
+        }
     }
     if (cage.parts.empty()) throw InputError("the scene has no drawable triangles");
     return cage;

@@ -35,8 +35,17 @@ Scheme schemeOf(const Cage& cage, const CagePart& part) {
     return Scheme::Loop;
 }
 
-std::unique_ptr<Far::TopologyRefiner> makeRefiner(const Cage& cage, const CagePart& part, int level) {
+// With `withValues` (and a part that has values), the surface values are face-varying channel 0.
+std::unique_ptr<Far::TopologyRefiner> makeRefiner(const Cage& cage, const CagePart& part, int level,
+                                                  bool withValues = false) {
     Far::TopologyDescriptor desc;
+    Far::TopologyDescriptor::FVarChannel channel;
+    if (withValues && part.valueCount > 0) {
+        channel.numValues = static_cast<int>(part.valueCount);
+        channel.valueIndices = reinterpret_cast<const Far::Index*>(cage.faceValueIndices.data() + part.firstFaceIndex);
+        desc.numFVarChannels = 1;
+        desc.fvarChannels = &channel;
+    }
     desc.numVertices = static_cast<int>(part.vertexCount);
     desc.numFaces = static_cast<int>(part.faceCount);
     desc.numVertsPerFace = reinterpret_cast<const int*>(cage.faceVertexCounts.data() + part.firstFace);
@@ -44,6 +53,9 @@ std::unique_ptr<Far::TopologyRefiner> makeRefiner(const Cage& cage, const CagePa
 
     Sdc::Options options;
     options.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_AND_CORNER);
+    // Texture coordinates smooth like the surface inside a chart, and a seam keeps its corners
+    // (what Blender and Maya default to): the chart's boundary is a B-spline of its UVs.
+    options.SetFVarLinearInterpolation(Sdc::Options::FVAR_LINEAR_CORNERS_ONLY);
     const Sdc::SchemeType type = schemeOf(cage, part) == Scheme::Loop ? Sdc::SCHEME_LOOP : Sdc::SCHEME_CATMARK;
     using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
     Far::SetErrorCallback(onOsdError);
@@ -62,6 +74,8 @@ struct PartStencils {
     std::vector<uint32_t> sources;
     std::vector<float> weights;
     std::vector<std::vector<uint32_t>> faces;  // refined faces, local indices
+    std::vector<SurfaceValue> values;          // refined surface values (parts that have them)
+    std::vector<std::vector<uint32_t>> faceValues;  // per refined face corner, into values
     ReceiverCarry carry;                       // local refined indices
 };
 
@@ -121,7 +135,7 @@ ReceiverCarry receiverCarry(const Far::TopologyRefiner& refiner, int level) {
 }
 
 PartStencils partStencils(const Cage& cage, const CagePart& part, int level) {
-    std::unique_ptr<Far::TopologyRefiner> refiner = makeRefiner(cage, part, level);
+    std::unique_ptr<Far::TopologyRefiner> refiner = makeRefiner(cage, part, level, true);
     PartStencils out;
     if (level == 0) {
         for (uint32_t v = 0; v < part.vertexCount; ++v) {
@@ -160,6 +174,22 @@ PartStencils partStencils(const Cage& cage, const CagePart& part, int level) {
         Far::ConstIndexArray fv = last.GetFaceVertices(f);
         out.faces.emplace_back(fv.begin(), fv.end());
     }
+    if (part.valueCount > 0) {  // the surface values, level by level (they do not move with the pose)
+        out.values.assign(cage.values.begin() + part.firstValue, cage.values.begin() + part.firstValue + part.valueCount);
+        Far::PrimvarRefinerReal<float> primvar(*refiner);
+        for (int l = 1; l <= level; ++l) {
+            std::vector<SurfaceValue> next(size_t(refiner->GetLevel(l).GetNumFVarValues(0)));
+            primvar.InterpolateFaceVarying(l, out.values, next, 0);
+            out.values.swap(next);
+        }
+        for (int f = 0; f < last.GetNumFaces(); ++f) {
+            Far::ConstIndexArray fvv = last.GetFaceFVarValues(f, 0);
+            out.faceValues.emplace_back(fvv.begin(), fvv.end());
+            for (int v : fvv)
+                if (v < 0 || size_t(v) >= out.values.size())
+                    throw InputError("mesh " + std::to_string(part.mesh) + ": OpenSubdiv returned an inconsistent face-varying refinement");
+        }
+    }
     out.carry = receiverCarry(*refiner, level);
     return out;
 }
@@ -194,16 +224,44 @@ Refinement buildRefinement(const Cage& cage, int level) {
         for (const shader::StencilRange& range : ps.ranges) r.stencilRanges.push_back({range.begin + sourceBase, range.count});
         for (uint32_t s : ps.sources) r.stencilSources.push_back(s + part.firstVertex);
         r.stencilWeights.insert(r.stencilWeights.end(), ps.weights.begin(), ps.weights.end());
-        r.colors.insert(r.colors.end(), rp.vertexCount, part.baseColor);
-        for (const std::vector<uint32_t>& f : ps.faces) {
+        // Surface points: the part's refined values, each with the vertex of the corners that use it.
+        const uint32_t pointBase = static_cast<uint32_t>(r.surfacePoints.size());
+        if (ps.values.empty()) {
+            for (uint32_t v = 0; v < rp.vertexCount; ++v)
+                r.surfacePoints.push_back({rp.firstVertex + v, 0u, glm::vec2(0.0f), part.baseColor});
+        } else {
+            r.surfacePoints.resize(pointBase + ps.values.size());
+            for (size_t i = 0; i < ps.values.size(); ++i)
+                r.surfacePoints[pointBase + i] = {DAO_NO_VERTEX, 0u, ps.values[i].uv, ps.values[i].color};
+            for (size_t f = 0; f < ps.faces.size(); ++f)
+                for (size_t k = 0; k < ps.faces[f].size(); ++k)
+                    r.surfacePoints[pointBase + ps.faceValues[f][k]].vertex = rp.firstVertex + ps.faces[f][k];
+            for (size_t i = pointBase; i < r.surfacePoints.size(); ++i)  // (a value no face uses)
+                if (r.surfacePoints[i].vertex == DAO_NO_VERTEX) r.surfacePoints[i].vertex = rp.firstVertex;
+        }
+        SurfaceDraw draw{static_cast<uint32_t>(r.surfaceTriangles.size()), 0, part.texture};
+        for (size_t fi = 0; fi < ps.faces.size(); ++fi) {
+            const std::vector<uint32_t>& f = ps.faces[fi];
             const uint32_t b = rp.firstVertex;
+            std::vector<uint32_t> points(f.size());
+            for (size_t k = 0; k < f.size(); ++k) points[k] = pointBase + (ps.values.empty() ? f[k] : ps.faceValues[fi][k]);
             if (f.size() == 3 || f.size() == 4) {
                 r.faces.push_back({f[0] + b, f[1] + b, f[2] + b, f.size() == 4 ? f[3] + b : DAO_NO_VERTEX});
+                r.surfaceTriangles.insert(r.surfaceTriangles.end(), {points[0], points[1], points[2]});
+                if (f.size() == 4) r.surfaceTriangles.insert(r.surfaceTriangles.end(), {points[0], points[2], points[3]});
             } else {  // n-gons (level 0 of a Catmull-Clark cage only): fan of triangles
-                for (size_t k = 1; k + 1 < f.size(); ++k)
+                for (size_t k = 1; k + 1 < f.size(); ++k) {
                     r.faces.push_back({f[0] + b, f[k] + b, f[k + 1] + b, DAO_NO_VERTEX});
+                    r.surfaceTriangles.insert(r.surfaceTriangles.end(), {points[0], points[k], points[k + 1]});
+                }
             }
         }
+        draw.indexCount = static_cast<uint32_t>(r.surfaceTriangles.size()) - draw.firstIndex;
+        if (!r.draws.empty() && r.draws.back().texture == draw.texture &&
+            r.draws.back().firstIndex + r.draws.back().indexCount == draw.firstIndex)
+            r.draws.back().indexCount += draw.indexCount;
+        else if (draw.indexCount > 0)
+            r.draws.push_back(draw);
         rp.faceCount = static_cast<uint32_t>(r.faces.size()) - rp.firstFace;
         r.parts.push_back(rp);
         const uint32_t b = rp.firstVertex, carrySourceBase = static_cast<uint32_t>(r.carry.sources.size());

@@ -1,21 +1,22 @@
-// Shade pass: shaders/shade.vert + shade.frag, drawing the refined mesh with vertex pulling.
+// Shade pass: shaders/shade.vert + shade.frag, drawing the refined surface with vertex pulling.
 #include "dao/render.h"
 #include "shade_frag.h"
 #include "shade_vert.h"
 
 namespace dao {
 
-ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& positions, const gpu::Buffer& disks,
-                     const gpu::Buffer& colors, const gpu::Buffer& occlusion, const gpu::Buffer& clusters,
-                     const gpu::Buffer& triangles, uint32_t indexCount)
-    : context_(context), indexBuffer_(triangles.handle()), indexCount_(indexCount) {
+ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, const gpu::Buffer& positions,
+                     const gpu::Buffer& disks, const gpu::Buffer& occlusion, const gpu::Buffer& clusters,
+                     const gpu::Buffer& surfaceTriangles, std::vector<SurfaceDraw> draws, const BaseColorTextures& textures)
+    : context_(context), textures_(textures), indexBuffer_(surfaceTriangles.handle()), draws_(std::move(draws)) {
     try {
         setLayout_ = gpu::createStorageSetLayout(context, 5, VK_SHADER_STAGE_VERTEX_BIT);
+        const VkDescriptorSetLayout sets[2] = {setLayout_, textures.setLayout()};
         VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                                   sizeof(shader::ShadePush)};
         VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
-        layoutInfo.setLayoutCount = 1;
-        layoutInfo.pSetLayouts = &setLayout_;
+        layoutInfo.setLayoutCount = 2;
+        layoutInfo.pSetLayouts = sets;
         layoutInfo.pushConstantRangeCount = 1;
         layoutInfo.pPushConstantRanges = &range;
         gpu::checkCreate(vkCreatePipelineLayout(context.device, &layoutInfo, nullptr, &layout_), layout_, "vkCreatePipelineLayout");
@@ -90,7 +91,7 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& positions, const 
         gpu::checkCreate(r, pipeline_, "vkCreateGraphicsPipelines");
 
         set_ = context.allocateDescriptorSet(setLayout_);
-        gpu::writeStorageSet(context, set_, {&positions, &disks, &colors, &occlusion, &clusters});
+        gpu::writeStorageSet(context, set_, {&surfacePoints, &positions, &disks, &occlusion, &clusters});
     } catch (...) {
         destroy();  // what was created before the failure
         throw;
@@ -108,13 +109,17 @@ void ShadePass::destroy() {
     vkDestroyDescriptorSetLayout(context_.device, setLayout_, nullptr);
 }
 
-void ShadePass::record(VkCommandBuffer cmd, const shader::ShadePush& push) {
+void ShadePass::record(VkCommandBuffer cmd, const shader::ShadePush& push, bool textured) {
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
     vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                        sizeof(shader::ShadePush), &push);
     vkCmdBindIndexBuffer(cmd, indexBuffer_, 0, VK_INDEX_TYPE_UINT32);
-    vkCmdDrawIndexed(cmd, indexCount_, 1, 0, 0, 0);
+    for (const SurfaceDraw& draw : draws_) {
+        const VkDescriptorSet set = textures_.set(textured ? draw.texture : -1);
+        vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 1, 1, &set, 0, nullptr);
+        vkCmdDrawIndexed(cmd, draw.indexCount, 1, draw.firstIndex, 0, 0);
+    }
 }
 
 }  // namespace dao

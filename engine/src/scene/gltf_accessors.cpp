@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "dao/error.h"
+#include "gltf_materials.h"
 
 // glTF stores little-endian data and the decoders below memcpy it straight into host integers.
 #if !defined(__BYTE_ORDER__) || __BYTE_ORDER__ != __ORDER_LITTLE_ENDIAN__
@@ -42,13 +43,6 @@ bool endsWithNoCase(const std::string& s, const std::string& suffix) {
     return std::equal(suffix.rbegin(), suffix.rend(), s.rbegin(), [](char a, char b) {
         return std::tolower(static_cast<unsigned char>(a)) == std::tolower(static_cast<unsigned char>(b));
     });
-}
-
-// Images are never decoded: the renderer uses only baseColorFactor. Accepting every image also
-// keeps a broken or missing texture from failing a model whose geometry is fine.
-bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int,
-               void*) {
-    return true;
 }
 
 unsigned componentBit(int componentType) {
@@ -324,7 +318,7 @@ void parseBytes(const unsigned char* data, size_t size, bool binary, FileAccess 
     }
     const std::string baseDir = access.folder.string();
     tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(skipImage, nullptr);
+    loader.SetImageLoader(keepEncodedImage, nullptr);  // decoded later, if used
     restrictFiles(loader, access);
     std::string err, warn;
     bool ok = false;

@@ -32,7 +32,7 @@ namespace dao::gltf {
 std::string printable(const std::string& text, size_t limit = 1000);
 
 /// Parses a .gltf or .glb file (chosen by extension, case-insensitive) with tinygltf into `model`,
-/// buffers loaded, images left undecoded. Any failure: InputError saying what is wrong (see
+/// buffers loaded, images left encoded (gltf_materials.h decodes those drawn). Any failure: InputError saying what is wrong (see
 /// diagnoseRefusal), else tinygltf's last error line. External files: see checkExternalFiles.
 void parseFile(const std::string& path, tinygltf::Model& model, bool allowExternalFiles);
 /// The same from bytes in memory (binary when they start with the GLB magic "glTF"): they have no

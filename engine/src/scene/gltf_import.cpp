@@ -28,6 +28,7 @@
 #include "dao/error.h"
 #include "dao/scene.h"
 #include "gltf_accessors.h"
+#include "gltf_materials.h"
 
 namespace dao {
 namespace {
@@ -69,6 +70,7 @@ public:
         checkExtensions();
         importNodes();
         importSkins();
+        gltf::importMaterials(m_, file_, s_);
         importMeshes();
         importAnimations();
         chooseRoots();
@@ -315,14 +317,7 @@ private:
             out.weights.assign(n, glm::vec4(1, 0, 0, 0));
         }
 
-        if (src.material != -1) {
-            checkRange(src.material, m_.materials.size(), who, "material");
-            const std::vector<double>& c =
-                m_.materials[size_t(src.material)].pbrMetallicRoughness.baseColorFactor;
-            if (c.size() != 4 || !finite(c))
-                error("material " + std::to_string(src.material) + " has an invalid baseColorFactor");
-            out.baseColor = glm::vec4(c[0], c[1], c[2], c[3]);
-        }
+        gltf::importSurface(m_, src, s_, n, quantized_, who, file_, out);
         return true;
     }
 
