@@ -109,6 +109,9 @@ TEST_F(Golden, SharedModels) {
         {"cesiumman_shaded", "CesiumMan", DAO_MODE_SHADED, 1.0f, 6, 0.002},
         {"cesiumman_ao", "CesiumMan", DAO_MODE_AO, 1.0f, 6, 0.002},
         {"fox_ao", "Fox", DAO_MODE_AO, 1.0f, 6, 0.002},
+        // The base colour textures, sampled through face-varying UVs (issue 11).
+        {"cesiumman_albedo", "CesiumMan", DAO_MODE_ALBEDO, 1.0f, 6, 0.002},
+        {"fox_shaded", "Fox", DAO_MODE_SHADED, 1.0f, 6, 0.002},
     };
     size_t ran = 0;
     for (const GoldenCase& c : cases) {

@@ -155,11 +155,14 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
 
 // The cage texture of the primitive's base colour texture (added on first use).
 int cageTexture(const Scene& scene, const Primitive& prim, Cage& cage, std::unordered_map<int, int>& textureOf) {
-    const int texture = scene.materials.at(size_t(prim.material)).baseColorTexture;
+    if (prim.material < 0 || size_t(prim.material) >= scene.materials.size()) return -1;
+    const int texture = scene.materials[size_t(prim.material)].baseColorTexture;
+    if (texture < 0 || size_t(texture) >= scene.textures.size()) return -1;
+    const int image = scene.textures[size_t(texture)].image;
+    if (image < 0 || size_t(image) >= scene.images.size() || scene.images[size_t(image)].rgba.empty()) return -1;
     auto it = textureOf.find(texture);
     if (it != textureOf.end()) return it->second;
-    const Texture& t = scene.textures.at(size_t(texture));
-    cage.textures.push_back({scene.images.at(size_t(t.image)), t.sampler});
+    cage.textures.push_back({scene.images[size_t(image)], scene.textures[size_t(texture)].sampler});
     return textureOf[texture] = static_cast<int>(cage.textures.size()) - 1;
 }
 
