@@ -9,7 +9,21 @@
 #include <utility>
 #include <vector>
 
+#include <stb_image_write.h>
+
 namespace dao::test {
+
+/// A PNG file in memory (RGBA8 rows top to bottom), written with stb_image_write.
+inline std::vector<uint8_t> pngBytes(int width, int height, const std::vector<uint8_t>& rgba) {
+    std::vector<uint8_t> out;
+    stbi_write_png_to_func(
+        [](void* context, void* data, int size) {
+            auto* bytes = static_cast<std::vector<uint8_t>*>(context);
+            bytes->insert(bytes->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
+        },
+        &out, width, height, 4, rgba.data(), width * 4);
+    return out;
+}
 
 /// Standard base64 with '=' padding (RFC 4648), as data: URIs use it.
 inline std::string base64(const std::vector<uint8_t>& data) {

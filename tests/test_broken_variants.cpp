@@ -31,6 +31,7 @@
 #include "dao/scene.h"
 #include "dao/tool.h"
 #include "arm_model.h"
+#include "gltf_builder.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -603,6 +604,69 @@ std::vector<Variant> animationVariants() {
     return v;
 }
 
+
+// The base colour: a material with a texture (a 2 x 2 PNG in a data: URI) read through TEXCOORD_0,
+// and its defects. A texture without its TEXCOORD set is drawn untextured (a documented repair).
+Gltf texturedArm(bool withTexcoords = true) {
+    Gltf g = serialise(baseArm());
+    const size_t count = g.accessor(kPosition)["count"].get<size_t>();
+    std::vector<float> uv;
+    for (size_t i = 0; i < count; ++i) uv.insert(uv.end(), {float(i % 7) / 7.0f, float(i % 5) / 5.0f});
+    const size_t offset = dao::test::appendValues<float>(g.bin, uv);
+    g.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", offset}, {"byteLength", g.bin.size() - offset}});
+    g.doc["buffers"][0]["byteLength"] = g.bin.size();
+    g.doc["accessors"].push_back({{"bufferView", g.doc["bufferViews"].size() - 1}, {"componentType", 5126},
+                                  {"count", count}, {"type", "VEC2"}});
+    if (withTexcoords) g.primitive()["attributes"]["TEXCOORD_0"] = g.doc["accessors"].size() - 1;
+    g.primitive()["material"] = 0;
+    const std::vector<uint8_t> png =
+        dao::test::pngBytes(2, 2, {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 255, 255, 255, 255});
+    g.doc["materials"] = Json::array({{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}}}}}}});
+    g.doc["samplers"] = Json::array({{{"magFilter", 9728}, {"minFilter", 9987}}});
+    g.doc["textures"] = Json::array({{{"sampler", 0}, {"source", 0}}});
+    g.doc["images"] = Json::array({{{"uri", "data:image/png;base64," + dao::test::base64(png)}}});
+    return g;
+}
+
+Variant fromTextured(std::string name, Expect expect, std::string message, const std::function<void(Gltf&)>& edit) {
+    Gltf g = texturedArm();
+    edit(g);
+    return {std::move(name), expect, std::move(message), g.glb()};
+}
+
+std::vector<Variant> materialVariants() {
+    using E = Expect;
+    std::vector<Variant> v;
+    v.push_back(fromTextured("textured", E::Render, "", [](Gltf&) {}));
+    v.push_back({"texture without its TEXCOORD set", E::Render, "", texturedArm(false).glb()});
+    v.push_back(fromTextured("material 7", E::Reject, "mesh 0 primitive 0 refers to material 7, but there are 1",
+                             [](Gltf& g) { g.primitive()["material"] = 7; }));
+    v.push_back(fromTextured("texture 5", E::Reject, "material 0 refers to texture 5, but there are 1",
+                             [](Gltf& g) { g.doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["index"] = 5; }));
+    v.push_back(fromTextured("image 3", E::Reject, "texture 0 refers to image 3, but there are 1",
+                             [](Gltf& g) { g.doc["textures"][0]["source"] = 3; }));
+    v.push_back(fromTextured("magFilter 1234", E::Reject, "sampler 0 has an unknown magFilter 1234",
+                             [](Gltf& g) { g.doc["samplers"][0]["magFilter"] = 1234; }));
+    v.push_back(fromTextured("wrapS 77", E::Reject, "sampler 0 has an unknown wrap mode 77",
+                             [](Gltf& g) { g.doc["samplers"][0]["wrapS"] = 77; }));
+    v.push_back(fromTextured("image that is vertex data", E::Reject, "image 0 cannot be decoded", [](Gltf& g) {
+        g.doc["images"][0] = {{"bufferView", 0}, {"mimeType", "image/png"}};
+    }));
+    v.push_back(fromTextured("image of 20000 x 1 pixels", E::Reject, "image 0 is 20000x1 pixels; dao decodes at most 16384",
+                             [](Gltf& g) {
+                                 const std::vector<uint8_t> png = dao::test::pngBytes(20000, 1, std::vector<uint8_t>(80000, 9));
+                                 g.doc["images"][0]["uri"] = "data:image/png;base64," + dao::test::base64(png);
+                             }));
+    v.push_back(fromTextured("TEXCOORD_0 of 10 vertices", E::Reject, "TEXCOORD_0 has a different count than POSITION",
+                             [](Gltf& g) { g.doc["accessors"].back()["count"] = 10; }));
+    v.push_back(fromTextured("TEXCOORD_0 is VEC3", E::Reject, "TEXCOORD_0",
+                             [](Gltf& g) { g.primitive()["attributes"]["TEXCOORD_0"] = int(kPosition); }));
+    v.push_back(fromTextured("COLOR_0 is SCALAR", E::Reject, "COLOR_0",
+                             [](Gltf& g) { g.primitive()["attributes"]["COLOR_0"] = int(kIndices); }));
+    v.push_back(fromTextured("COLOR_0 from the weights", E::Render, "",
+                             [](Gltf& g) { g.primitive()["attributes"]["COLOR_0"] = int(kWeights); }));
+    return v;
+}
 }  // namespace
 
 TEST(BrokenVariants, BaseLoadsAndRenders) {
@@ -676,7 +740,7 @@ TEST(BrokenVariants, StructuralDefectsAreRefusedOrRepaired) {
     Runner runner("structural");
     for (const auto& family :
          {bufferVariants, containerVariants, jsonVariants, indexVariants, skinVariants, weightVariants, nodeVariants,
-          geometryVariants, topologyVariants, primitiveVariants, animationVariants})
+          geometryVariants, topologyVariants, primitiveVariants, animationVariants, materialVariants})
         for (const Variant& v : family()) runner.check(v);
 }
 
@@ -686,7 +750,7 @@ TEST(BrokenVariants, CpuPipelineRefusesOrRepairsEveryVariantInProcess) {
     std::vector<Variant> all;
     for (const auto& family :
          {bufferVariants, containerVariants, jsonVariants, indexVariants, skinVariants, weightVariants, nodeVariants,
-          geometryVariants, topologyVariants, primitiveVariants, animationVariants})
+          geometryVariants, topologyVariants, primitiveVariants, animationVariants, materialVariants})
         for (Variant& v : family()) all.push_back(std::move(v));
     const std::vector<char> glb = baseGlb();
     for (size_t n = 24; n < glb.size(); n += 97)  // past the magic: recognisably a GLB

@@ -3,7 +3,6 @@
 #include <map>
 
 #include <gtest/gtest.h>
-#include <stb_image_write.h>
 
 #include "dao/error.h"
 #include "dao/geometry.h"
@@ -171,17 +170,6 @@ TEST(SurfaceValues, APartWithoutValuesDrawsItsFactor) {
 
 namespace {
 
-std::vector<uint8_t> pngBytes(int width, int height, const std::vector<uint8_t>& rgba) {
-    std::vector<uint8_t> out;
-    stbi_write_png_to_func(
-        [](void* context, void* data, int size) {
-            auto* bytes = static_cast<std::vector<uint8_t>*>(context);
-            bytes->insert(bytes->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
-        },
-        &out, width, height, 4, rgba.data(), width * 4);
-    return out;
-}
-
 // One triangle with TEXCOORD_1 (floats), COLOR_0 (normalized unsigned bytes, RGB) and a material
 // whose base colour texture reads set 1 through a nearest, clamped sampler; `images` is the JSON
 // of the images array (the PNG bytes are appended to the buffer when `png` is not empty).
@@ -215,7 +203,7 @@ std::string texturedTriangle(const std::vector<uint8_t>& png, const std::string&
 
 TEST(GltfMaterials, BaseColorTextureSamplerAndVertexColoursAreImported) {
     const std::vector<uint8_t> texels = {255, 0, 0, 255, 0, 255, 0, 255, 0, 0, 255, 255, 10, 20, 30, 255};
-    const std::string json = texturedTriangle(pngBytes(2, 2, texels));
+    const std::string json = texturedTriangle(test::pngBytes(2, 2, texels));
     const Scene s = loadGltfFromMemory(json.data(), json.size(), "textured.gltf");
     ASSERT_EQ(s.materials.size(), 1u);
     EXPECT_EQ(s.materials[0].name, "paint");
@@ -262,12 +250,12 @@ TEST(GltfMaterials, BrokenImagesAreRefusedWithTheirIndex) {
     std::vector<uint8_t> garbage(64, 0x42);
     EXPECT_NE(error(texturedTriangle(garbage)).find("image 0 cannot be decoded"), std::string::npos)
         << error(texturedTriangle(garbage));
-    const std::vector<uint8_t> wide = pngBytes(16385, 1, std::vector<uint8_t>(16385 * 4, 7));
+    const std::vector<uint8_t> wide = test::pngBytes(16385, 1, std::vector<uint8_t>(16385 * 4, 7));
     EXPECT_NE(error(texturedTriangle(wide)).find("image 0 is 16385x1 pixels; dao decodes at most 16384"),
               std::string::npos) << error(texturedTriangle(wide));
     const std::string outOfRange = texturedTriangle({}, R"("images":[{"bufferView":9,"mimeType":"image/png"}])");
     EXPECT_NE(error(outOfRange).find("bad.gltf: "), std::string::npos) << error(outOfRange);
-    std::vector<uint8_t> truncated = pngBytes(4, 4, std::vector<uint8_t>(64, 200));
+    std::vector<uint8_t> truncated = test::pngBytes(4, 4, std::vector<uint8_t>(64, 200));
     truncated.resize(truncated.size() / 2);
     EXPECT_NE(error(texturedTriangle(truncated)).find("image 0 cannot be decoded"), std::string::npos)
         << error(texturedTriangle(truncated));

@@ -176,8 +176,9 @@ int run(const Options& o) {
 
     OcclusionSettings occlusion;
     int mode = 0, clusterLevel = 2, kernel = 0, facing = 3;  // indices into the tables below
-    const char* modeNames[] = {"shaded", "normals", "ao", "bent", "clusters"};
-    const uint32_t modes[] = {DAO_MODE_SHADED, DAO_MODE_NORMALS, DAO_MODE_AO, DAO_MODE_BENT, DAO_MODE_CLUSTERS};
+    const char* modeNames[] = {"shaded", "normals", "ao", "bent", "clusters", "albedo"};
+    const uint32_t modes[] = {DAO_MODE_SHADED, DAO_MODE_NORMALS, DAO_MODE_AO, DAO_MODE_BENT, DAO_MODE_CLUSTERS, DAO_MODE_ALBEDO};
+    bool textures = true;
     const char* kernelNames[] = {"formfactor", "bunnell"};
     const Kernel kernels[] = {Kernel::FormFactor, Kernel::Bunnell};
     const char* facingNames[] = {"front", "back", "both", "auto"};
@@ -316,6 +317,7 @@ int run(const Options& o) {
             in.occlusion.facing = facings[facing];
             in.occlusion.coarseReceivers = coarseReceiversFor(parseReceivers(receiverNames[receivers]), l.refinement);
             in.clusterLevel = uint32_t(clusterLevel);
+            in.textures = textures;
             return in;
         };
         const auto tryRender = [&]() {
@@ -372,7 +374,24 @@ int run(const Options& o) {
         }
         if (ImGui::SliderInt("subdivision", &subdiv, 0, 4)) rebuildNeeded = true;
         if (ImGui::Checkbox("ground plane", &ground)) rebuildNeeded = true;
-        ImGui::Combo("mode", &mode, modeNames, 5);
+        ImGui::Combo("mode", &mode, modeNames, 6);
+        ImGui::Checkbox("textures", &textures);
+        if (ImGui::CollapsingHeader("materials")) {
+            if (l.drawn.materials.empty()) ImGui::TextUnformatted("(none: the default white)");
+            for (size_t i = 0; i < l.drawn.materials.size(); ++i) {
+                const Material& m = l.drawn.materials[i];
+                const glm::vec4& f = m.baseColorFactor;
+                ImGui::ColorButton(("##factor" + std::to_string(i)).c_str(), ImVec4(f.r, f.g, f.b, 1.0f),
+                                   ImGuiColorEditFlags_NoTooltip | ImGuiColorEditFlags_NoPicker, ImVec2(12, 12));
+                ImGui::SameLine();
+                const Image* image = m.baseColorTexture >= 0 ? &l.drawn.images[size_t(l.drawn.textures[size_t(m.baseColorTexture)].image)] : nullptr;
+                if (image)
+                    ImGui::Text("%s: texture %ux%u (TEXCOORD_%d)", m.name.empty() ? "(unnamed)" : m.name.c_str(), image->width,
+                                image->height, m.texCoord);
+                else
+                    ImGui::Text("%s: factor only", m.name.empty() ? "(unnamed)" : m.name.c_str());
+            }
+        }
         if (mode == 4) ImGui::SliderInt("cluster level", &clusterLevel, 0, int(l.hierarchy.levels.size()) - 1);
         ImGui::SliderInt("passes", &occlusion.passes, 1, 2);
         if (occlusion.passes == 2) ImGui::SliderFloat("blend", &occlusion.blend, 0.0f, 1.0f);
