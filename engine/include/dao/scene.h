@@ -134,7 +134,9 @@ struct Scene {
 /// Repairs (documented): weights are renormalised to sum 1; a vertex with all-zero weights is bound
 /// rigidly to the skin's first joint; missing normals are computed (area-weighted face normals);
 /// non-indexed primitives get 0..n-1; triangle strips and fans become triangles; point and line
-/// primitives are skipped. A scene without a single triangle is an error.
+/// primitives are skipped. A scene without a single triangle is an error. Materials: the base
+/// colour (factor, texture with its sampler and TEXCOORD set, COLOR_0); images are decoded only
+/// when a base colour texture uses them, at most 16384 pixels a side and 2^28 in all.
 ///
 /// A model reads no file outside its own folder: every external buffer or image URI must, after
 /// percent-decoding and following symbolic links, name a regular file in the folder of `path`.

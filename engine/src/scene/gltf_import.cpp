@@ -16,6 +16,9 @@
 // - Primitives left without a single triangle (all degenerate) are dropped like point primitives.
 // - Channels targeting a node that gives "matrix" are kept, but poseNodes does not apply them
 //   (the specification forbids animating such nodes).
+// - Materials: only the base colour is used (gltf_materials.cpp). A texture whose primitive lacks
+//   its TEXCOORD set, or whose only image is in an extension (basisu, webp), is not drawn; the
+//   factor and COLOR_0 still are. An image that is used but does not decode is an error.
 // - A sampler's key times must be finite and non-decreasing (the specification says increasing;
 //   equal neighbours are accepted and sampled as a jump).
 #include <tiny_gltf.h>
