@@ -1,3 +1,4 @@
+add_subdirectory(common)
 add_subdirectory(render)
 add_subdirectory(accuracy)
 add_subdirectory(bench)

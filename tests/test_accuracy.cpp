@@ -6,7 +6,7 @@
 
 #include "dao/reference.h"
 #include "dao/renderer.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "test_support.h"
 
 using namespace dao;
@@ -22,17 +22,12 @@ struct Measured {
 
 Measured measure(gpu::Context& context, const Scene& scene, float time, int level, uint32_t rays = 512,
                  const HierarchySettings& hierarchySettings = {}) {
-    const int animation = findAnimation(scene, "");
-    const Cage cage = buildCage(scene);
-    const Refinement refinement = buildRefinement(cage, level);
-    const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, hierarchySettings);
-    Renderer renderer(context, cage, refinement, hierarchy, 16, 16);
-    FrameInputs in;
-    in.palette = scenePalette(scene, cage, poseNodes(scene, animation, time));
-    glm::vec3 lo, hi;
-    tool::animationBounds(scene, cage, animation, 2, lo, hi);
-    in.camera = frameBounds(lo, hi, 1.0f);
-    renderer.render(in);
+    SceneOptions so;
+    so.subdiv = level;
+    so.hierarchy = hierarchySettings;
+    const PreparedScene prepared(scene, so);
+    Renderer renderer(context, prepared, 16, 16);
+    renderer.render(prepared.frameAt(time));
     Measured m;
     std::vector<glm::vec3> normals;
     for (const glm::vec4& p : renderer.refinedPositions()) m.positions.emplace_back(p);
@@ -40,7 +35,7 @@ Measured measure(gpu::Context& context, const Scene& scene, float time, int leve
     for (const shader::Occlusion& o : renderer.occlusion()) m.accessibility.push_back(o.bentAccessibility.w);
     ReferenceOptions ro;
     ro.rays = rays;
-    m.truth = rayTracedAccessibility(m.positions, normals, refinement.triangles, ro);
+    m.truth = rayTracedAccessibility(m.positions, normals, prepared.refinement.triangles, ro);
     m.error = compareAccessibility(m.accessibility, m.truth);
     return m;
 }

@@ -29,7 +29,7 @@
 #include "dao/error.h"
 #include "dao/geometry.h"
 #include "dao/scene.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "arm_model.h"
 #include "gltf_builder.h"
 #include "test_support.h"
@@ -761,9 +761,7 @@ TEST(BrokenVariants, CpuPipelineRefusesOrRepairsEveryVariantInProcess) {
         std::string error;
         try {
             const dao::Scene scene = dao::loadGltfFromMemory(v.file.data(), v.file.size(), "model" + v.extension);
-            const dao::Cage cage = dao::buildCage(scene);
-            const dao::Refinement refinement = dao::buildRefinement(cage, v.subdiv);
-            dao::tool::buildSceneHierarchy(scene, cage, refinement, dao::findAnimation(scene, ""), {});
+            const dao::PreparedScene prepared(scene, dao::SceneOptions{v.subdiv, "", {}, false});
         } catch (const dao::InputError& e) {
             error = e.what();
         }

@@ -8,28 +8,19 @@
 
 #include "dao/error.h"
 #include "dao/renderer.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "test_support.h"
 
 using namespace dao;
 
 namespace {
 
+// The built-in tube at `level`, and the inputs of its frame at t = 0.8 in the AO view.
 struct TubeFrame {
-    Scene scene = builtinScene();
-    Cage cage;
-    Refinement refinement;
-    Hierarchy hierarchy;
+    PreparedScene prepared;
     FrameInputs inputs;
-    explicit TubeFrame(int level) {
-        const int animation = findAnimation(scene, "");
-        cage = buildCage(scene);
-        refinement = buildRefinement(cage, level);
-        hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, {});
-        inputs.palette = scenePalette(scene, cage, poseNodes(scene, animation, 0.8f));
-        glm::vec3 lo, hi;
-        tool::animationBounds(scene, cage, animation, 2, lo, hi);
-        inputs.camera = frameBounds(lo, hi, 1.0f);
+    explicit TubeFrame(int level) : prepared(builtinScene(), SceneOptions{level, "", {}, false}) {
+        inputs = prepared.frameAt(0.8f);
         inputs.mode = DAO_MODE_AO;
     }
 };
@@ -75,16 +66,16 @@ class DeviceLimits : public test::GpuTest {};
 
 TEST_F(DeviceLimits, PassesSplitIntoRowsMatchOneRow) {
     const TubeFrame s(1);
-    ASSERT_GT(s.refinement.vertexCount(), 8u * DAO_GROUP_SIZE);
+    ASSERT_GT(s.prepared.refinement.vertexCount(), 8u * DAO_GROUP_SIZE);
     // Both renderers live at once, so the second cannot find the first one's results in
     // recycled memory.
-    Renderer oneRowRenderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    Renderer oneRowRenderer(*context, s.prepared, 32, 32);
     oneRowRenderer.render(s.inputs);
     const std::vector<shader::Occlusion> oneRow = oneRowRenderer.occlusion();
     const std::vector<glm::vec4> oneRowPositions = oneRowRenderer.refinedPositions();
     // Three groups per row: every pass (skin, refine, disks, refit, occlusion) runs as many rows.
     context->properties.limits.maxComputeWorkGroupCount[0] = 3;
-    Renderer rowsRenderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    Renderer rowsRenderer(*context, s.prepared, 32, 32);
     rowsRenderer.render(s.inputs);
     const std::vector<shader::Occlusion> rows = rowsRenderer.occlusion();
     const std::vector<glm::vec4> rowsPositions = rowsRenderer.refinedPositions();
@@ -98,7 +89,7 @@ TEST_F(DeviceLimits, PassesSplitIntoRowsMatchOneRow) {
 TEST_F(DeviceLimits, BufferOverStorageRangeIsRefused) {
     const TubeFrame s(2);
     context->properties.limits.maxStorageBufferRange = 64 * 1024;
-    const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
+    const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.prepared, 32, 32); });
     std::printf("[          ] %s\n", e.c_str());
     EXPECT_NE(e.find("exceeds the device's storage buffer range (65536 bytes)"), std::string::npos) << e;
     EXPECT_NE(e.find("does not fit " + context->deviceName() + "; a lower subdivision level does"), std::string::npos) << e;
@@ -108,7 +99,7 @@ TEST_F(DeviceLimits, BufferOverStorageRangeIsRefused) {
 TEST_F(DeviceLimits, BufferOverAllocationLimitIsRefused) {
     const TubeFrame s(2);
     context->maxAllocationSize = 100 * 1024;
-    const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
+    const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.prepared, 32, 32); });
     EXPECT_NE(e.find("more than " + context->deviceName() + " can allocate (largest allocation 100 KiB"),
               std::string::npos)
         << e;
@@ -121,7 +112,7 @@ TEST_F(DeviceLimits, SceneOverTheMemoryHeapIsRefused) {
     for (uint32_t h = 0; h < context->memoryProperties.memoryHeapCount; ++h)
         context->heapBytesInUse[h] = context->memoryProperties.memoryHeaps[h].size - (256u << 10);
     const std::vector<VkDeviceSize> before(context->heapBytesInUse.begin(), context->heapBytesInUse.end());
-    const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32); });
+    const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.prepared, 32, 32); });
     EXPECT_NE(e.find("already in dao's buffers"), std::string::npos) << e;
     // Everything the failed construction allocated was freed again.
     EXPECT_EQ(std::vector<VkDeviceSize>(context->heapBytesInUse.begin(), context->heapBytesInUse.end()), before);

@@ -12,7 +12,7 @@
 
 #include "dao/io.h"
 #include "dao/renderer.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -32,16 +32,9 @@ struct GoldenCase {
 };
 
 std::vector<uint8_t> renderCase(gpu::Context& context, const Scene& scene, const GoldenCase& c) {
-    const int animation = findAnimation(scene, "");
-    const Cage cage = buildCage(scene);
-    const Refinement refinement = buildRefinement(cage, 1);
-    const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, {});
-    Renderer renderer(context, cage, refinement, hierarchy, kWidth, kHeight);
-    glm::vec3 lo, hi;
-    tool::animationBounds(scene, cage, animation, 16, lo, hi);
-    FrameInputs in;
-    in.palette = scenePalette(scene, cage, poseNodes(scene, animation, c.time));
-    in.camera = frameBounds(lo, hi, float(kWidth) / float(kHeight));
+    const PreparedScene prepared(scene);
+    Renderer renderer(context, prepared, kWidth, kHeight);
+    FrameInputs in = prepared.frameAt(c.time, float(kWidth) / float(kHeight));
     in.mode = c.mode;
     renderer.render(in);
     return renderer.pixels();

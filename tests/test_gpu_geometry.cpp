@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "dao/renderer.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "test_support.h"
 
 using namespace dao;
@@ -27,16 +27,11 @@ std::vector<glm::vec3> xyz(const std::vector<glm::vec4>& v) {
 
 FrameCheck renderAndCompare(gpu::Context& context, const Scene& scene, int level, float time,
                             std::vector<uint8_t>* pixels = nullptr) {
-    const int animation = findAnimation(scene, "");
-    const Cage cage = buildCage(scene);
-    const Refinement refinement = buildRefinement(cage, level);
-    const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, {});
-    Renderer renderer(context, cage, refinement, hierarchy, 96, 72);
-    glm::vec3 lo, hi;
-    tool::animationBounds(scene, cage, animation, 4, lo, hi);
-    FrameInputs in;
-    in.palette = scenePalette(scene, cage, poseNodes(scene, animation, time));
-    in.camera = frameBounds(lo, hi, 96.0f / 72.0f);
+    const PreparedScene prepared(scene, SceneOptions{level, "", {}, false});
+    const Cage& cage = prepared.cage;
+    const Refinement& refinement = prepared.refinement;
+    Renderer renderer(context, prepared, 96, 72);
+    FrameInputs in = prepared.frameAt(time, 96.0f / 72.0f);
     in.mode = DAO_MODE_NORMALS;  // vivid against the background, so coverage is easy to measure
     // The occlusion passes are tested elsewhere: keep them cheap here (big models on lavapipe).
     in.occlusion.threshold = 1.0f;

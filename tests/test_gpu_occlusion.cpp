@@ -7,37 +7,17 @@
 
 #include "dao/error.h"
 #include "dao/renderer.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "test_support.h"
 
 using namespace dao;
 
 namespace {
 
-struct SceneSetup {
-    Scene scene;
-    Cage cage;
-    Refinement refinement;
-    Hierarchy hierarchy;
-    int animation = 0;
-};
+PreparedScene makeSetup(Scene scene, int level) { return PreparedScene(std::move(scene), SceneOptions{level, "", {}, false}); }
 
-SceneSetup makeSetup(Scene scene, int level) {
-    SceneSetup s;
-    s.scene = std::move(scene);
-    s.animation = findAnimation(s.scene, "");
-    s.cage = buildCage(s.scene);
-    s.refinement = buildRefinement(s.cage, level);
-    s.hierarchy = tool::buildSceneHierarchy(s.scene, s.cage, s.refinement, s.animation, {});
-    return s;
-}
-
-FrameInputs inputs(const SceneSetup& s, float t, const OcclusionSettings& settings) {
-    FrameInputs in;
-    in.palette = scenePalette(s.scene, s.cage, poseNodes(s.scene, s.animation, t));
-    glm::vec3 lo, hi;
-    tool::animationBounds(s.scene, s.cage, s.animation, 2, lo, hi);
-    in.camera = frameBounds(lo, hi, 1.0f);
+FrameInputs inputs(const PreparedScene& s, float t, const OcclusionSettings& settings) {
+    FrameInputs in = s.frameAt(t);
     in.occlusion = settings;
     in.mode = DAO_MODE_AO;
     return in;
@@ -48,8 +28,8 @@ FrameInputs inputs(const SceneSetup& s, float t, const OcclusionSettings& settin
 class GpuOcclusion : public test::GpuTest {};
 
 TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
-    const SceneSetup s = makeSetup(builtinScene(), 1);
-    Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    const PreparedScene s = makeSetup(builtinScene(), 1);
+    Renderer renderer(*context, s, 32, 32);
     // Every kernel x facing with the defaults, then each option changed on its own.
     std::vector<OcclusionSettings> cases;
     for (Kernel kernel : {Kernel::FormFactor, Kernel::Bunnell})
@@ -113,8 +93,8 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
 }
 
 TEST_F(GpuOcclusion, TwoRunsOfTheSameFrameAreIdentical) {
-    const SceneSetup s = makeSetup(builtinScene(), 1);
-    Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 48, 48);
+    const PreparedScene s = makeSetup(builtinScene(), 1);
+    Renderer renderer(*context, s, 48, 48);
     renderer.render(inputs(s, 2.2f, {}));
     const std::vector<shader::Occlusion> a = renderer.occlusion();
     const std::vector<uint8_t> pa = renderer.pixels();
@@ -128,13 +108,13 @@ TEST_F(GpuOcclusion, TwoRunsOfTheSameFrameAreIdentical) {
 
 TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     // Catmull-Clark level 2 of curled fingers: skewed quads, contact, the near field everywhere.
-    const SceneSetup s = makeSetup(builtinScene("hand"), 2);
+    const PreparedScene s = makeSetup(builtinScene("hand"), 2);
     // The finger bases inside the palm are buried: the GPU refit must drop them as the CPU's does.
     size_t buriedLeaves = 0;
     for (uint32_t i = 0; i < s.hierarchy.levels[0].count; ++i)
         buriedLeaves += (s.hierarchy.nodes[s.hierarchy.levels[0].first + i].links.w & DAO_BURIED_BIT) != 0;
     EXPECT_GT(buriedLeaves, 100u);
-    Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    Renderer renderer(*context, s, 32, 32);
     const OcclusionSettings settings;
     renderer.render(inputs(s, 1.5f, settings));
     const std::vector<shader::Disk> disks = renderer.disks();
@@ -177,8 +157,8 @@ TEST_F(GpuOcclusion, AWalkCutShortIsFlaggedAndRefused) {
     // The walk counts its loop iterations against a limit; a walk that reaches it stops and is
     // flagged, and the renderer refuses the frame. Here the limit is set low on purpose: lavapipe
     // imposes 65,535 of its own, which is flagged the same way.
-    const SceneSetup s = makeSetup(builtinScene(), 1);
-    Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    const PreparedScene s = makeSetup(builtinScene(), 1);
+    Renderer renderer(*context, s, 32, 32);
     for (const bool brute : {false, true}) {
         SCOPED_TRACE(brute ? "brute force" : "hierarchy");
         OcclusionSettings settings;
@@ -199,9 +179,9 @@ TEST_F(GpuOcclusion, AWalkCutShortIsFlaggedAndRefused) {
 
 TEST_F(GpuOcclusion, ChunkedBruteForceMatchesCpu) {
     // 14k disks: brute force runs as two chunks of DAO_BRUTE_CHUNK emitters on the GPU.
-    const SceneSetup s = makeSetup(builtinScene(), 2);
+    const PreparedScene s = makeSetup(builtinScene(), 2);
     ASSERT_GT(s.refinement.vertexCount(), DAO_BRUTE_CHUNK);
-    Renderer renderer(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    Renderer renderer(*context, s, 32, 32);
     OcclusionSettings settings;
     settings.brute = true;
     settings.nearField = 0.0f;  // keeps the CPU side quick

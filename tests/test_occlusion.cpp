@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include "dao/occlusion.h"
-#include "dao/tool.h"
 #include "test_support.h"
 
 using namespace dao;

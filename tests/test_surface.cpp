@@ -7,7 +7,7 @@
 #include "dao/error.h"
 #include "dao/geometry.h"
 #include "dao/renderer.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "gltf_builder.h"
 #include "test_support.h"
 
@@ -269,13 +269,9 @@ protected:
 
     // Renders `scene` at subdiv 1 in albedo mode and returns the pixel at each world point.
     std::vector<glm::uvec3> albedoAt(const Scene& scene, const std::vector<glm::vec3>& points, bool textures = true) {
-        const Cage cage = buildCage(scene);
-        const Refinement refinement = buildRefinement(cage, 1);
-        const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, -1, {});
-        Renderer renderer(*context, cage, refinement, hierarchy, kWidth, kHeight);
-        FrameInputs in;
-        in.palette = scenePalette(scene, cage, poseNodes(scene, -1, 0.0f));
-        in.camera = frameBounds({0, 0, 0}, {4, 2, 0}, float(kWidth) / float(kHeight));
+        const PreparedScene prepared(scene);
+        Renderer renderer(*context, prepared, kWidth, kHeight);
+        FrameInputs in = prepared.frameAt(0.0f, float(kWidth) / float(kHeight));
         in.mode = DAO_MODE_ALBEDO;
         in.textures = textures;
         renderer.render(in);

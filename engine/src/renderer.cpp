@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "dao/error.h"
+#include "dao/prepared_scene.h"
 
 namespace dao {
 
@@ -190,6 +191,9 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                       std::to_string(hierarchy.nodes.size()) + " disk nodes) does not fit " + context.deviceName() +
                       "; a lower subdivision level does: " + e.what());
 }
+
+Renderer::Renderer(gpu::Context& context, const PreparedScene& scene, uint32_t width, uint32_t height)
+    : Renderer(context, scene.cage, scene.refinement, scene.hierarchy, width, height) {}
 
 Renderer::~Renderer() = default;
 

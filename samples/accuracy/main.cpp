@@ -15,7 +15,7 @@
 #include "dao/io.h"
 #include "dao/occlusion.h"
 #include "dao/reference.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "command_line.h"
 
 namespace fs = std::filesystem;
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
 
     return tool::run([&] {
-        const Receivers receiverMode = parseReceivers(receivers);
+        const Receivers receiverMode = tool::parseReceivers(receivers);
         std::vector<Case> cases;
         for (const std::string& name : builtinSceneNames()) {
             Scene s = builtinScene(name);
@@ -99,11 +99,13 @@ int main(int argc, char** argv) {
         std::vector<std::string> order;
         nlohmann::json out;
         for (const Case& c : cases) {
-            const int a = findAnimation(c.scene, "");
-            const Cage cage = buildCage(c.scene);
-            const Refinement r = buildRefinement(cage, subdiv);
-            const std::vector<glm::vec3> posed =
-                applyStencils(r, skinCage(cage, scenePalette(c.scene, cage, poseNodes(c.scene, a, c.time))));
+            SceneOptions so;
+            so.subdiv = subdiv;
+            so.hierarchy.dropBuriedEmitters = dropBuried;
+            PreparedScene prepared(c.scene, so);  // (computeOcclusion refits its hierarchy)
+            const Refinement& r = prepared.refinement;
+            Hierarchy& h = prepared.hierarchy;
+            const std::vector<glm::vec3> posed = applyStencils(r, skinCage(prepared.cage, prepared.paletteAt(c.time)));
             const std::vector<shader::Disk> disks = computeDisks(r, posed);
             std::vector<glm::vec3> normals;
             for (const shader::Disk& d : disks) normals.emplace_back(d.normal);
@@ -112,9 +114,6 @@ int main(int argc, char** argv) {
             const auto t0 = std::chrono::steady_clock::now();
             const std::vector<float> truth = rayTracedAccessibility(posed, normals, r.triangles, ro);
             const double refSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            HierarchySettings hs;
-            hs.dropBuriedEmitters = dropBuried;
-            Hierarchy h = tool::buildSceneHierarchy(c.scene, cage, r, a, hs);
             std::fprintf(stderr, "%s: %zu disks, reference %.1f s\n", c.name.c_str(), disks.size(), refSeconds);
             out["scenes"][c.name] = {{"disks", disks.size()}, {"time", c.time}, {"reference_seconds", refSeconds}};
             for (const std::string& kernel : kernels)
@@ -123,8 +122,8 @@ int main(int argc, char** argv) {
                     for (float nearField : nears)
                     for (int directional : directionals) {
                         OcclusionSettings s;
-                        s.kernel = parseKernel(kernel);
-                        s.facing = parseFacing(facing);
+                        s.kernel = tool::parseKernel(kernel);
+                        s.facing = tool::parseFacing(facing);
                         s.brute = tau == 0.0f;
                         s.threshold = tau;
                         s.passes = 2;

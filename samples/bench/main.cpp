@@ -16,7 +16,7 @@
 #include "dao/error.h"
 #include "dao/io.h"
 #include "dao/renderer.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "command_line.h"
 #include "roofline.h"
 #include "versus.h"
@@ -52,35 +52,28 @@ Stats statsOf(std::vector<double> v) {
 }
 
 // One measured configuration.
-nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::string& name, int subdiv,
-                       Options o, bool brute, Timing timing) {
-    const int animation = findAnimation(scene, "");
-    const Cage cage = buildCage(scene);
-    const Refinement refinement = buildRefinement(cage, subdiv);
-    const auto t0 = std::chrono::steady_clock::now();
-    const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, {});
-    const double buildMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, const std::string& name, Options o,
+                       bool brute, Timing timing) {
+    const Refinement& refinement = prepared.refinement;
+    const Hierarchy& hierarchy = prepared.hierarchy;
+    const int subdiv = refinement.level;
     if (o.sweep && refinement.vertexCount() > 100000) {  // big sweep points: one frame, no warm-up
         o.frames = 1;
         o.warmup = 0;
     }
-    Renderer renderer(context, cage, refinement, hierarchy, 320, 240);
-    glm::vec3 lo, hi;
-    tool::animationBounds(scene, cage, animation, 8, lo, hi);
-    FrameInputs in;
-    in.camera = frameBounds(lo, hi, 320.0f / 240.0f);
+    Renderer renderer(context, prepared, 320, 240);
+    FrameInputs in = prepared.frameAt(prepared.start(), 320.0f / 240.0f);
     in.occlusion.brute = brute;
     in.occlusion.passes = o.passes;
-    in.occlusion.kernel = parseKernel(o.kernel);
-    in.occlusion.facing = parseFacing(o.facing);
+    in.occlusion.kernel = tool::parseKernel(o.kernel);
+    in.occlusion.facing = tool::parseFacing(o.facing);
     in.occlusion.threshold = o.threshold;
     in.occlusion.nearField = o.nearField;
-    in.occlusion.coarseReceivers = coarseReceiversFor(parseReceivers(o.receivers), refinement);
+    in.occlusion.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), refinement);
     in.occlusion.lodBand = o.lodBand;
     in.occlusion.coarseTolerance = o.coarseTolerance;
     in.occlusion.directional = o.bins;
-    const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
-    const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
+    const float start = prepared.start(), end = prepared.end();
     std::map<std::string, std::vector<double>> ms;
     double evaluations = 0.0;
     size_t refined = 0;
@@ -88,7 +81,7 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     const int total = o.warmup + o.frames;
     for (int f = 0; f < total; ++f) {
         const float t = start + (end - start) * float(f % 16) / 16.0f;
-        in.palette = scenePalette(scene, cage, poseNodes(scene, animation, t));
+        in.palette = prepared.paletteAt(t);
         renderer.render(in, timing);
         if (f == 0) {
             renderer.checkWalksComplete();
@@ -128,7 +121,7 @@ nlohmann::json measure(gpu::Context& context, const Scene& scene, const std::str
     r["frames"] = o.frames;
     r["warmup"] = o.warmup;
     r["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
-    r["hierarchy_build_ms"] = buildMs;
+    r["hierarchy_build_ms"] = prepared.hierarchyMs;
     r["evaluations_per_receiver"] = evaluations;
     if (in.occlusion.coarseReceivers) {  // last frame: carried vertices computed directly
         r["refined_receivers"] = refined;
@@ -211,7 +204,7 @@ int run(const Options& o) {
     if (!(o.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     if (!(o.nearField >= 0.0f && o.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.lodBand >= 0.0f && o.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
-    parseReceivers(o.receivers);  // a bad name is refused before any work
+    tool::parseReceivers(o.receivers);  // a bad name is refused before any work
     if (o.popping < 0 || !(o.dt > 0.0f && o.dt < 1e3f)) throw InputError("--popping must be >= 0 and --dt > 0");
     if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
     gpu::ContextOptions co;
@@ -224,11 +217,17 @@ int run(const Options& o) {
     const Scene scene = o.model.empty() ? builtinScene(o.scene.empty() ? builtinSceneNames().front() : o.scene) : loadGltf(o.model, LoadOptions{o.allowExternalFiles});
     std::vector<nlohmann::json> points;
     printHeader();
+    const auto prepare = [&](int level) {
+        SceneOptions so;
+        so.subdiv = level;
+        return PreparedScene(scene, so);
+    };
     if (!o.sweep) {
-        points.push_back(measure(context, scene, name, o.subdiv, o, false, timing));
+        const PreparedScene prepared = prepare(o.subdiv);
+        points.push_back(measure(context, prepared, name, o, false, timing));
         printRow(points.back());
         if (o.brute) {
-            points.push_back(measure(context, scene, name, o.subdiv, o, true, timing));
+            points.push_back(measure(context, prepared, name, o, true, timing));
             printRow(points.back());
             auto occlusionMs = [](const nlohmann::json& r) {
                 double ms = 0.0;
@@ -247,11 +246,12 @@ int run(const Options& o) {
         for (int level = 0; level <= 6; ++level) {
             const size_t disks = buildRefinement(cage, level).vertexCount();
             if (disks > o.sweepMax) break;
-            points.push_back(measure(context, scene, name, level, o, false, timing));
+            const PreparedScene prepared = prepare(level);
+            points.push_back(measure(context, prepared, name, o, false, timing));
             printRow(points.back());
             if (disks <= o.bruteMax) {
                 try {
-                    points.push_back(measure(context, scene, name, level, o, true, timing));
+                    points.push_back(measure(context, prepared, name, o, true, timing));
                     printRow(points.back());
                 } catch (const DeviceError& e) {
                     std::fprintf(stderr, "brute force at %zu disks skipped: %s\n", disks, e.what());
@@ -261,27 +261,21 @@ int run(const Options& o) {
     }
     nlohmann::json versus, popping, roof;
     if (o.versusRays || o.popping > 0 || o.roofline) {
-        const int animation = findAnimation(scene, "");
-        const Cage cage = buildCage(scene);
-        const Refinement refinement = buildRefinement(cage, o.subdiv);
-        const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, {});
-        const bench::Subject subject{scene, cage, refinement, hierarchy, animation};
+        const PreparedScene prepared = prepare(o.subdiv);
         OcclusionSettings settings;
         settings.passes = o.passes;
-        settings.kernel = parseKernel(o.kernel);
-        settings.facing = parseFacing(o.facing);
+        settings.kernel = tool::parseKernel(o.kernel);
+        settings.facing = tool::parseFacing(o.facing);
         settings.threshold = o.threshold;
         settings.nearField = o.nearField;
-        settings.coarseReceivers = coarseReceiversFor(parseReceivers(o.receivers), refinement);
+        settings.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), prepared.refinement);
         settings.lodBand = o.lodBand;
         settings.coarseTolerance = o.coarseTolerance;
         settings.directional = o.bins;
-        const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
-        const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
-        const float time = std::clamp(o.time, start, std::max(start, end));
-        if (o.versusRays) versus = bench::versusRays(context, subject, settings, timing, time, o.frames, o.warmup);
-        if (o.popping > 0) popping = bench::popping(context, subject, settings, time, o.popping, o.dt);
-        if (o.roofline) roof = bench::roofline(context, subject, settings, time, std::max(1, o.frames));
+        const float time = std::clamp(o.time, prepared.start(), std::max(prepared.start(), prepared.end()));
+        if (o.versusRays) versus = bench::versusRays(context, prepared, settings, timing, time, o.frames, o.warmup);
+        if (o.popping > 0) popping = bench::popping(context, prepared, settings, time, o.popping, o.dt);
+        if (o.roofline) roof = bench::roofline(context, prepared, settings, time, std::max(1, o.frames));
     }
     if (o.validate && context.validationMessageCount() > 0) {
         std::fprintf(stderr, "error: %u Vulkan validation message(s) reported\n", context.validationMessageCount());

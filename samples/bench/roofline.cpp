@@ -7,7 +7,8 @@
 #include <thread>
 
 #include "clock.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
+#include "tool.h"
 #include "roofline_direct_comp.h"
 #include "roofline_shared_comp.h"
 
@@ -20,13 +21,13 @@ nlohmann::json entry(double evaluations, double ms) {
 }
 
 // Occlusion pass 1 of the frame: total evaluations of its receivers and the median pass time.
-nlohmann::json occlusionRate(gpu::Context& context, const Subject& s, OcclusionSettings settings, float time,
+nlohmann::json occlusionRate(gpu::Context& context, const PreparedScene& s, OcclusionSettings settings, float time,
                              int frames) {
     settings.coarseReceivers = false;
     settings.passes = 1;
-    Renderer renderer(context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    Renderer renderer(context, s, 32, 32);
     FrameInputs in;
-    in.palette = scenePalette(s.scene, s.cage, poseNodes(s.scene, s.animation, time));
+    in.palette = s.paletteAt(time);
     in.occlusion = settings;
     std::vector<double> ms;
     for (int f = 0; f < frames; ++f) {
@@ -64,15 +65,15 @@ std::vector<float> runKernel(gpu::Context& context, const uint32_t* spirv, size_
 
 }  // namespace
 
-nlohmann::json roofline(gpu::Context& context, const Subject& s, const OcclusionSettings& settings, float time,
+nlohmann::json roofline(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, float time,
                         int frames) {
     frames = std::max(1, frames);
     // The frame's disks, as the GPU computed them.
     std::vector<shader::Disk> disks;
     {
-        Renderer renderer(context, s.cage, s.refinement, s.hierarchy, 32, 32);
+        Renderer renderer(context, s, 32, 32);
         FrameInputs in;
-        in.palette = scenePalette(s.scene, s.cage, poseNodes(s.scene, s.animation, time));
+        in.palette = s.paletteAt(time);
         in.occlusion = settings;
         renderer.render(in, Timing::Isolated);
         disks = renderer.disks();

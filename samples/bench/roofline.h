@@ -20,7 +20,7 @@ namespace dao::bench {
 /// 1e-3): max_relative_difference, and mean_shadow (the native sums' mean). Prints a table and
 /// returns the JSON `roofline` object {disks, emitters, walk, brute, direct, shared, native,
 /// max_relative_difference, mean_shadow}.
-nlohmann::json roofline(gpu::Context& context, const Subject& subject, const OcclusionSettings& settings,
+nlohmann::json roofline(gpu::Context& context, const PreparedScene& scene, const OcclusionSettings& settings,
                         float time, int frames);
 
 constexpr uint32_t kRooflineEmitterMax = 32768;  ///< keeps the kernels under llvmpipe's loop limit

@@ -8,18 +8,15 @@
 
 #include "clock.h"
 #include "dao/reference.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
+#include "tool.h"
 
 namespace dao::bench {
 
 namespace {
 
-FrameInputs frameAt(const Subject& s, float time, const OcclusionSettings& settings) {
-    FrameInputs in;
-    in.palette = scenePalette(s.scene, s.cage, poseNodes(s.scene, s.animation, time));
-    glm::vec3 lo, hi;
-    tool::animationBounds(s.scene, s.cage, s.animation, 2, lo, hi);
-    in.camera = frameBounds(lo, hi, 1.0f);
+FrameInputs frameAt(const PreparedScene& s, float time, const OcclusionSettings& settings) {
+    FrameInputs in = s.frameAt(time);
     in.occlusion = settings;
     in.mode = DAO_MODE_AO;
     return in;
@@ -42,9 +39,9 @@ double quantile(std::vector<float>& v, double q) {
 
 }  // namespace
 
-nlohmann::json versusRays(gpu::Context& context, const Subject& s, const OcclusionSettings& settings, Timing timing,
+nlohmann::json versusRays(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, Timing timing,
                           float time, int frames, int warmup) {
-    Renderer renderer(context, s.cage, s.refinement, s.hierarchy, 64, 64);
+    Renderer renderer(context, s, 64, 64);
     const FrameInputs in = frameAt(s, time, settings);
     std::vector<double> aoMs;
     for (int f = 0; f < warmup + frames; ++f) {
@@ -118,9 +115,9 @@ nlohmann::json versusRays(gpu::Context& context, const Subject& s, const Occlusi
             {"equal_error_at_fewest_rays", atFewest}};
 }
 
-nlohmann::json popping(gpu::Context& context, const Subject& s, const OcclusionSettings& settings, float time,
+nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, float time,
                        int steps, float dt) {
-    Renderer renderer(context, s.cage, s.refinement, s.hierarchy, 64, 64);
+    Renderer renderer(context, s, 64, 64);
     OcclusionSettings brute = settings;
     brute.brute = true;
     // changes: |e(t) - e(t - dt)| per vertex and step, of the error e = hierarchy - brute force;

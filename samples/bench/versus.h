@@ -4,18 +4,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "dao/prepared_scene.h"
 #include "dao/renderer.h"
 
 namespace dao::bench {
-
-/// One posed scene to compare on: the scene, its cage, refinement and hierarchy, and the clip.
-struct Subject {
-    const Scene& scene;
-    const Cage& cage;
-    const Refinement& refinement;
-    const Hierarchy& hierarchy;
-    int animation;  ///< -1: the rest pose
-};
 
 /// Renders the frame at `time` (`frames` times after `warmup`), takes dao_ms = the median of
 /// disks + refit + occlusion passes, and dao's MAE against a 1024-ray reference (seed 1) on the same
@@ -26,7 +18,7 @@ struct Subject {
 /// ratio = equal_error_ms / dao_ms. Prints a table and returns the JSON `versus_rays` object:
 /// {dao_ms, dao_mae, rays: [{rays, ms, mae}], equal_error_ms, ratio, time, reference_rays,
 /// equal_error_at_fewest_rays (true: 4 rays already reach dao's MAE, the time is an upper bound)}.
-nlohmann::json versusRays(gpu::Context& context, const Subject& subject, const OcclusionSettings& settings,
+nlohmann::json versusRays(gpu::Context& context, const PreparedScene& scene, const OcclusionSettings& settings,
                           Timing timing, float time, int frames, int warmup);
 
 /// Renders K + 1 frames at time, time + dt, ..., with the hierarchy and with brute force (same
@@ -35,7 +27,7 @@ nlohmann::json versusRays(gpu::Context& context, const Subject& subject, const O
 /// cause. Also the second difference of (hierarchy - brute force) over three frames, which is
 /// O(dt^2) where the error drifts smoothly and stays the size of a jump where it pops. Prints and
 /// returns the JSON `popping` object: {frames: K, dt, time, p99, p999, max, jumps_p999, jumps_max}.
-nlohmann::json popping(gpu::Context& context, const Subject& subject, const OcclusionSettings& settings, float time,
+nlohmann::json popping(gpu::Context& context, const PreparedScene& scene, const OcclusionSettings& settings, float time,
                        int steps, float dt);
 
 }  // namespace dao::bench

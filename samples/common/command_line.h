@@ -7,7 +7,7 @@
 
 #include <CLI/CLI.hpp>
 
-#include "dao/tool.h"
+#include "tool.h"
 
 namespace dao::tool {
 

@@ -18,7 +18,7 @@
 #include "dao/io.h"
 #include "dao/reference.h"
 #include "dao/renderer.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "command_line.h"
 
 namespace fs = std::filesystem;
@@ -75,9 +75,9 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     uint32_t width = 0, height = 0;
     tool::parseSize(o.size, width, height);
     const uint32_t mode = modeOf(o.mode);
-    o.occlusion.kernel = parseKernel(o.kernel);
-    o.occlusion.facing = parseFacing(o.facing);
-    const Receivers receivers = parseReceivers(o.receivers);
+    o.occlusion.kernel = tool::parseKernel(o.kernel);
+    o.occlusion.facing = tool::parseFacing(o.facing);
+    const Receivers receivers = tool::parseReceivers(o.receivers);
     if (o.frames < 0) throw InputError("--frames must be >= 0");
     if (o.frames > 0 && !(o.fps >= 1e-3f && o.fps <= 1e4f)) throw InputError("--fps must be in [0.001, 10000]");
     if (o.frames > 100000) throw InputError("--frames must be at most 100000");
@@ -92,24 +92,23 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     if (!(o.occlusion.blend >= 0.0f && o.occlusion.blend <= 1.0f)) throw InputError("--blend must be in [0, 1]");
     if (!o.model.empty() && !o.scene.empty()) throw InputError("give a MODEL or --scene, not both");
 
-    Scene scene = o.model.empty() ? builtinScene(o.scene.empty() ? builtinSceneNames().front() : o.scene)
-                                  : loadGltf(o.model, LoadOptions{o.allowExternalFiles});
-    const int animation = findAnimation(scene, o.anim);
-    glm::vec3 lo, hi;
-    if (o.ground) {
-        tool::animationBounds(scene, buildCage(scene), animation, 16, lo, hi);
-        addGroundPlane(scene, lo, hi);
-    }
-    const Cage cage = buildCage(scene);
-    const Refinement refinement = buildRefinement(cage, o.subdiv);
+    SceneOptions so;
+    so.subdiv = o.subdiv;
+    so.animation = o.anim;
+    so.hierarchy = o.hierarchy;
+    so.ground = o.ground;
+    const PreparedScene prepared(o.model.empty() ? builtinScene(o.scene.empty() ? builtinSceneNames().front() : o.scene)
+                                                 : loadGltf(o.model, LoadOptions{o.allowExternalFiles}),
+                                 so);
+    const Scene& scene = prepared.scene;
+    const Cage& cage = prepared.cage;
+    const Refinement& refinement = prepared.refinement;
+    const Hierarchy& hierarchy = prepared.hierarchy;
+    const int animation = prepared.animation;
     o.occlusion.coarseReceivers = coarseReceiversFor(receivers, refinement);
-    tool::animationBounds(scene, cage, animation, 16, lo, hi);
-    auto t0 = Clock::now();
-    const Hierarchy hierarchy = tool::buildSceneHierarchy(scene, cage, refinement, animation, o.hierarchy);
-    const double buildMs = msSince(t0);
 
     // Frame times: one frame at --time (default: the clip's start), or --frames at --fps.
-    const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
+    const float start = prepared.start();
     std::vector<float> times;
     if (o.frames > 0)
         for (int i = 0; i < o.frames; ++i) times.push_back(start + float(i) / o.fps);
@@ -123,8 +122,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     co.validate = o.validate;
     gpu::Context context(co);
     const Timing timing = tool::chooseTiming(context, o.isolate ? "isolated" : o.timing);
-    Renderer renderer(context, cage, refinement, hierarchy, width, height);
-    const Camera camera = frameBounds(lo, hi, float(width) / float(height));
+    Renderer renderer(context, prepared, width, height);
 
     std::map<std::string, std::vector<double>> passMs;
     std::vector<std::vector<uint8_t>> frames;
@@ -136,14 +134,12 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     if (!o.ply.empty()) createDirectories(fs::path(o.ply).parent_path(), folders);
     if (!o.json.empty()) createDirectories(fs::path(o.json).parent_path(), folders);
     for (size_t i = 0; i < times.size(); ++i) {
-        FrameInputs in;
-        in.palette = scenePalette(scene, cage, poseNodes(scene, animation, times[i]));
-        in.camera = camera;
+        FrameInputs in = prepared.frameAt(times[i], float(width) / float(height));
         in.mode = mode;
         in.textures = o.textures != 0;
         in.occlusion = o.occlusion;
         in.clusterLevel = o.clusterLevel;
-        t0 = Clock::now();
+        const auto t0 = Clock::now();
         renderer.render(in, timing);
         renderer.checkWalksComplete();
         passMs["wall"].push_back(msSince(t0));
@@ -192,7 +188,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
             ReferenceOptions ro;
             ro.rays = o.referenceRays;
             ro.progress = [](float f) { tool::progress("reference " + std::to_string(int(100.0f * f)) + "%"); };
-            t0 = Clock::now();
+            const auto t0 = Clock::now();
             const std::vector<float> truth = rayTracedAccessibility(mesh.positions, mesh.normals, refinement.triangles, ro);
             tool::endProgress();
             const AccessibilityError e = compareAccessibility(mesh.accessibility, truth);
@@ -225,7 +221,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     report["refined_vertices"] = refinement.vertexCount();
     report["disks"] = hierarchy.leafCount();
     report["nodes"] = hierarchy.nodes.size();
-    report["hierarchy"] = {{"levels", hierarchy.levels.size()}, {"build_ms", buildMs},
+    report["hierarchy"] = {{"levels", hierarchy.levels.size()}, {"build_ms", prepared.hierarchyMs},
                            {"k", o.hierarchy.childrenPerCluster}, {"normal_threshold", o.hierarchy.normalThreshold},
                            {"drop_buried", o.hierarchy.dropBuriedEmitters}};
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},

@@ -21,7 +21,7 @@
 #include "dao/error.h"
 #include "dao/io.h"
 #include "dao/renderer.h"
-#include "dao/tool.h"
+#include "dao/prepared_scene.h"
 #include "presenter.h"
 #include "command_line.h"
 
@@ -38,14 +38,11 @@ struct Options {
 // Everything that depends on the loaded scene and the structural settings; rebuilt on change.
 struct Loaded {
     std::string name;
-    Scene source;  ///< as loaded
-    Scene drawn;   ///< with the optional ground plane
-    int animation = -1;
-    Cage cage;
-    Refinement refinement;
-    Hierarchy hierarchy;
+    Scene source;      ///< as loaded
+    std::string anim;  ///< the clip (a name or index, for findAnimation)
+    std::unique_ptr<PreparedScene> prepared;  ///< with the optional ground plane
     std::unique_ptr<Renderer> renderer;
-    glm::vec3 lo{0.0f}, hi{0.0f};
+    const PreparedScene& p() const { return *prepared; }
 };
 
 struct Orbit {
@@ -91,7 +88,8 @@ void load(Loaded& l, const std::string& model, const std::string& sceneName, con
     l.name = model.empty() ? "builtin:" + (sceneName.empty() ? builtinSceneNames().front() : sceneName) : model;
     l.source = model.empty() ? builtinScene(sceneName.empty() ? builtinSceneNames().front() : sceneName)
                              : loadGltf(model, LoadOptions{allowExternalFiles});
-    l.animation = findAnimation(l.source, anim);
+    findAnimation(l.source, anim);  // an unknown clip is refused now, not at the first rebuild
+    l.anim = anim;
 }
 
 // Rebuilds the structures of `l` for the settings. All or nothing: on failure (a level too large
@@ -100,19 +98,14 @@ void rebuild(Loaded& l, gpu::Context& context, int subdiv, bool ground, uint32_t
     Loaded next;
     next.name = l.name;
     next.source = l.source;
-    next.animation = l.animation;
-    next.drawn = l.source;
-    if (ground) {
-        glm::vec3 lo, hi;
-        tool::animationBounds(next.drawn, buildCage(next.drawn), next.animation, 8, lo, hi);
-        addGroundPlane(next.drawn, lo, hi);
-    }
-    next.cage = buildCage(next.drawn);
-    next.refinement = buildRefinement(next.cage, subdiv);
-    next.hierarchy = tool::buildSceneHierarchy(next.drawn, next.cage, next.refinement, next.animation, {});
-    tool::animationBounds(next.drawn, next.cage, next.animation, 16, next.lo, next.hi);
+    next.anim = l.anim;
+    SceneOptions so;
+    so.subdiv = subdiv;
+    so.animation = l.anim;
+    so.ground = ground;
+    next.prepared = std::make_unique<PreparedScene>(l.source, so);
     vkDeviceWaitIdle(context.device);
-    next.renderer = std::make_unique<Renderer>(context, next.cage, next.refinement, next.hierarchy, width, height);
+    next.renderer = std::make_unique<Renderer>(context, next.p(), width, height);
     l = std::move(next);
 }
 
@@ -144,7 +137,7 @@ int run(const Options& o) {
     load(l, o.model, o.scene, o.anim, o.allowExternalFiles);
     rebuild(l, context, subdiv, ground, width, height);
     Orbit orbit;
-    orbit.frame(l.lo, l.hi);
+    orbit.frame(l.p().lo, l.p().hi);
 
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
@@ -184,13 +177,14 @@ int run(const Options& o) {
     const char* facingNames[] = {"front", "back", "both", "auto"};
     const Facing facings[] = {Facing::Front, Facing::Back, Facing::Both, Facing::Auto};
     const char* receiverNames[] = {"auto", "fine", "coarse"};
+    const Receivers receiverModes[] = {Receivers::Auto, Receivers::Fine, Receivers::Coarse};
     int receivers = 0;
     struct LastGood {
         OcclusionSettings occlusion;
         int kernel, facing, receivers;
     } lastGood{occlusion, kernel, facing, 0};  // the settings of the last frame that rendered
     bool playing = true;
-    float time = l.animation >= 0 ? l.drawn.animations[l.animation].start : 0.0f, speed = 1.0f;
+    float time = l.p().start(), speed = 1.0f;
     std::deque<float> history;
     std::string message;  // shown in the panel: what the last failed change said
     // A failed change becomes a message and the previous scene and settings keep running.
@@ -238,8 +232,8 @@ int run(const Options& o) {
                 load(next, droppedPath, "", "");
                 rebuild(next, context, subdiv, ground, width, height);
                 l = std::move(next);
-                orbit.frame(l.lo, l.hi);
-                time = l.animation >= 0 ? l.drawn.animations[l.animation].start : 0.0f;
+                orbit.frame(l.p().lo, l.p().hi);
+                time = l.p().start();
                 message.clear();
             } catch (const InputError& e) {
                 say(e.what());
@@ -265,8 +259,8 @@ int run(const Options& o) {
         const auto now = std::chrono::steady_clock::now();
         const float dt = std::chrono::duration<float>(now - last).count();
         last = now;
-        if (l.animation >= 0) {
-            const Animation& a = l.drawn.animations[l.animation];
+        if (l.p().animation >= 0) {
+            const Animation& a = l.p().scene.animations[l.p().animation];
             if (playing) time += dt * speed;
             if (time > a.end) time = a.start + std::fmod(time - a.start, std::max(a.end - a.start, 1e-3f));
         }
@@ -300,7 +294,7 @@ int run(const Options& o) {
             const bool space = glfwGetKey(window, GLFW_KEY_SPACE) == GLFW_PRESS;
             const bool f = glfwGetKey(window, GLFW_KEY_F) == GLFW_PRESS;
             if (space && !spaceDown) playing = !playing;
-            if (f && !fDown) orbit.frame(l.lo, l.hi);
+            if (f && !fDown) orbit.frame(l.p().lo, l.p().hi);
             spaceDown = space;
             fDown = f;
         }
@@ -309,13 +303,13 @@ int run(const Options& o) {
         // short) becomes a message, and the last settings that worked are restored.
         const auto inputs = [&]() {
             FrameInputs in;
-            in.palette = scenePalette(l.drawn, l.cage, poseNodes(l.drawn, l.animation, time));
+            in.palette = l.p().paletteAt(time);
             in.camera = orbit.camera(float(width) / float(height));
             in.mode = modes[mode];
             in.occlusion = occlusion;
             in.occlusion.kernel = kernels[kernel];
             in.occlusion.facing = facings[facing];
-            in.occlusion.coarseReceivers = coarseReceiversFor(parseReceivers(receiverNames[receivers]), l.refinement);
+            in.occlusion.coarseReceivers = coarseReceiversFor(receiverModes[receivers], l.p().refinement);
             in.clusterLevel = uint32_t(clusterLevel);
             in.textures = textures;
             return in;
@@ -353,18 +347,18 @@ int run(const Options& o) {
         ImGui::SetNextWindowSize(ImVec2(330, 0), ImGuiCond_FirstUseEver);
         ImGui::Begin("dao");
         ImGui::TextWrapped("%s", l.name.c_str());
-        ImGui::Text("meshes %zu  instances %zu  parts %zu", l.drawn.meshes.size(), l.cage.instances.size(), l.cage.parts.size());
-        ImGui::Text("cage %zu  refined %u  disks %u", l.cage.vertices.size(), l.refinement.vertexCount(), l.hierarchy.leafCount());
-        ImGui::Text("nodes %zu  levels %zu", l.hierarchy.nodes.size(), l.hierarchy.levels.size());
+        ImGui::Text("meshes %zu  instances %zu  parts %zu", l.p().scene.meshes.size(), l.p().cage.instances.size(), l.p().cage.parts.size());
+        ImGui::Text("cage %zu  refined %u  disks %u", l.p().cage.vertices.size(), l.p().refinement.vertexCount(), l.p().hierarchy.leafCount());
+        ImGui::Text("nodes %zu  levels %zu", l.p().hierarchy.nodes.size(), l.p().hierarchy.levels.size());
         if (!message.empty()) ImGui::TextColored(ImVec4(1, 0.4f, 0.4f, 1), "%s", message.c_str());
-        if (l.animation >= 0) {
-            const Animation& a = l.drawn.animations[l.animation];
+        if (l.p().animation >= 0) {
+            const Animation& a = l.p().scene.animations[l.p().animation];
             if (ImGui::BeginCombo("animation", a.name.empty() ? "(unnamed)" : a.name.c_str())) {
-                for (size_t i = 0; i < l.drawn.animations.size(); ++i)
-                    if (ImGui::Selectable(l.drawn.animations[i].name.c_str(), int(i) == l.animation)) {
-                        l.animation = int(i);
-                        l.source.animations = l.drawn.animations;
-                        time = l.drawn.animations[i].start;
+                for (size_t i = 0; i < l.p().scene.animations.size(); ++i)
+                    if (ImGui::Selectable(l.p().scene.animations[i].name.c_str(), int(i) == l.p().animation)) {
+                        l.prepared->animation = int(i);
+                        l.anim = std::to_string(i);
+                        time = l.p().scene.animations[i].start;
                     }
                 ImGui::EndCombo();
             }
@@ -377,14 +371,14 @@ int run(const Options& o) {
         ImGui::Combo("mode", &mode, modeNames, 6);
         ImGui::Checkbox("textures", &textures);
         if (ImGui::CollapsingHeader("materials")) {
-            if (l.drawn.materials.empty()) ImGui::TextUnformatted("(none: the default white)");
-            for (size_t i = 0; i < l.drawn.materials.size(); ++i) {
-                const Material& m = l.drawn.materials[i];
+            if (l.p().scene.materials.empty()) ImGui::TextUnformatted("(none: the default white)");
+            for (size_t i = 0; i < l.p().scene.materials.size(); ++i) {
+                const Material& m = l.p().scene.materials[i];
                 const glm::vec4& f = m.baseColorFactor;
                 ImGui::ColorButton(("##factor" + std::to_string(i)).c_str(), ImVec4(f.r, f.g, f.b, 1.0f),
                                    ImGuiColorEditFlags_NoTooltip | ImGuiColorEditFlags_NoPicker, ImVec2(12, 12));
                 ImGui::SameLine();
-                const Image* image = m.baseColorTexture >= 0 ? &l.drawn.images[size_t(l.drawn.textures[size_t(m.baseColorTexture)].image)] : nullptr;
+                const Image* image = m.baseColorTexture >= 0 ? &l.p().scene.images[size_t(l.p().scene.textures[size_t(m.baseColorTexture)].image)] : nullptr;
                 if (image)
                     ImGui::Text("%s: texture %ux%u (TEXCOORD_%d)", m.name.empty() ? "(unnamed)" : m.name.c_str(), image->width,
                                 image->height, m.texCoord);
@@ -392,7 +386,7 @@ int run(const Options& o) {
                     ImGui::Text("%s: factor only", m.name.empty() ? "(unnamed)" : m.name.c_str());
             }
         }
-        if (mode == 4) ImGui::SliderInt("cluster level", &clusterLevel, 0, int(l.hierarchy.levels.size()) - 1);
+        if (mode == 4) ImGui::SliderInt("cluster level", &clusterLevel, 0, int(l.p().hierarchy.levels.size()) - 1);
         ImGui::SliderInt("passes", &occlusion.passes, 1, 2);
         if (occlusion.passes == 2) ImGui::SliderFloat("blend", &occlusion.blend, 0.0f, 1.0f);
         ImGui::Combo("kernel", &kernel, kernelNames, 2);

@@ -15,6 +15,12 @@ struct InputError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+/// A model names a file outside its folder, which LoadOptions::allowExternalFiles would read
+/// (an absolute path, a path or link that leads out). Exit code 1; tools name their option for it.
+struct ExternalFileError : InputError {
+    using InputError::InputError;
+};
+
 /// No usable Vulkan device, a missing feature, a lost device, or a device limit exceeded. Exit code 3.
 struct DeviceError : std::runtime_error {
     using std::runtime_error::runtime_error;

@@ -87,11 +87,8 @@ struct OcclusionSettings {
     uint32_t iterationLimit = 0xFFFFFFFFu;
 };
 
-Kernel parseKernel(const std::string& name);  ///< "formfactor" | "bunnell"; InputError otherwise
-Facing parseFacing(const std::string& name);  ///< "auto" | "back" | "front" | "both"; InputError otherwise
-/// Which vertices receive (--receivers): Auto picks per refinement (coarseReceiversFor).
+/// Which vertices receive: Auto picks per refinement (coarseReceiversFor).
 enum class Receivers { Auto, Fine, Coarse };
-Receivers parseReceivers(const std::string& name);  ///< "auto" | "fine" | "coarse"; InputError otherwise
 
 /// Coarse receivers from this many refined vertices on at subdiv 1 (smaller surfaces cost little,
 /// and their cage is too coarse to carry from: docs/ACCURACY.md).

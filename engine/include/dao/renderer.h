@@ -37,12 +37,16 @@ struct FrameInputs {
     bool textures = true;       ///< draw the base colour textures (else factor x COLOR_0 only)
 };
 
+struct PreparedScene;
+
 class Renderer {
 public:
     /// Uploads the static data (cage, stencils, faces, adjacency, hierarchy) and builds every pass.
     /// Throws DeviceError when a buffer does not fit the device's limits.
     Renderer(gpu::Context& context, const Cage& cage, const Refinement& refinement, const Hierarchy& hierarchy,
              uint32_t width, uint32_t height);
+    /// The same for a prepared scene (the one way the tools and tests set scenes up).
+    Renderer(gpu::Context& context, const PreparedScene& scene, uint32_t width, uint32_t height);
     ~Renderer();
 
     /// Runs one whole frame on the GPU and waits for it.

@@ -95,7 +95,7 @@ VkInstance createInstance(const std::vector<const char*>& extensions, bool valid
     std::vector<const char*> exts = extensions;
     if (validate) {
         if (!hasLayer("VK_LAYER_KHRONOS_validation"))
-            throw DeviceError("--validate needs VK_LAYER_KHRONOS_validation (Debian package vulkan-validationlayers)");
+            throw DeviceError("validation needs VK_LAYER_KHRONOS_validation (Debian package vulkan-validationlayers)");
         layers.push_back("VK_LAYER_KHRONOS_validation");
         exts.push_back(VK_EXT_DEBUG_UTILS_EXTENSION_NAME);
         // Messenger chained at creation so messages from vkCreateInstance itself are caught.
@@ -135,12 +135,12 @@ VkPhysicalDevice selectDevice(VkInstance instance, const std::string& spec) {
         if (numeric) {
             const unsigned long index = spec.size() > 9 ? ~0ul : std::stoul(spec);
             if (index >= devices.size())
-                throw DeviceError("--device " + spec + ": only " + std::to_string(devices.size()) + " Vulkan device(s)");
+                throw DeviceError("Vulkan device " + spec + ": there are only " + std::to_string(devices.size()));
             return devices[index];
         }
         for (VkPhysicalDevice d : devices)
             if (lower(props(d).deviceName).find(lower(spec)) != std::string::npos) return d;
-        throw DeviceError("--device " + spec + ": no Vulkan device name contains it");
+        throw DeviceError("Vulkan device \"" + spec + "\": no device name contains it");
     }
     VkPhysicalDevice best = VK_NULL_HANDLE;
     int bestRank = 1 << 30;

@@ -76,27 +76,6 @@ struct Blends {
 
 }  // namespace
 
-Kernel parseKernel(const std::string& name) {
-    if (name == "formfactor") return Kernel::FormFactor;
-    if (name == "bunnell") return Kernel::Bunnell;
-    throw InputError("--kernel " + name + ": expected formfactor or bunnell");
-}
-
-Facing parseFacing(const std::string& name) {
-    if (name == "front") return Facing::Front;
-    if (name == "back") return Facing::Back;
-    if (name == "both") return Facing::Both;
-    if (name == "auto") return Facing::Auto;
-    throw InputError("--facing " + name + ": expected auto, back, front or both");
-}
-
-Receivers parseReceivers(const std::string& name) {
-    if (name == "coarse") return Receivers::Coarse;
-    if (name == "fine") return Receivers::Fine;
-    if (name == "auto") return Receivers::Auto;
-    throw InputError("--receivers " + name + ": expected auto, fine or coarse");
-}
-
 bool coarseReceiversFor(Receivers receivers, const Refinement& r) {
     if (receivers != Receivers::Auto) return receivers == Receivers::Coarse;
     return r.level >= 2 || (r.level == 1 && r.vertexCount() >= kCoarseReceiversFrom);

@@ -8,7 +8,7 @@ OffscreenTarget::OffscreenTarget(gpu::Context& context, uint32_t width, uint32_t
     : context_(context), width_(width), height_(height) {
     if (width == 0 || height == 0 || width > context.properties.limits.maxImageDimension2D ||
         height > context.properties.limits.maxImageDimension2D)
-        throw InputError("--size " + std::to_string(width) + "x" + std::to_string(height) +
+        throw InputError("an image of " + std::to_string(width) + "x" + std::to_string(height) + " pixels" +
                          " is outside what the device renders (1.." +
                          std::to_string(context.properties.limits.maxImageDimension2D) + ")");
     try {

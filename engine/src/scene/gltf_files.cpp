@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
+#include "dao/error.h"
 #include "gltf_accessors.h"
 
 namespace dao::gltf {
@@ -190,8 +191,9 @@ void checkExternalFiles(const char* json, size_t length, const FileAccess& acces
             const std::string shown = uri.size() > 200 ? uri.substr(0, 200) + "..." : uri;
             const bool liftable = !access.allowExternalFiles && !access.folder.empty() &&
                                   (why == "leaves the model's folder" || why.rfind("is an absolute path", 0) == 0);
-            fail(name, object + " " + std::to_string(i) + " uri \"" + shown + "\" " + why +
-                           (liftable ? " (--allow-external-files reads it)" : ""));
+            const std::string what = object + " " + std::to_string(i) + " uri \"" + shown + "\" " + why;
+            if (liftable) throw ExternalFileError(printable(name, 300) + ": " + printable(what, 700));
+            fail(name, what);
         }
     }
 }

@@ -1,51 +1,42 @@
-// Shared plumbing of the command-line tools.
-#include "dao/tool.h"
+// The one scene setup: ground plane, cage, refinement, hierarchy and bounds (prepared_scene.h).
+#include "dao/prepared_scene.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <exception>
 
 #include "dao/error.h"
 
-namespace dao::tool {
+namespace dao {
 
-namespace {
-bool progressOpen = false;
-}
-
-void progress(const std::string& line) {
-    std::fprintf(stderr, "\r%s", line.c_str());
-    std::fflush(stderr);
-    progressOpen = true;
-}
-
-void endProgress() {
-    if (progressOpen) std::fputc('\n', stderr);
-    progressOpen = false;
-}
-
-int run(const std::function<int()>& body, const std::function<void()>& cleanup) {
-    auto fail = [&](const char* what, int code) {
-        endProgress();
-        if (cleanup) cleanup();
-        std::fprintf(stderr, "error: %s\n", what);
-        return code;
-    };
-    try {
-        return body();
-    } catch (const InputError& e) {
-        return fail(e.what(), kBadInput);
-    } catch (const DeviceError& e) {
-        return fail(e.what(), kNoDevice);
-    } catch (const std::bad_alloc&) {
-        return fail("out of memory", kBadInput);
-    } catch (const std::exception& e) {
-        return fail(e.what(), kBadInput);
+PreparedScene::PreparedScene(Scene loaded, const SceneOptions& options) : scene(std::move(loaded)) {
+    animation = findAnimation(scene, options.animation);
+    if (options.ground) {
+        animationBounds(scene, buildCage(scene), animation, kBoundsPoses, lo, hi);
+        addGroundPlane(scene, lo, hi);
     }
+    cage = buildCage(scene);
+    refinement = buildRefinement(cage, options.subdiv);
+    animationBounds(scene, cage, animation, kBoundsPoses, lo, hi);
+    const auto t0 = std::chrono::steady_clock::now();
+    hierarchy = buildSceneHierarchy(scene, cage, refinement, animation, options.hierarchy);
+    hierarchyMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 }
 
-Scene loadScene(const std::string& path) { return path.empty() ? builtinScene() : loadGltf(path); }
+float PreparedScene::start() const { return animation >= 0 ? scene.animations[size_t(animation)].start : 0.0f; }
+
+float PreparedScene::end() const { return animation >= 0 ? scene.animations[size_t(animation)].end : 0.0f; }
+
+std::vector<glm::mat4> PreparedScene::paletteAt(float t) const {
+    return scenePalette(scene, cage, poseNodes(scene, animation, t));
+}
+
+FrameInputs PreparedScene::frameAt(float t, float aspect) const {
+    FrameInputs in;
+    in.palette = paletteAt(t);
+    in.camera = frameBounds(lo, hi, aspect);
+    return in;
+}
 
 void animationBounds(const Scene& scene, const Cage& cage, int animation, int samples, glm::vec3& lo,
                      glm::vec3& hi) {
@@ -92,27 +83,4 @@ Hierarchy buildSceneHierarchy(const Scene& scene, const Cage& cage, const Refine
     return buildHierarchy(computeDisks(refinement, applyStencils(refinement, posed)), settings, refinement.openSheet, buried);
 }
 
-void parseSize(const std::string& text, uint32_t& width, uint32_t& height) {
-    unsigned w = 0, h = 0;
-    char x = 0, extra = 0;
-    if (std::sscanf(text.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 1 ||
-        h < 1 || w > 16384 || h > 16384)
-        throw InputError("--size " + text + ": expected WxH with 1 <= W, H <= 16384, e.g. 640x480");
-    width = w;
-    height = h;
-}
-
-Timing chooseTiming(const gpu::Context& context, const std::string& mode) {
-    const bool timestamps = gpu::Timestamps::available(context);
-    if (mode == "timestamps" && !timestamps)
-        throw InputError("--timing timestamps: " + context.deviceName() +
-                         " cannot time work on its queue (no timestamps); use --timing isolated");
-    if (mode == "timestamps") return Timing::GpuTimestamps;
-    if (mode == "isolated") return Timing::Isolated;
-    if (mode != "auto") throw InputError("--timing " + mode + ": expected auto, timestamps or isolated");
-    // auto: CPU devices' timestamps miss compute work (lavapipe), and some devices have none.
-    return context.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU || !timestamps ? Timing::Isolated
-                                                                                        : Timing::GpuTimestamps;
-}
-
-}  // namespace dao::tool
+}  // namespace dao

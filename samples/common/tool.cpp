@@ -1,0 +1,92 @@
+// The command-line tools' shared plumbing (tool.h).
+#include "tool.h"
+
+#include <cstdio>
+#include <exception>
+
+#include "dao/error.h"
+
+namespace dao::tool {
+
+namespace {
+bool progressOpen = false;
+}
+
+void progress(const std::string& line) {
+    std::fprintf(stderr, "\r%s", line.c_str());
+    std::fflush(stderr);
+    progressOpen = true;
+}
+
+void endProgress() {
+    if (progressOpen) std::fputc('\n', stderr);
+    progressOpen = false;
+}
+
+int run(const std::function<int()>& body, const std::function<void()>& cleanup) {
+    auto fail = [&](const std::string& what, int code) {
+        endProgress();
+        if (cleanup) cleanup();
+        std::fprintf(stderr, "error: %s\n", what.c_str());
+        return code;
+    };
+    try {
+        return body();
+    } catch (const ExternalFileError& e) {
+        return fail(std::string(e.what()) + " (--allow-external-files reads it)", kBadInput);
+    } catch (const InputError& e) {
+        return fail(e.what(), kBadInput);
+    } catch (const DeviceError& e) {
+        return fail(e.what(), kNoDevice);
+    } catch (const std::bad_alloc&) {
+        return fail("out of memory", kBadInput);
+    } catch (const std::exception& e) {
+        return fail(e.what(), kBadInput);
+    }
+}
+
+void parseSize(const std::string& text, uint32_t& width, uint32_t& height) {
+    unsigned w = 0, h = 0;
+    char x = 0, extra = 0;
+    if (std::sscanf(text.c_str(), "%u%c%u%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 1 ||
+        h < 1 || w > 16384 || h > 16384)
+        throw InputError("--size " + text + ": expected WxH with 1 <= W, H <= 16384, e.g. 640x480");
+    width = w;
+    height = h;
+}
+
+Timing chooseTiming(const gpu::Context& context, const std::string& mode) {
+    const bool timestamps = gpu::Timestamps::available(context);
+    if (mode == "timestamps" && !timestamps)
+        throw InputError("--timing timestamps: " + context.deviceName() +
+                         " cannot time work on its queue (no timestamps); use --timing isolated");
+    if (mode == "timestamps") return Timing::GpuTimestamps;
+    if (mode == "isolated") return Timing::Isolated;
+    if (mode != "auto") throw InputError("--timing " + mode + ": expected auto, timestamps or isolated");
+    // auto: CPU devices' timestamps miss compute work (lavapipe), and some devices have none.
+    return context.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU || !timestamps ? Timing::Isolated
+                                                                                        : Timing::GpuTimestamps;
+}
+
+Kernel parseKernel(const std::string& name) {
+    if (name == "formfactor") return Kernel::FormFactor;
+    if (name == "bunnell") return Kernel::Bunnell;
+    throw InputError("--kernel " + name + ": expected formfactor or bunnell");
+}
+
+Facing parseFacing(const std::string& name) {
+    if (name == "front") return Facing::Front;
+    if (name == "back") return Facing::Back;
+    if (name == "both") return Facing::Both;
+    if (name == "auto") return Facing::Auto;
+    throw InputError("--facing " + name + ": expected auto, back, front or both");
+}
+
+Receivers parseReceivers(const std::string& name) {
+    if (name == "coarse") return Receivers::Coarse;
+    if (name == "fine") return Receivers::Fine;
+    if (name == "auto") return Receivers::Auto;
+    throw InputError("--receivers " + name + ": expected auto, fine or coarse");
+}
+
+}  // namespace dao::tool
