@@ -10,15 +10,15 @@
 
 layout(local_size_x = DAO_GROUP_SIZE) in;
 
-layout(std430, binding = 0) buffer Results { Occlusion results[]; };
-layout(std430, binding = 1) readonly buffer Carried { uint carried[]; };
-layout(std430, binding = 2) readonly buffer Ranges { StencilRange ranges[]; };
-layout(std430, binding = 3) readonly buffer Sources { uint sources[]; };
-layout(std430, binding = 4) readonly buffer Weights { float weights[]; };
+layout(std430, binding = DAO_CARRY_RESULTS) buffer Results { Occlusion results[]; };
+layout(std430, binding = DAO_CARRY_CARRIED) readonly buffer Carried { uint carried[]; };
+layout(std430, binding = DAO_CARRY_RANGES) readonly buffer Ranges { StencilRange ranges[]; };
+layout(std430, binding = DAO_CARRY_SOURCES) readonly buffer Sources { uint sources[]; };
+layout(std430, binding = DAO_CARRY_WEIGHTS) readonly buffer Weights { float weights[]; };
 // Carried vertices whose parents' accessibility spans about push.tolerance or more, with their
 // refineWeight: the occlusion pass then computes them directly and mixes (DAO_RECEIVERS_REFINED).
 // The host zeroes refineCount each frame.
-layout(std430, binding = 5) buffer RefineList { uint refineCount; uint refineWords[]; };
+layout(std430, binding = DAO_CARRY_REFINE_LIST) buffer RefineList { uint refineCount; uint refineWords[]; };
 
 layout(push_constant) uniform Push { CarryPush push; };
 

@@ -6,11 +6,11 @@
 
 layout(local_size_x = DAO_GROUP_SIZE) in;
 
-layout(std430, binding = 0) readonly buffer Refined { vec4 positions[]; };
-layout(std430, binding = 1) readonly buffer Faces { uvec4 faces[]; };
-layout(std430, binding = 2) readonly buffer Ranges { AdjacencyRange ranges[]; };
-layout(std430, binding = 3) readonly buffer AdjacentFaces { uint adjacentFaces[]; };
-layout(std430, binding = 4) writeonly buffer Disks { Disk disks[]; };
+layout(std430, binding = DAO_DISKS_REFINED) readonly buffer Refined { vec4 positions[]; };
+layout(std430, binding = DAO_DISKS_FACES) readonly buffer Faces { uvec4 faces[]; };
+layout(std430, binding = DAO_DISKS_RANGES) readonly buffer Ranges { AdjacencyRange ranges[]; };
+layout(std430, binding = DAO_DISKS_ADJACENT_FACES) readonly buffer AdjacentFaces { uint adjacentFaces[]; };
+layout(std430, binding = DAO_DISKS_DISKS) writeonly buffer Disks { Disk disks[]; };
 
 layout(push_constant) uniform Push { DisksPush push; };
 

@@ -25,17 +25,17 @@
 
 layout(local_size_x = DAO_GROUP_SIZE) in;
 
-layout(std430, binding = 0) readonly buffer Disks { Disk disks[]; };
-layout(std430, binding = 1) readonly buffer Nodes { DiskNode nodes[]; };
-layout(std430, binding = 2) buffer Pass1 { Occlusion pass1[]; };
-layout(std430, binding = 3) buffer Final { Occlusion final[]; };
-layout(std430, binding = 4) writeonly buffer Evaluations { uint evaluations[]; };
-layout(std430, binding = 5) readonly buffer Faces { uvec4 faces[]; };
-layout(std430, binding = 6) readonly buffer OwnedRanges { AdjacencyRange ownedRanges[]; };
-layout(std430, binding = 7) readonly buffer OwnedFaces { uint ownedFaces[]; };
-layout(std430, binding = 8) buffer BruteStates { BruteState states[]; };
-layout(std430, binding = 9) readonly buffer ReceiverLeaves { uint receiverLeaves[]; };
-layout(std430, binding = 10) readonly buffer RefineList { uint refineCount; uint refineWords[]; };
+layout(std430, binding = DAO_OCCLUSION_DISKS) readonly buffer Disks { Disk disks[]; };
+layout(std430, binding = DAO_OCCLUSION_NODES) readonly buffer Nodes { DiskNode nodes[]; };
+layout(std430, binding = DAO_OCCLUSION_PASS1) buffer Pass1 { Occlusion pass1[]; };
+layout(std430, binding = DAO_OCCLUSION_FINAL) buffer Final { Occlusion final[]; };
+layout(std430, binding = DAO_OCCLUSION_EVALUATIONS) writeonly buffer Evaluations { uint evaluations[]; };
+layout(std430, binding = DAO_OCCLUSION_FACES) readonly buffer Faces { uvec4 faces[]; };
+layout(std430, binding = DAO_OCCLUSION_OWNED_RANGES) readonly buffer OwnedRanges { AdjacencyRange ownedRanges[]; };
+layout(std430, binding = DAO_OCCLUSION_OWNED_FACES) readonly buffer OwnedFaces { uint ownedFaces[]; };
+layout(std430, binding = DAO_OCCLUSION_BRUTE_STATES) buffer BruteStates { BruteState states[]; };
+layout(std430, binding = DAO_OCCLUSION_RECEIVER_LEAVES) readonly buffer ReceiverLeaves { uint receiverLeaves[]; };
+layout(std430, binding = DAO_OCCLUSION_REFINE_LIST) readonly buffer RefineList { uint refineCount; uint refineWords[]; };
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
@@ -59,39 +59,26 @@ void addShadow(vec3 n, vec3 v, float s, bool near) {
         shadow += s;
         return;
     }
-    vec4 lo, hi;
-    float outer;
-    binWeights(frameT, frameB, n, v, lo, hi, outer);
-    float inner = s * (1.0 - outer);
-    float outerShare = s * outer;
+    vec4 s0, s1, s2, s3;
+    binShares(frameT, frameB, n, v, s, s0, s1, s2, s3);
     if (near) {
-        near0 += inner * lo;
-        near1 += inner * hi;
-        near2 += outerShare * lo;
-        near3 += outerShare * hi;
+        near0 += s0;
+        near1 += s1;
+        near2 += s2;
+        near3 += s3;
     } else {
-        far0 += inner * lo;
-        far1 += inner * hi;
-        far2 += outerShare * lo;
-        far3 += outerShare * hi;
+        far0 += s0;
+        far1 += s1;
+        far2 += s2;
+        far3 += s3;
     }
-}
-
-// Near faces are the first layer in their bins and always count; far shadow fills the rest of a
-// bin up to its share of the hemisphere. Summed bin by bin in order, like the CPU reference.
-void addBins(vec4 nearBins, vec4 farBins) {
-    vec4 b = max(nearBins, min(nearBins + farBins, vec4(1.0 / float(DAO_BINS))));
-    shadow += b.x;
-    shadow += b.y;
-    shadow += b.z;
-    shadow += b.w;
 }
 
 // Shadow of leaf e, scaled by `scale`, through the exact faces its vertex owns (the near field).
 void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e, float scale) {
-    float weight = scale * (push.pass == 2u ? e.normalAccessibility.w : 1.0);
-    uint facing = emitterFacing(push.facing, e.links.w);
-    AdjacencyRange r = ownedRanges[e.links.w & DAO_VERTEX_MASK];
+    float weight = scale * passWeight(push.pass, e);
+    uint facing = emitterFacing(push.facing, e.links);
+    AdjacencyRange r = ownedRanges[nodeVertex(e.links)];
     for (uint k = r.begin; k < r.begin + r.count; ++k) {
         uvec4 f = faces[ownedFaces[k]];
         if (f.x == receiver || f.y == receiver || f.z == receiver || f.w == receiver) continue;
@@ -135,13 +122,13 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
             }
             uint leaf = base + uint(findLSB(bits));
             bits &= bits - 1u;
-            uint w = nodes[leaf].links.w;
+            uvec4 leafLinks = uvec4(DAO_NO_NODE, DAO_NO_NODE, 0u, nodes[leaf].links.w);  // (one load: the vertex word)
             vec4 leafPositionArea = nodes[leaf].positionArea;
             vec3 d = leafPositionArea.xyz - p;
-            float faceShare = 1.0 - lodWeight(dot(d, d), push.nearField * leafPositionArea.w, push.lodBand);
+            float faceShare = 1.0 - diskShare(dot(d, d), leafPositionArea.w, push.nearField, push.lodBand);
             weight = blockScale * faceShare * (push.pass == 2u ? nodes[leaf].normalAccessibility.w : 1.0);
-            facing = emitterFacing(push.facing, w);
-            AdjacencyRange r = ownedRanges[w & DAO_VERTEX_MASK];
+            facing = emitterFacing(push.facing, leafLinks);
+            AdjacencyRange r = ownedRanges[nodeVertex(leafLinks)];
             k = r.begin;
             end = r.begin + r.count;
             if (k == end) continue;
@@ -163,23 +150,16 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
 
 // Shadow of emitter node e through its disk, scaled by `scale`.
 void diskShadow(vec3 p, vec3 n, DiskNode e, float scale) {
-    float weight = scale * (push.pass == 2u ? e.normalAccessibility.w : 1.0);
-    uint facing = emitterFacing(push.facing, e.links.w);
-    vec4 s = emitterShadow(p, n, e.positionArea.xyz, e.normalAccessibility.xyz, e.positionArea.w, push.kernel, facing);
-    if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w, false);
-}
-
-// The weight of a leaf's disk against its faces (lodWeight at nearField * area; 1 = disk only).
-float diskShare(DiskNode e, float d2) {
-    return push.nearField > 0.0 ? lodWeight(d2, push.nearField * e.positionArea.w, push.lodBand) : 1.0;
+    vec4 s = nodeShadow(p, n, e, push.kernel, push.facing);
+    if (s.w > 0.0) addShadow(n, s.xyz, scale * passWeight(push.pass, e) * s.w, false);
 }
 
 // Partial cluster blends of the walk, innermost first: the node where each blended subtree ends
-// (DAO_NO_VERTEX: slot free) and the subtree weight to restore there. `scale` is the weight of the
+// (DAO_NO_NODE: slot free) and the subtree weight to restore there. `scale` is the weight of the
 // subtree the walk is in. Module-scope variables rather than an array or inout parameters, which
 // llvmpipe keeps in memory.
 float scale = 1.0;
-uint blendEnd0 = DAO_NO_VERTEX, blendEnd1 = DAO_NO_VERTEX, blendEnd2 = DAO_NO_VERTEX, blendEnd3 = DAO_NO_VERTEX;
+uint blendEnd0 = DAO_NO_NODE, blendEnd1 = DAO_NO_NODE, blendEnd2 = DAO_NO_NODE, blendEnd3 = DAO_NO_NODE;
 float blendScale0 = 1.0, blendScale1 = 1.0, blendScale2 = 1.0, blendScale3 = 1.0;
 
 // A blended subtree that ends where the innermost one ends shares its slot: both end together and
@@ -201,7 +181,7 @@ void leaveBlend(uint node) {
     blendEnd0 = blendEnd1; blendScale0 = blendScale1;
     blendEnd1 = blendEnd2; blendScale1 = blendScale2;
     blendEnd2 = blendEnd3; blendScale2 = blendScale3;
-    blendEnd3 = DAO_NO_VERTEX;
+    blendEnd3 = DAO_NO_NODE;
 }
 
 // The brute-force baseline: every leaf in [emitterBegin, emitterEnd), each lane on its own.
@@ -213,7 +193,7 @@ bool bruteForce(vec3 p, vec3 n, uint receiver) {
         DiskNode e = nodes[i];
         vec3 d = e.positionArea.xyz - p;
         count++;
-        float share = diskShare(e, dot(d, d));
+        float share = diskShare(dot(d, d), e.positionArea.w, push.nearField, push.lodBand);
         if (share < 1.0) faceShadow(p, n, receiver, e, 1.0 - share);
         if (share > 0.0) diskShadow(p, n, e, share);
     }
@@ -229,7 +209,7 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
     uint nodeCount = uint(nodes.length());
     uint lane = gl_SubgroupInvocationID;
     bool waiting = !hasReceiver;  // idle until the walk reaches node `resume`
-    uint resume = DAO_NO_VERTEX;  // never reached: a lane past the end stays idle
+    uint resume = DAO_NO_NODE;  // never reached: a lane past the end stays idle
     uint node = push.root;        // the same in every lane
     // The near-field list (DAO_NEAR_BLOCKS in shared.h): stored blocks, and the open block.
     uint nearBlocks[DAO_NEAR_BLOCKS];
@@ -238,7 +218,7 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
     uint nearCount = 0u;
     uint openBlock = 0u, openMask = 0u;
     float openScale = 1.0;
-    while (node != DAO_NO_VERTEX && iterations < push.iterationLimit) {
+    while (node != DAO_NO_NODE && iterations < push.iterationLimit) {
         // A run of siblings starting at `node`, one per lane: lane l holds node + l while each
         // node's next is the node after it (a last child's next lies on a higher level).
         uint mine = min(node + lane, nodeCount - 1u);
@@ -251,7 +231,7 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         uint run = breaks == uvec4(0u) ? gl_SubgroupSize : subgroupBallotFindLSB(breaks);
     // A partly filled subgroup: only the lanes that exist hold nodes.
     run = min(run, subgroupBallotBitCount(subgroupBallot(true)));
-        uint following = DAO_NO_VERTEX;
+        uint following = DAO_NO_NODE;
         for (uint c = 0u; c < run; ++c) {
             iterations++;
             DiskNode e;
@@ -264,13 +244,12 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             vec3 d = e.positionArea.xyz - p;
             float d2 = dot(d, d);
             // w: the weight of this node against its children (a leaf stands for itself).
-            float w = e.links.x == DAO_NO_VERTEX ? 1.0 : lodWeight(d2, push.threshold * e.positionArea.w, push.lodBand);
-            if (blendEnd3 != DAO_NO_VERTEX && w > 0.0 && w < 1.0) w = w >= 0.5 ? 1.0 : 0.0;  // no slot left
+            float w = nodeWeight(e, d2, push.threshold, push.lodBand, blendEnd3 != DAO_NO_NODE);
             if (!waiting && w > 0.0) {
                 count++;
                 float share = w;  // of the disk
-                if (e.links.x == DAO_NO_VERTEX) {
-                    float disk = diskShare(e, d2);
+                if (nodeIsLeaf(e.links)) {
+                    float disk = diskShare(d2, e.positionArea.w, push.nearField, push.lodBand);
                     if (disk < 1.0) {  // list the leaf for its faces
                         uint block = index >> 5u;
                         uint bit = 1u << (index & 31u);
@@ -299,14 +278,14 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
                 // subtree; those in its blend band also walk it, at the remaining weight.
                 if (!waiting && !open) {
                     waiting = true;
-                    resume = e.links.y;
+                    resume = nodeNext(e.links);
                 } else if (open && w > 0.0) {
-                    enterBlend(e.links.y, w);
+                    enterBlend(nodeNext(e.links), w);
                 }
-                following = e.links.x;
+                following = nodeFirstChild(e.links);
                 break;
             }
-            following = e.links.y;
+            following = nodeNext(e.links);
         }
         node = following;
     }
@@ -317,7 +296,7 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         nearCount++;
     }
     bool facesDone = nearFaces(p, n, receiver, nearBlocks, nearMasks, nearScales, nearCount);
-    return node == DAO_NO_VERTEX && facesDone;
+    return node == DAO_NO_NODE && facesDone;
 }
 
 void main() {
@@ -328,7 +307,7 @@ void main() {
     // Receiver = the vertex of leaf `leaf` (leaves are the first nodes); coarse receivers are a
     // list of leaves, ascending, so a subgroup still holds neighbours.
     uint leaf = !hasReceiver || refined ? 0u : push.listed == DAO_RECEIVERS_LISTED ? receiverLeaves[index] : index;
-    uint v = !hasReceiver ? 0u : refined ? refineWords[2u * index] : nodes[leaf].links.w & DAO_VERTEX_MASK;
+    uint v = !hasReceiver ? 0u : refined ? refineWords[2u * index] : nodeVertex(nodes[leaf].links);
     vec3 p = disks[v].positionArea.xyz;
     vec3 n = disks[v].normal.xyz;
     bent = n;
@@ -363,10 +342,10 @@ void main() {
         if (!hasReceiver) return;
     }
     if (push.directional != 0u) {
-        addBins(near0, far0);
-        addBins(near1, far1);
-        addBins(near2, far2);
-        addBins(near3, far3);
+        addResolvedBins(shadow, near0, far0);
+        addResolvedBins(shadow, near1, far1);
+        addResolvedBins(shadow, near2, far2);
+        addResolvedBins(shadow, near3, far3);
     }
     float len = length(bent);
     Occlusion o;

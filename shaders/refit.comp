@@ -7,9 +7,9 @@
 
 layout(local_size_x = DAO_GROUP_SIZE) in;
 
-layout(std430, binding = 0) readonly buffer Disks { Disk disks[]; };
-layout(std430, binding = 1) readonly buffer Pass1 { Occlusion pass1[]; };
-layout(std430, binding = 2) buffer Nodes { DiskNode nodes[]; };
+layout(std430, binding = DAO_REFIT_DISKS) readonly buffer Disks { Disk disks[]; };
+layout(std430, binding = DAO_REFIT_PASS1) readonly buffer Pass1 { Occlusion pass1[]; };
+layout(std430, binding = DAO_REFIT_NODES) buffer Nodes { DiskNode nodes[]; };
 
 layout(push_constant) uniform Push { RefitPush push; };
 
@@ -20,33 +20,33 @@ void main() {
     uvec4 links = nodes[index].links;
     if (push.level == 0u) {
         if (push.mode == 0u) {
-            Disk d = disks[links.w & DAO_VERTEX_MASK];
+            Disk d = disks[nodeVertex(links)];
             // A buried disk casts nothing (DAO_BURIED_BIT); its parents' means skip it too.
-            nodes[index].positionArea = vec4(d.positionArea.xyz, (links.w & DAO_BURIED_BIT) != 0u ? 0.0 : d.positionArea.w);
+            nodes[index].positionArea = vec4(d.positionArea.xyz, nodeIsBuried(links) ? 0.0 : d.positionArea.w);
             nodes[index].normalAccessibility.xyz = d.normal.xyz;
         } else {
-            nodes[index].normalAccessibility.w = pass1[links.w & DAO_VERTEX_MASK].bentAccessibility.w;
+            nodes[index].normalAccessibility.w = pass1[nodeVertex(links)].bentAccessibility.w;
         }
         return;
     }
     float area = 0.0;
     if (push.mode == 0u) {
         vec3 p = vec3(0.0), n = vec3(0.0);
-        for (uint c = links.x; c < links.x + links.z; ++c) {
+        for (uint c = nodeFirstChild(links); c < nodeFirstChild(links) + nodeChildCount(links); ++c) {
             float a = nodes[c].positionArea.w;
             area += a;
             p += a * nodes[c].positionArea.xyz;
             n += a * nodes[c].normalAccessibility.xyz;
         }
         float len = length(n);
-        nodes[index].positionArea = vec4(area > 0.0 ? p / area : nodes[links.x].positionArea.xyz, area);
-        nodes[index].normalAccessibility.xyz = len > 0.0 ? n / len : nodes[links.x].normalAccessibility.xyz;
+        nodes[index].positionArea = vec4(area > 0.0 ? p / area : nodes[nodeFirstChild(links)].positionArea.xyz, area);
+        nodes[index].normalAccessibility.xyz = len > 0.0 ? n / len : nodes[nodeFirstChild(links)].normalAccessibility.xyz;
     } else {
         float weighted = 0.0;
-        for (uint c = links.x; c < links.x + links.z; ++c) {
+        for (uint c = nodeFirstChild(links); c < nodeFirstChild(links) + nodeChildCount(links); ++c) {
             area += nodes[c].positionArea.w;
             weighted += nodes[c].positionArea.w * nodes[c].normalAccessibility.w;
         }
-        nodes[index].normalAccessibility.w = area > 0.0 ? weighted / area : nodes[links.x].normalAccessibility.w;
+        nodes[index].normalAccessibility.w = area > 0.0 ? weighted / area : nodes[nodeFirstChild(links)].normalAccessibility.w;
     }
 }

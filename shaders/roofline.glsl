@@ -12,8 +12,8 @@
 
 layout(local_size_x = DAO_GROUP_SIZE) in;
 
-layout(std430, binding = 0) readonly buffer Disks { Disk disks[]; };
-layout(std430, binding = 1) writeonly buffer Sums { float sums[]; };
+layout(std430, binding = DAO_ROOFLINE_DISKS) readonly buffer Disks { Disk disks[]; };
+layout(std430, binding = DAO_ROOFLINE_SUMS) writeonly buffer Sums { float sums[]; };
 
 layout(push_constant) uniform Push { RooflinePush push; };
 

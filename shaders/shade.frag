@@ -11,7 +11,7 @@ layout(push_constant) uniform Push { ShadePush push; };
 layout(location = 0) in vec4 inSurface;  // see shade.vert
 layout(location = 1) in vec4 inColor;
 // The base colour texture of the draw (sRGB, decoded by the sampler); white for none.
-layout(set = 1, binding = 0) uniform sampler2D baseColorTexture;
+layout(set = DAO_SHADE_TEXTURE_SET, binding = 0) uniform sampler2D baseColorTexture;
 
 layout(location = 0) out vec4 outColor;
 

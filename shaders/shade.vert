@@ -10,11 +10,11 @@
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 
-layout(std430, binding = 0) readonly buffer Surface { SurfacePoint points[]; };
-layout(std430, binding = 1) readonly buffer Refined { vec4 positions[]; };
-layout(std430, binding = 2) readonly buffer Disks { Disk disks[]; };
-layout(std430, binding = 3) readonly buffer Final { Occlusion occlusion[]; };
-layout(std430, binding = 4) readonly buffer Clusters { uint clusters[]; };
+layout(std430, binding = DAO_SHADE_SURFACE) readonly buffer Surface { SurfacePoint points[]; };
+layout(std430, binding = DAO_SHADE_POSITIONS) readonly buffer Refined { vec4 positions[]; };
+layout(std430, binding = DAO_SHADE_DISKS) readonly buffer Disks { Disk disks[]; };
+layout(std430, binding = DAO_SHADE_OCCLUSION) readonly buffer Final { Occlusion occlusion[]; };
+layout(std430, binding = DAO_SHADE_CLUSTERS) readonly buffer Clusters { uint clusters[]; };
 
 layout(push_constant) uniform Push { ShadePush push; };
 

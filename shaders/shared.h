@@ -46,6 +46,8 @@ using glm::normalize;
 
 // A triangle face stored in a uvec4 has this in .w (quads use all four).
 #define DAO_NO_VERTEX 0xFFFFFFFFu
+// No node: a leaf's first child, and the node after the last of a walk (DiskNode.links).
+#define DAO_NO_NODE 0xFFFFFFFFu
 
 // Shading modes of the raster pass (dao-render --mode).
 #define DAO_MODE_SHADED 0u
@@ -54,6 +56,58 @@ using glm::normalize;
 #define DAO_MODE_BENT 3u
 #define DAO_MODE_CLUSTERS 4u
 #define DAO_MODE_ALBEDO 5u  // the base colour alone, unlit (texture x COLOR_0 x factor)
+
+// Descriptor bindings (set 0) of every pass: the shaders' layout(binding = ...) and the C++ code
+// that fills each set (gpu::Binding) use these names; *_BINDINGS is the count.
+#define DAO_SKIN_CAGE 0
+#define DAO_SKIN_PALETTE 1
+#define DAO_SKIN_SKINNED 2
+#define DAO_SKIN_BINDINGS 3
+#define DAO_STENCIL_SKINNED 0
+#define DAO_STENCIL_RANGES 1
+#define DAO_STENCIL_SOURCES 2
+#define DAO_STENCIL_WEIGHTS 3
+#define DAO_STENCIL_REFINED 4
+#define DAO_STENCIL_BINDINGS 5
+#define DAO_DISKS_REFINED 0
+#define DAO_DISKS_FACES 1
+#define DAO_DISKS_RANGES 2
+#define DAO_DISKS_ADJACENT_FACES 3
+#define DAO_DISKS_DISKS 4
+#define DAO_DISKS_BINDINGS 5
+#define DAO_REFIT_DISKS 0
+#define DAO_REFIT_PASS1 1
+#define DAO_REFIT_NODES 2
+#define DAO_REFIT_BINDINGS 3
+#define DAO_OCCLUSION_DISKS 0
+#define DAO_OCCLUSION_NODES 1
+#define DAO_OCCLUSION_PASS1 2
+#define DAO_OCCLUSION_FINAL 3
+#define DAO_OCCLUSION_EVALUATIONS 4
+#define DAO_OCCLUSION_FACES 5
+#define DAO_OCCLUSION_OWNED_RANGES 6
+#define DAO_OCCLUSION_OWNED_FACES 7
+#define DAO_OCCLUSION_BRUTE_STATES 8
+#define DAO_OCCLUSION_RECEIVER_LEAVES 9
+#define DAO_OCCLUSION_REFINE_LIST 10
+#define DAO_OCCLUSION_BINDINGS 11
+#define DAO_CARRY_RESULTS 0
+#define DAO_CARRY_CARRIED 1
+#define DAO_CARRY_RANGES 2
+#define DAO_CARRY_SOURCES 3
+#define DAO_CARRY_WEIGHTS 4
+#define DAO_CARRY_REFINE_LIST 5
+#define DAO_CARRY_BINDINGS 6
+#define DAO_SHADE_SURFACE 0
+#define DAO_SHADE_POSITIONS 1
+#define DAO_SHADE_DISKS 2
+#define DAO_SHADE_OCCLUSION 3
+#define DAO_SHADE_CLUSTERS 4
+#define DAO_SHADE_BINDINGS 5
+#define DAO_SHADE_TEXTURE_SET 1  // set 1, binding 0: the draw's base colour texture
+#define DAO_ROOFLINE_DISKS 0
+#define DAO_ROOFLINE_SUMS 1
+#define DAO_ROOFLINE_BINDINGS 2
 
 // Emitter kernels (docs/ARCHITECTURE.md) and which face of an emitter casts shadow.
 #define DAO_KERNEL_FORMFACTOR 0u
@@ -103,15 +157,22 @@ struct Disk {
 };
 
 // A node of the disk hierarchy: leaves (one per disk) first, then each level of clusters. The
-// children of a cluster are contiguous. links = (firstChild or DAO_NO_VERTEX for a leaf, next
-// node of a stackless walk (the next sibling, else the parent's next; DAO_NO_VERTEX ends the walk),
-// child count, refined vertex of a leaf (DAO_VERTEX_MASK bits; all ones for clusters) with
-// DAO_OPEN_SHEET_BIT and DAO_BURIED_BIT).
+// children of a cluster are contiguous. Read the links through the accessors below: the first
+// child (DAO_NO_NODE for a leaf), the next node of a stackless walk (the next sibling, else the
+// parent's next; DAO_NO_NODE ends the walk), the child count, and a leaf's refined vertex with the
+// node's flags (DAO_OPEN_SHEET_BIT, DAO_BURIED_BIT).
 struct DiskNode {
     vec4 positionArea;         // xyz area-weighted position, w area
     vec4 normalAccessibility;  // xyz area-weighted unit normal, w pass-1 accessibility (for pass 2)
-    uvec4 links;
+    uvec4 links;               // (first child, next, child count, vertex | flags)
 };
+
+DAO_FN uint nodeFirstChild(uvec4 links) { return links.x; }
+DAO_FN uint nodeNext(uvec4 links) { return links.y; }
+DAO_FN uint nodeChildCount(uvec4 links) { return links.z; }
+DAO_FN bool nodeIsLeaf(uvec4 links) { return links.x == DAO_NO_NODE; }
+DAO_FN uint nodeVertex(uvec4 links) { return links.w & DAO_VERTEX_MASK; }  // a leaf's refined vertex
+DAO_FN bool nodeIsBuried(uvec4 links) { return (links.w & DAO_BURIED_BIT) != 0u; }
 
 // Partial sums of one receiver between brute-force chunks.
 struct BruteState {
@@ -388,9 +449,9 @@ DAO_FN void binWeights(vec3 t, vec3 b, vec3 n, vec3 v, DAO_INOUT(vec4) lo, DAO_I
 #define DAO_NEAR_BLOCKS 32u
 
 // The face convention an emitter node casts with under the chosen setting.
-DAO_FN uint emitterFacing(uint facing, uint linksW) {
+DAO_FN uint emitterFacing(uint facing, uvec4 links) {
     if (facing != DAO_FACING_AUTO) return facing;
-    return (linksW & DAO_OPEN_SHEET_BIT) != 0u ? DAO_FACING_BOTH : DAO_FACING_BACK;
+    return (links.w & DAO_OPEN_SHEET_BIT) != 0u ? DAO_FACING_BOTH : DAO_FACING_BACK;
 }
 
 // Smooth level of detail (after Hoberock & Jia, GPU Gems 3 ch. 12): the weight of the coarse
@@ -401,6 +462,58 @@ DAO_FN float lodWeight(float d2, float limit, float band) {
     if (band <= 0.0f || limit <= 0.0f || limit > 1e37f) return d2 > limit ? 1.0f : 0.0f;
     float t = clamp((d2 - limit * (1.0f - band)) / (2.0f * band * limit), 0.0f, 1.0f);
     return t * t * (3.0f - 2.0f * t);
+}
+
+// ---- The walk's per-emitter step, shared by shaders/occlusion.comp and occlusion_cpu.cpp ----
+
+// The weight of node e against its children at squared distance d2 (a leaf stands for itself):
+// lodWeight at tau * area. With every blend slot taken (slotsFull), a partial weight snaps to the
+// nearer side.
+DAO_FN float nodeWeight(DiskNode e, float d2, float threshold, float lodBand, bool slotsFull) {
+    float w = nodeIsLeaf(e.links) ? 1.0f : lodWeight(d2, threshold * e.positionArea.w, lodBand);
+    if (slotsFull && w > 0.0f && w < 1.0f) w = w >= 0.5f ? 1.0f : 0.0f;
+    return w;
+}
+
+// The weight of a leaf's disk against its exact faces at squared distance d2 (1: the disk alone;
+// nearField 0 turns the near field off).
+DAO_FN float diskShare(float d2, float area, float nearField, float lodBand) {
+    return nearField > 0.0f ? lodWeight(d2, nearField * area, lodBand) : 1.0f;
+}
+
+// What an emitter's shadow is multiplied by beside its subtree weight: its own pass-1
+// accessibility in pass 2 (Bunnell's second pass), 1 in pass 1.
+DAO_FN float passWeight(uint pass, DiskNode e) { return pass == 2u ? e.normalAccessibility.w : 1.0f; }
+
+// The shadow of node e's disk at receiver (p, n): emitterShadow with the node's facing.
+DAO_FN vec4 nodeShadow(vec3 p, vec3 n, DiskNode e, uint kernel, uint facing) {
+    return emitterShadow(p, n, vec3(e.positionArea), vec3(e.normalAccessibility), e.positionArea.w, kernel,
+                         emitterFacing(facing, e.links));
+}
+
+// The shares of a shadow `amount` from direction v in the 16 bins, as the four bin vectors:
+// inner ring bins 0-3 and 4-7, outer ring 8-11 and 12-15 (bin b is component b % 4 of vector b / 4).
+DAO_FN void binShares(vec3 t, vec3 b, vec3 n, vec3 v, float amount, DAO_INOUT(vec4) s0, DAO_INOUT(vec4) s1,
+                      DAO_INOUT(vec4) s2, DAO_INOUT(vec4) s3) {
+    vec4 lo, hi;
+    float outer;
+    binWeights(t, b, n, v, lo, hi, outer);
+    float inner = amount * (1.0f - outer);
+    float outerShare = amount * outer;
+    s0 = inner * lo;
+    s1 = inner * hi;
+    s2 = outerShare * lo;
+    s3 = outerShare * hi;
+}
+
+// Adds four bins' shadow to `shadow`: near faces are the first layer in their bins and always
+// count; far shadow fills the rest of a bin up to its share of the hemisphere. Bin by bin, in order.
+DAO_FN void addResolvedBins(DAO_INOUT(float) shadow, vec4 nearBins, vec4 farBins) {
+    vec4 r = max(nearBins, min(nearBins + farBins, vec4(1.0f / float(DAO_BINS))));
+    shadow += r.x;
+    shadow += r.y;
+    shadow += r.z;
+    shadow += r.w;
 }
 
 // Coarse receivers: how much of a carried vertex's own result replaces the carried one, from

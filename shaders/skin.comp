@@ -5,9 +5,9 @@
 
 layout(local_size_x = DAO_GROUP_SIZE) in;
 
-layout(std430, binding = 0) readonly buffer CageVertices { CageVertex cage[]; };
-layout(std430, binding = 1) readonly buffer Palette { mat4 palette[]; };
-layout(std430, binding = 2) writeonly buffer SkinnedCage { vec4 skinned[]; };
+layout(std430, binding = DAO_SKIN_CAGE) readonly buffer CageVertices { CageVertex cage[]; };
+layout(std430, binding = DAO_SKIN_PALETTE) readonly buffer Palette { mat4 palette[]; };
+layout(std430, binding = DAO_SKIN_SKINNED) writeonly buffer SkinnedCage { vec4 skinned[]; };
 
 layout(push_constant) uniform Push { SkinPush push; };
 

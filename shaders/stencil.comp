@@ -5,11 +5,11 @@
 
 layout(local_size_x = DAO_GROUP_SIZE) in;
 
-layout(std430, binding = 0) readonly buffer SkinnedCage { vec4 cage[]; };
-layout(std430, binding = 1) readonly buffer Ranges { StencilRange ranges[]; };
-layout(std430, binding = 2) readonly buffer Sources { uint sources[]; };
-layout(std430, binding = 3) readonly buffer Weights { float weights[]; };
-layout(std430, binding = 4) writeonly buffer Refined { vec4 refined[]; };
+layout(std430, binding = DAO_STENCIL_SKINNED) readonly buffer SkinnedCage { vec4 cage[]; };
+layout(std430, binding = DAO_STENCIL_RANGES) readonly buffer Ranges { StencilRange ranges[]; };
+layout(std430, binding = DAO_STENCIL_SOURCES) readonly buffer Sources { uint sources[]; };
+layout(std430, binding = DAO_STENCIL_WEIGHTS) readonly buffer Weights { float weights[]; };
+layout(std430, binding = DAO_STENCIL_REFINED) writeonly buffer Refined { vec4 refined[]; };
 
 layout(push_constant) uniform Push { StencilPush push; };
 

@@ -201,9 +201,9 @@ TEST(Buried, TheHierarchyMarksBuriedLeavesAndTheRefitGivesThemNoArea) {
         size_t marked = 0;
         for (uint32_t i = 0; i < h.levels[0].count; ++i) {
             const shader::DiskNode& leaf = h.nodes[h.levels[0].first + i];
-            const uint32_t v = leaf.links.w & DAO_VERTEX_MASK;
-            marked += (leaf.links.w & DAO_BURIED_BIT) != 0;
-            EXPECT_EQ((leaf.links.w & DAO_BURIED_BIT) != 0, drop && buried[v]);
+            const uint32_t v = shader::nodeVertex(leaf.links);
+            marked += shader::nodeIsBuried(leaf.links);
+            EXPECT_EQ(shader::nodeIsBuried(leaf.links), drop && buried[v]);
             if (buried[v]) buriedArea += leaf.positionArea.w;
             total += disks[v].positionArea.w;
         }

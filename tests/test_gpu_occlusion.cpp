@@ -112,7 +112,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     // The finger bases inside the palm are buried: the GPU refit must drop them as the CPU's does.
     size_t buriedLeaves = 0;
     for (uint32_t i = 0; i < s.hierarchy.levels[0].count; ++i)
-        buriedLeaves += (s.hierarchy.nodes[s.hierarchy.levels[0].first + i].links.w & DAO_BURIED_BIT) != 0;
+        buriedLeaves += shader::nodeIsBuried(s.hierarchy.nodes[s.hierarchy.levels[0].first + i].links);
     EXPECT_GT(buriedLeaves, 100u);
     Renderer renderer(*context, s, 32, 32);
     const OcclusionSettings settings;

@@ -169,20 +169,20 @@ TEST(Hierarchy, StructureIsAForestWithContiguousChildren) {
     EXPECT_LE(h.levels.back().count, 8u);
     std::set<uint32_t> vertices;
     for (uint32_t i = 0; i < h.leafCount(); ++i) {
-        EXPECT_EQ(h.nodes[i].links.x, DAO_NO_VERTEX);
-        vertices.insert(h.nodes[i].links.w & DAO_VERTEX_MASK);
-        EXPECT_EQ(h.leafOfVertex[h.nodes[i].links.w & DAO_VERTEX_MASK], i);
+        EXPECT_EQ(shader::nodeFirstChild(h.nodes[i].links), DAO_NO_NODE);
+        vertices.insert(shader::nodeVertex(h.nodes[i].links));
+        EXPECT_EQ(h.leafOfVertex[shader::nodeVertex(h.nodes[i].links)], i);
     }
     EXPECT_EQ(vertices.size(), disks.size());
     std::vector<int> parents(h.nodes.size(), 0);
     for (size_t l = 1; l < h.levels.size(); ++l)
         for (uint32_t i = h.levels[l].first; i < h.levels[l].first + h.levels[l].count; ++i) {
             const glm::uvec4 links = h.nodes[i].links;
-            ASSERT_GE(links.z, 1u);
-            EXPECT_GE(links.x, h.levels[l - 1].first);
-            EXPECT_LE(links.x + links.z, h.levels[l - 1].first + h.levels[l - 1].count);
+            ASSERT_GE(shader::nodeChildCount(links), 1u);
+            EXPECT_GE(shader::nodeFirstChild(links), h.levels[l - 1].first);
+            EXPECT_LE(shader::nodeFirstChild(links) + shader::nodeChildCount(links), h.levels[l - 1].first + h.levels[l - 1].count);
             float area = 0.0f;
-            for (uint32_t c = links.x; c < links.x + links.z; ++c) {
+            for (uint32_t c = shader::nodeFirstChild(links); c < shader::nodeFirstChild(links) + shader::nodeChildCount(links); ++c) {
                 parents[c]++;
                 area += h.nodes[c].positionArea.w;
             }

@@ -44,8 +44,8 @@ nlohmann::json occlusionRate(gpu::Context& context, const PreparedScene& s, Occl
 // One minimal kernel: sums per receiver and the median time of its own submission.
 std::vector<float> runKernel(gpu::Context& context, const uint32_t* spirv, size_t bytes, const gpu::Buffer& disks,
                              gpu::Buffer& sums, shader::RooflinePush push, int frames, double& ms) {
-    gpu::ComputePipeline pipeline(context, spirv, bytes, 2, sizeof(shader::RooflinePush));
-    const VkDescriptorSet set = pipeline.makeSet({&disks, &sums});
+    gpu::ComputePipeline pipeline(context, spirv, bytes, DAO_ROOFLINE_BINDINGS, sizeof(shader::RooflinePush));
+    const VkDescriptorSet set = pipeline.makeSet({{DAO_ROOFLINE_DISKS, &disks}, {DAO_ROOFLINE_SUMS, &sums}});
     std::vector<double> times;
     for (int f = 0; f < frames; ++f) {
         const auto t0 = Clock::now();

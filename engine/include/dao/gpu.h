@@ -138,6 +138,12 @@ private:
 /// Zero-sized requests get 16 bytes, so empty scenes parts still bind something valid.
 Buffer storageBuffer(Context& context, VkDeviceSize bytes, MemoryUse use = MemoryUse::Device);
 
+/// A storage buffer at a binding of a pass's descriptor set (the binding names are in shared.h).
+struct Binding {
+    uint32_t binding;
+    const Buffer* buffer;
+};
+
 /// A compute pipeline whose set 0 is `bindings` storage buffers and which takes `pushBytes` of
 /// push constants.
 class ComputePipeline {
@@ -147,8 +153,8 @@ public:
     ComputePipeline(const ComputePipeline&) = delete;
     ComputePipeline& operator=(const ComputePipeline&) = delete;
 
-    /// A descriptor set with buffers[i] at binding i.
-    VkDescriptorSet makeSet(const std::vector<const Buffer*>& buffers);
+    /// A descriptor set with each buffer at its binding; every binding 0 .. n-1 must be given once.
+    VkDescriptorSet makeSet(const std::vector<Binding>& buffers);
     /// Binds, pushes constants and dispatches ceil(count / DAO_GROUP_SIZE) groups, as a 2-D grid
     /// (groupGrid) when they exceed the device's maxComputeWorkGroupCount[0].
     void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t count);
@@ -175,17 +181,17 @@ GroupGrid groupGrid(const VkPhysicalDeviceLimits& limits, uint32_t count);
 
 VkShaderModule createShaderModule(Context& context, const uint32_t* spirv, size_t bytes);
 VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings, VkShaderStageFlags stages);
-void writeStorageSet(Context& context, VkDescriptorSet set, const std::vector<const Buffer*>& buffers);
+void writeStorageSet(Context& context, VkDescriptorSet set, const std::vector<Binding>& buffers);
 
 /// Makes writes of `src` stages visible to reads of `dst` stages (a global memory barrier).
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,
                    VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess);
 
 /// A layout transition (or a plain dependency when the layouts are equal) of one image's first
-/// mip level and layer.
+/// layer, mip levels [firstLevel, firstLevel + levels).
 void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkPipelineStageFlags2 srcStage,
                   VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess,
-                  VkImageLayout oldLayout, VkImageLayout newLayout);
+                  VkImageLayout oldLayout, VkImageLayout newLayout, uint32_t firstLevel = 0, uint32_t levels = 1);
 
 /// Named GPU timestamp scopes. begin()/end() around each pass inside one command buffer; after the
 /// submission completed, read() returns the milliseconds of each scope in recording order.

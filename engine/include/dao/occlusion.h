@@ -32,7 +32,7 @@ struct Hierarchy {
     std::vector<shader::DiskNode> nodes;
     std::vector<Level> levels;           ///< levels[0] = the leaves, one per disk
     std::vector<uint32_t> leafOfVertex;  ///< refined vertex -> leaf node
-    uint32_t root = DAO_NO_VERTEX;       ///< first node of the walk (the top level's first node)
+    uint32_t root = DAO_NO_NODE;         ///< first node of the walk (the top level's first node)
 
     uint32_t leafCount() const { return levels.empty() ? 0 : levels[0].count; }
     /// Ancestor of each refined vertex's leaf at `level` (clamped to the top), for cluster views.

@@ -1,6 +1,8 @@
 // Shader modules, storage-buffer descriptor sets, compute pipelines and barriers.
 #include "dao/error.h"
 #include "dao/gpu.h"
+
+#include <stdexcept>
 #include "shared.h"
 
 namespace dao::gpu {
@@ -30,14 +32,21 @@ VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings
     return layout;
 }
 
-void writeStorageSet(Context& context, VkDescriptorSet set, const std::vector<const Buffer*>& buffers) {
+void writeStorageSet(Context& context, VkDescriptorSet set, const std::vector<Binding>& buffers) {
+    // Every binding 0 .. n-1 exactly once (a pass that forgets one would read garbage).
+    std::vector<bool> given(buffers.size(), false);
+    for (const Binding& b : buffers) {
+        if (b.binding >= given.size() || given[b.binding] || !b.buffer)
+            throw std::logic_error("a descriptor set's bindings must be 0 .. n-1, each once");
+        given[b.binding] = true;
+    }
     std::vector<VkDescriptorBufferInfo> infos(buffers.size());
     std::vector<VkWriteDescriptorSet> writes(buffers.size());
     for (size_t i = 0; i < buffers.size(); ++i) {
-        infos[i] = {buffers[i]->handle(), 0, VK_WHOLE_SIZE};
+        infos[i] = {buffers[i].buffer->handle(), 0, VK_WHOLE_SIZE};
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[i].dstSet = set;
-        writes[i].dstBinding = static_cast<uint32_t>(i);
+        writes[i].dstBinding = buffers[i].binding;
         writes[i].descriptorCount = 1;
         writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         writes[i].pBufferInfo = &infos[i];
@@ -92,7 +101,7 @@ void ComputePipeline::destroy() {
     vkDestroyDescriptorSetLayout(context_.device, setLayout, nullptr);
 }
 
-VkDescriptorSet ComputePipeline::makeSet(const std::vector<const Buffer*>& buffers) {
+VkDescriptorSet ComputePipeline::makeSet(const std::vector<Binding>& buffers) {
     VkDescriptorSet set = context_.allocateDescriptorSet(setLayout);
     sets_.push_back(set);
     writeStorageSet(context_, set, buffers);
@@ -136,7 +145,7 @@ void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccess
 
 void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkPipelineStageFlags2 srcStage,
                   VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStage, VkAccessFlags2 dstAccess,
-                  VkImageLayout oldLayout, VkImageLayout newLayout) {
+                  VkImageLayout oldLayout, VkImageLayout newLayout, uint32_t firstLevel, uint32_t levels) {
     VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
     b.srcStageMask = srcStage;
     b.srcAccessMask = srcAccess;
@@ -147,7 +156,7 @@ void imageBarrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect,
     b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
     b.image = image;
-    b.subresourceRange = {aspect, 0, 1, 0, 1};
+    b.subresourceRange = {aspect, firstLevel, levels, 0, 1};
     VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
     dep.imageMemoryBarrierCount = 1;
     dep.pImageMemoryBarriers = &b;

@@ -197,10 +197,10 @@ Hierarchy buildHierarchy(const std::vector<shader::Disk>& disks, const Hierarchy
             shader::DiskNode& node = h.nodes[h.levels[l].first + i];
             node.positionArea = glm::vec4(b.position, b.area);
             node.normalAccessibility = glm::vec4(b.normal, 1.0f);
-            const uint32_t firstChild = l == 0 ? DAO_NO_VERTEX : h.levels[l - 1].first + b.childFirst;
+            const uint32_t firstChild = l == 0 ? DAO_NO_NODE : h.levels[l - 1].first + b.childFirst;
             const uint32_t vertex = l == 0 ? b.vertex : DAO_VERTEX_MASK;
             const bool hidden = l == 0 && settings.dropBuriedEmitters && b.vertex < buried.size() && buried[b.vertex];
-            node.links = glm::uvec4(firstChild, DAO_NO_VERTEX, b.childCount,
+            node.links = glm::uvec4(firstChild, DAO_NO_NODE, b.childCount,
                                     vertex | (b.openSheet ? DAO_OPEN_SHEET_BIT : 0u) | (hidden ? DAO_BURIED_BIT : 0u));
             if (l == 0) h.leafOfVertex[b.vertex] = h.levels[0].first + i;
         }
@@ -208,27 +208,27 @@ Hierarchy buildHierarchy(const std::vector<shader::Disk>& disks, const Hierarchy
     // nodes are siblings under a virtual root. Filled top-down so parents are done first.
     const Hierarchy::Level top = h.levels.back();
     for (uint32_t i = 0; i < top.count; ++i)
-        h.nodes[top.first + i].links.y = i + 1 < top.count ? top.first + i + 1 : DAO_NO_VERTEX;
+        h.nodes[top.first + i].links.y = i + 1 < top.count ? top.first + i + 1 : DAO_NO_NODE;
     for (size_t l = h.levels.size(); l-- > 1;)
         for (uint32_t i = 0; i < h.levels[l].count; ++i) {
             const shader::DiskNode& parent = h.nodes[h.levels[l].first + i];
-            const uint32_t first = parent.links.x, count = parent.links.z;
+            const uint32_t first = shader::nodeFirstChild(parent.links), count = shader::nodeChildCount(parent.links);
             for (uint32_t c = 0; c < count; ++c)
-                h.nodes[first + c].links.y = c + 1 < count ? first + c + 1 : parent.links.y;
+                h.nodes[first + c].links.y = c + 1 < count ? first + c + 1 : shader::nodeNext(parent.links);
         }
-    h.root = top.count > 0 ? top.first : DAO_NO_VERTEX;
+    h.root = top.count > 0 ? top.first : DAO_NO_NODE;
     return h;
 }
 
 std::vector<uint32_t> Hierarchy::clusterOfVertex(uint32_t level) const {
-    std::vector<uint32_t> parent(nodes.size(), DAO_NO_VERTEX);
+    std::vector<uint32_t> parent(nodes.size(), DAO_NO_NODE);
     for (uint32_t i = 0; i < nodes.size(); ++i)
-        if (nodes[i].links.x != DAO_NO_VERTEX)
-            for (uint32_t c = 0; c < nodes[i].links.z; ++c) parent[nodes[i].links.x + c] = i;
+        if (!shader::nodeIsLeaf(nodes[i].links))
+            for (uint32_t c = 0; c < shader::nodeChildCount(nodes[i].links); ++c) parent[shader::nodeFirstChild(nodes[i].links) + c] = i;
     std::vector<uint32_t> out(leafOfVertex.size());
     for (size_t v = 0; v < leafOfVertex.size(); ++v) {
         uint32_t node = leafOfVertex[v];
-        for (uint32_t l = 0; l < level && parent[node] != DAO_NO_VERTEX; ++l) node = parent[node];
+        for (uint32_t l = 0; l < level && parent[node] != DAO_NO_NODE; ++l) node = parent[node];
         out[v] = node;
     }
     return out;

@@ -45,13 +45,13 @@ struct NearLeaves {
 };
 
 // The walk's partial cluster blends, innermost first (the same DAO_BLEND_DEPTH slots as the
-// shader): where each blended subtree ends (DAO_NO_VERTEX: free) and the weight to restore there.
+// shader): where each blended subtree ends (DAO_NO_NODE: free) and the weight to restore there.
 struct Blends {
-    uint32_t end[DAO_BLEND_DEPTH] = {DAO_NO_VERTEX, DAO_NO_VERTEX, DAO_NO_VERTEX, DAO_NO_VERTEX};
+    uint32_t end[DAO_BLEND_DEPTH] = {DAO_NO_NODE, DAO_NO_NODE, DAO_NO_NODE, DAO_NO_NODE};
     float restore[DAO_BLEND_DEPTH] = {1.0f, 1.0f, 1.0f, 1.0f};
     float scale = 1.0f;  // weight of the subtree the walk is in
 
-    bool full() const { return end[DAO_BLEND_DEPTH - 1] != DAO_NO_VERTEX; }
+    bool full() const { return end[DAO_BLEND_DEPTH - 1] != DAO_NO_NODE; }
     void enter(uint32_t next, float w) {
         if (next != end[0]) {  // a subtree ending with the innermost one shares its slot
             for (uint32_t i = DAO_BLEND_DEPTH - 1; i > 0; --i) {
@@ -70,7 +70,7 @@ struct Blends {
             end[i] = end[i + 1];
             restore[i] = restore[i + 1];
         }
-        end[DAO_BLEND_DEPTH - 1] = DAO_NO_VERTEX;
+        end[DAO_BLEND_DEPTH - 1] = DAO_NO_NODE;
     }
 };
 
@@ -105,8 +105,8 @@ std::vector<shader::Disk> computeDisks(const Refinement& r, const std::vector<gl
 void refitGeometry(Hierarchy& h, const std::vector<shader::Disk>& disks) {
     for (uint32_t i = 0; i < h.levels[0].count; ++i) {
         shader::DiskNode& leaf = h.nodes[h.levels[0].first + i];
-        const shader::Disk& d = disks[leaf.links.w & DAO_VERTEX_MASK];
-        leaf.positionArea = glm::vec4(glm::vec3(d.positionArea), (leaf.links.w & DAO_BURIED_BIT) ? 0.0f : d.positionArea.w);
+        const shader::Disk& d = disks[shader::nodeVertex(leaf.links)];
+        leaf.positionArea = glm::vec4(glm::vec3(d.positionArea), shader::nodeIsBuried(leaf.links) ? 0.0f : d.positionArea.w);
         leaf.normalAccessibility = glm::vec4(glm::vec3(d.normal), leaf.normalAccessibility.w);
     }
     for (size_t l = 1; l < h.levels.size(); ++l)
@@ -114,14 +114,14 @@ void refitGeometry(Hierarchy& h, const std::vector<shader::Disk>& disks) {
             shader::DiskNode& node = h.nodes[h.levels[l].first + i];
             glm::vec3 p(0.0f), n(0.0f);
             float area = 0.0f;
-            for (uint32_t c = node.links.x; c < node.links.x + node.links.z; ++c) {
+            for (uint32_t c = shader::nodeFirstChild(node.links); c < shader::nodeFirstChild(node.links) + shader::nodeChildCount(node.links); ++c) {
                 const shader::DiskNode& child = h.nodes[c];
                 const float a = child.positionArea.w;
                 area += a;
                 p += a * glm::vec3(child.positionArea);
                 n += a * glm::vec3(child.normalAccessibility);
             }
-            const shader::DiskNode& first = h.nodes[node.links.x];
+            const shader::DiskNode& first = h.nodes[shader::nodeFirstChild(node.links)];
             const float len = glm::length(n);
             node.positionArea = glm::vec4(area > 0.0f ? p / area : glm::vec3(first.positionArea), area);
             node.normalAccessibility = glm::vec4(len > 0.0f ? n / len : glm::vec3(first.normalAccessibility),
@@ -132,17 +132,17 @@ void refitGeometry(Hierarchy& h, const std::vector<shader::Disk>& disks) {
 void refitAccessibility(Hierarchy& h, const std::vector<shader::Occlusion>& pass1) {
     for (uint32_t i = 0; i < h.levels[0].count; ++i) {
         shader::DiskNode& leaf = h.nodes[h.levels[0].first + i];
-        leaf.normalAccessibility.w = pass1[leaf.links.w & DAO_VERTEX_MASK].bentAccessibility.w;
+        leaf.normalAccessibility.w = pass1[shader::nodeVertex(leaf.links)].bentAccessibility.w;
     }
     for (size_t l = 1; l < h.levels.size(); ++l)
         for (uint32_t i = 0; i < h.levels[l].count; ++i) {
             shader::DiskNode& node = h.nodes[h.levels[l].first + i];
             float area = 0.0f, weighted = 0.0f;
-            for (uint32_t c = node.links.x; c < node.links.x + node.links.z; ++c) {
+            for (uint32_t c = shader::nodeFirstChild(node.links); c < shader::nodeFirstChild(node.links) + shader::nodeChildCount(node.links); ++c) {
                 area += h.nodes[c].positionArea.w;
                 weighted += h.nodes[c].positionArea.w * h.nodes[c].normalAccessibility.w;
             }
-            node.normalAccessibility.w = area > 0.0f ? weighted / area : h.nodes[node.links.x].normalAccessibility.w;
+            node.normalAccessibility.w = area > 0.0f ? weighted / area : h.nodes[shader::nodeFirstChild(node.links)].normalAccessibility.w;
         }
 }
 
@@ -180,28 +180,22 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
         uint32_t count = 0;
         const uint32_t receiver = v;
         const glm::vec3 frameT = shader::tangentOf(n), frameB = shader::bitangentOf(n);
-        float farBins[DAO_BINS] = {}, nearBins[DAO_BINS] = {};
+        glm::vec4 farBins[4] = {}, nearBins[4] = {};  // DAO_BINS: bin b is component b % 4 of vector b / 4
         auto addShadow = [&](glm::vec3 dir, float amount, bool near) {
             bent -= amount * dir;
             if (!s.directional) {
                 shadow += amount;
                 return;
             }
-            glm::vec4 lo, hi;
-            float outer;
-            shader::binWeights(frameT, frameB, n, dir, lo, hi, outer);
-            float* bins = near ? nearBins : farBins;
-            for (int k = 0; k < 4; ++k) {
-                bins[k] += amount * (1.0f - outer) * lo[k];
-                bins[4 + k] += amount * (1.0f - outer) * hi[k];
-                bins[8 + k] += amount * outer * lo[k];
-                bins[12 + k] += amount * outer * hi[k];
-            }
+            glm::vec4 shares[4];
+            shader::binShares(frameT, frameB, n, dir, amount, shares[0], shares[1], shares[2], shares[3]);
+            glm::vec4* bins = near ? nearBins : farBins;
+            for (int k = 0; k < 4; ++k) bins[k] += shares[k];
         };
         auto faceShadow = [&](const shader::DiskNode& e, float scale) {  // the near field: the faces a leaf's vertex owns
-            const float weight = scale * (pass == 2 ? e.normalAccessibility.w : 1.0f);
-            const uint32_t f = shader::emitterFacing(facing, e.links.w);
-            const shader::AdjacencyRange range = r.ownedRanges[e.links.w & DAO_VERTEX_MASK];
+            const float weight = scale * shader::passWeight(uint32_t(pass), e);
+            const uint32_t f = shader::emitterFacing(facing, e.links);
+            const shader::AdjacencyRange range = r.ownedRanges[shader::nodeVertex(e.links)];
             for (uint32_t k = range.begin; k < range.begin + range.count; ++k) {
                 const glm::uvec4 face = r.faces[r.ownedFaces[k]];
                 if (face.x == receiver || face.y == receiver || face.z == receiver || face.w == receiver) continue;
@@ -213,15 +207,12 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
             }
         };
         auto diskShadow = [&](const shader::DiskNode& e, float scale) {
-            const float weight = scale * (pass == 2 ? e.normalAccessibility.w : 1.0f);
-            const uint32_t f = shader::emitterFacing(facing, e.links.w);
-            const glm::vec4 sv = shader::emitterShadow(p, n, glm::vec3(e.positionArea), glm::vec3(e.normalAccessibility),
-                                                       e.positionArea.w, kernel, f);
-            if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w, false);
+            const glm::vec4 sv = shader::nodeShadow(p, n, e, kernel, facing);
+            if (sv.w > 0.0f) addShadow(glm::vec3(sv), scale * shader::passWeight(uint32_t(pass), e) * sv.w, false);
         };
         // The weight of a leaf's disk against its faces (1: the disk alone).
         auto diskShare = [&](const shader::DiskNode& e, float d2) {
-            return s.nearField > 0.0f ? shader::lodWeight(d2, s.nearField * e.positionArea.w, s.lodBand) : 1.0f;
+            return shader::diskShare(d2, e.positionArea.w, s.nearField, s.lodBand);
         };
         if (s.brute) {
             for (uint32_t i = 0; i < h.levels[0].count; ++i) {
@@ -240,14 +231,13 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
             NearLeaves near;
             Blends blends;
             uint32_t node = h.root;
-            while (node != DAO_NO_VERTEX) {
+            while (node != DAO_NO_NODE) {
                 blends.leave(node);
                 const shader::DiskNode& e = h.nodes[node];
                 const glm::vec3 d = glm::vec3(e.positionArea) - p;
                 const float d2 = glm::dot(d, d);
-                const bool leaf = e.links.x == DAO_NO_VERTEX;
-                float w = leaf ? 1.0f : shader::lodWeight(d2, s.threshold * e.positionArea.w, s.lodBand);
-                if (blends.full() && w > 0.0f && w < 1.0f) w = w >= 0.5f ? 1.0f : 0.0f;
+                const bool leaf = shader::nodeIsLeaf(e.links);
+                const float w = shader::nodeWeight(e, d2, s.threshold, s.lodBand, blends.full());
                 if (w > 0.0f) {
                     ++count;
                     float share = w;
@@ -258,10 +248,10 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
                     if (share > 0.0f) diskShadow(e, blends.scale * share);
                 }
                 if (w < 1.0f) {
-                    if (w > 0.0f) blends.enter(e.links.y, w);
-                    node = e.links.x;
+                    if (w > 0.0f) blends.enter(shader::nodeNext(e.links), w);
+                    node = shader::nodeFirstChild(e.links);
                 } else {
-                    node = e.links.y;
+                    node = shader::nodeNext(e.links);
                 }
             }
             near.close();
@@ -273,8 +263,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
                 }
         }
         if (s.directional)
-            for (int i = 0; i < int(DAO_BINS); ++i)
-                shadow += std::max(nearBins[i], std::min(nearBins[i] + farBins[i], 1.0f / float(DAO_BINS)));
+            for (int k = 0; k < 4; ++k) shader::addResolvedBins(shadow, nearBins[k], farBins[k]);
         const float len = glm::length(bent);
         out[v].bentAccessibility = glm::vec4(len > 0.0f ? bent / len : n, 1.0f - std::clamp(shadow, 0.0f, 1.0f));
         if (evaluations) (*evaluations)[ri] = count;

@@ -6,8 +6,8 @@ namespace dao {
 
 RefitPass::RefitPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& pass1, const gpu::Buffer& nodes,
                      const std::vector<Hierarchy::Level>& levels)
-    : pipeline_(context, refit_comp_spv, sizeof(refit_comp_spv), 3, sizeof(shader::RefitPush)),
-      set_(pipeline_.makeSet({&disks, &pass1, &nodes})),
+    : pipeline_(context, refit_comp_spv, sizeof(refit_comp_spv), DAO_REFIT_BINDINGS, sizeof(shader::RefitPush)),
+      set_(pipeline_.makeSet({{DAO_REFIT_DISKS, &disks}, {DAO_REFIT_PASS1, &pass1}, {DAO_REFIT_NODES, &nodes}})),
       levels_(levels) {}
 
 void RefitPass::record(VkCommandBuffer cmd, uint32_t mode) {

@@ -6,8 +6,8 @@ namespace dao {
 
 SkinPass::SkinPass(gpu::Context& context, const gpu::Buffer& cage, const gpu::Buffer& palette,
                    const gpu::Buffer& skinned, uint32_t vertexCount)
-    : pipeline_(context, skin_comp_spv, sizeof(skin_comp_spv), 3, sizeof(shader::SkinPush)),
-      set_(pipeline_.makeSet({&cage, &palette, &skinned})) {
+    : pipeline_(context, skin_comp_spv, sizeof(skin_comp_spv), DAO_SKIN_BINDINGS, sizeof(shader::SkinPush)),
+      set_(pipeline_.makeSet({{DAO_SKIN_CAGE, &cage}, {DAO_SKIN_PALETTE, &palette}, {DAO_SKIN_SKINNED, &skinned}})) {
     push_.vertexCount = vertexCount;
 }
 

@@ -7,8 +7,9 @@ namespace dao {
 StencilPass::StencilPass(gpu::Context& context, const gpu::Buffer& skinned, const gpu::Buffer& ranges,
                          const gpu::Buffer& sources, const gpu::Buffer& weights, const gpu::Buffer& refined,
                          uint32_t refinedCount)
-    : pipeline_(context, stencil_comp_spv, sizeof(stencil_comp_spv), 5, sizeof(shader::StencilPush)),
-      set_(pipeline_.makeSet({&skinned, &ranges, &sources, &weights, &refined})) {
+    : pipeline_(context, stencil_comp_spv, sizeof(stencil_comp_spv), DAO_STENCIL_BINDINGS, sizeof(shader::StencilPush)),
+      set_(pipeline_.makeSet({{DAO_STENCIL_SKINNED, &skinned}, {DAO_STENCIL_RANGES, &ranges}, {DAO_STENCIL_SOURCES, &sources},
+                              {DAO_STENCIL_WEIGHTS, &weights}, {DAO_STENCIL_REFINED, &refined}})) {
     push_.refinedCount = refinedCount;
 }
 

@@ -10,8 +10,8 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, co
                      const gpu::Buffer& surfaceTriangles, std::vector<SurfaceDraw> draws, const BaseColorTextures& textures)
     : context_(context), textures_(textures), indexBuffer_(surfaceTriangles.handle()), draws_(std::move(draws)) {
     try {
-        setLayout_ = gpu::createStorageSetLayout(context, 5, VK_SHADER_STAGE_VERTEX_BIT);
-        const VkDescriptorSetLayout sets[2] = {setLayout_, textures.setLayout()};
+        setLayout_ = gpu::createStorageSetLayout(context, DAO_SHADE_BINDINGS, VK_SHADER_STAGE_VERTEX_BIT);
+        const VkDescriptorSetLayout sets[2] = {setLayout_, textures.setLayout()};  // set DAO_SHADE_TEXTURE_SET = 1
         VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                                   sizeof(shader::ShadePush)};
         VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -91,7 +91,9 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, co
         gpu::checkCreate(r, pipeline_, "vkCreateGraphicsPipelines");
 
         set_ = context.allocateDescriptorSet(setLayout_);
-        gpu::writeStorageSet(context, set_, {&surfacePoints, &positions, &disks, &occlusion, &clusters});
+        gpu::writeStorageSet(context, set_,
+                             {{DAO_SHADE_SURFACE, &surfacePoints}, {DAO_SHADE_POSITIONS, &positions}, {DAO_SHADE_DISKS, &disks},
+                              {DAO_SHADE_OCCLUSION, &occlusion}, {DAO_SHADE_CLUSTERS, &clusters}});
     } catch (...) {
         destroy();  // what was created before the failure
         throw;
