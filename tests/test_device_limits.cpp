@@ -9,6 +9,7 @@
 #include "dao/error.h"
 #include "dao/renderer.h"
 #include "dao/prepared_scene.h"
+#include "skin_comp.h"
 #include "test_support.h"
 
 using namespace dao;
@@ -117,4 +118,16 @@ TEST_F(DeviceLimits, SceneOverTheMemoryHeapIsRefused) {
     // Everything the failed construction allocated was freed again.
     EXPECT_EQ(std::vector<VkDeviceSize>(context->heapBytesInUse.begin(), context->heapBytesInUse.end()), before);
     context->heapBytesInUse = {};
+}
+
+// A pass's descriptor set must name every binding of its shader once (shared.h's DAO_* names): a
+// missing or repeated binding is a programming error caught when the set is written.
+TEST_F(DeviceLimits, ADescriptorSetWithAMissingOrRepeatedBindingIsRefused) {
+    gpu::ComputePipeline pipeline(*context, skin_comp_spv, sizeof(skin_comp_spv), DAO_SKIN_BINDINGS,
+                                  sizeof(shader::SkinPush));
+    gpu::Buffer a = gpu::storageBuffer(*context, 64), b = gpu::storageBuffer(*context, 64), c = gpu::storageBuffer(*context, 64);
+    EXPECT_THROW(pipeline.makeSet({{DAO_SKIN_CAGE, &a}, {DAO_SKIN_PALETTE, &b}}), std::logic_error);
+    EXPECT_THROW(pipeline.makeSet({{DAO_SKIN_CAGE, &a}, {DAO_SKIN_CAGE, &b}, {DAO_SKIN_SKINNED, &c}}), std::logic_error);
+    EXPECT_THROW(pipeline.makeSet({{DAO_SKIN_CAGE, &a}, {DAO_SKIN_PALETTE, &b}, {7, &c}}), std::logic_error);
+    EXPECT_NO_THROW(pipeline.makeSet({{DAO_SKIN_SKINNED, &c}, {DAO_SKIN_CAGE, &a}, {DAO_SKIN_PALETTE, &b}}));
 }

@@ -24,7 +24,7 @@ constexpr uint32_t kWidth = 160, kHeight = 120;
 
 struct GoldenCase {
     std::string name;   // file stem in tests/golden
-    std::string model;  // "builtin:<scene>" or a shared model name
+    std::string model;  // a built-in scene's name (BuiltinScenesInEveryMode) or a shared model's (SharedModels)
     uint32_t mode;
     float time;
     int maxChannelDiff;     // a pixel fails when a channel differs by more

@@ -386,7 +386,7 @@ int run(const Options& o) {
                     ImGui::Text("%s: factor only", m.name.empty() ? "(unnamed)" : m.name.c_str());
             }
         }
-        if (mode == 4) ImGui::SliderInt("cluster level", &clusterLevel, 0, int(l.p().hierarchy.levels.size()) - 1);
+        if (modes[mode] == DAO_MODE_CLUSTERS) ImGui::SliderInt("cluster level", &clusterLevel, 0, int(l.p().hierarchy.levels.size()) - 1);
         ImGui::SliderInt("passes", &occlusion.passes, 1, 2);
         if (occlusion.passes == 2) ImGui::SliderFloat("blend", &occlusion.blend, 0.0f, 1.0f);
         ImGui::Combo("kernel", &kernel, kernelNames, 2);

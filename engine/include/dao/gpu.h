@@ -168,6 +168,7 @@ private:
     void create(const uint32_t* spirv, size_t spirvBytes, uint32_t bindings);
     void destroy();
     Context& context_;
+    uint32_t bindings_ = 0;
     std::vector<VkDescriptorSet> sets_;  ///< freed with the pipeline
 };
 
@@ -181,7 +182,9 @@ GroupGrid groupGrid(const VkPhysicalDeviceLimits& limits, uint32_t count);
 
 VkShaderModule createShaderModule(Context& context, const uint32_t* spirv, size_t bytes);
 VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings, VkShaderStageFlags stages);
-void writeStorageSet(Context& context, VkDescriptorSet set, const std::vector<Binding>& buffers);
+/// Writes each buffer at its binding; the set's `bindings` bindings must each be given once
+/// (std::logic_error otherwise: a programming error).
+void writeStorageSet(Context& context, VkDescriptorSet set, uint32_t bindings, const std::vector<Binding>& buffers);
 
 /// Makes writes of `src` stages visible to reads of `dst` stages (a global memory barrier).
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,

@@ -15,8 +15,8 @@
 namespace dao {
 
 /// How render() times the passes. GpuTimestamps: one submission with a timestamp scope per pass
-/// (the normal way). Isolated: one submission per pass, each timed on the host from submit to
-/// completion; slower, but right on drivers whose timestamps do not cover compute work (lavapipe
+/// (the normal way). Isolated: one submission per pass, each timed on the host from the start of
+/// its recording to its completion; slower, but right on drivers whose timestamps do not cover compute work (lavapipe
 /// 22.3 runs compute dispatches outside its timestamp queries: docs/PERFORMANCE.md).
 enum class Timing { GpuTimestamps, Isolated };
 

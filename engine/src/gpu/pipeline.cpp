@@ -32,8 +32,9 @@ VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings
     return layout;
 }
 
-void writeStorageSet(Context& context, VkDescriptorSet set, const std::vector<Binding>& buffers) {
+void writeStorageSet(Context& context, VkDescriptorSet set, uint32_t bindings, const std::vector<Binding>& buffers) {
     // Every binding 0 .. n-1 exactly once (a pass that forgets one would read garbage).
+    if (buffers.size() != bindings) throw std::logic_error("a descriptor set's bindings must be 0 .. n-1, each once");
     std::vector<bool> given(buffers.size(), false);
     for (const Binding& b : buffers) {
         if (b.binding >= given.size() || given[b.binding] || !b.buffer)
@@ -67,6 +68,7 @@ ComputePipeline::ComputePipeline(Context& context, const uint32_t* spirv, size_t
 
 void ComputePipeline::create(const uint32_t* spirv, size_t spirvBytes, uint32_t bindings) {
     Context& context = context_;
+    bindings_ = bindings;
     setLayout = createStorageSetLayout(context, bindings, VK_SHADER_STAGE_COMPUTE_BIT);
     VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
@@ -104,7 +106,7 @@ void ComputePipeline::destroy() {
 VkDescriptorSet ComputePipeline::makeSet(const std::vector<Binding>& buffers) {
     VkDescriptorSet set = context_.allocateDescriptorSet(setLayout);
     sets_.push_back(set);
-    writeStorageSet(context_, set, buffers);
+    writeStorageSet(context_, set, bindings_, buffers);
     return set;
 }
 

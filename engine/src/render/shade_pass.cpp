@@ -91,7 +91,7 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, co
         gpu::checkCreate(r, pipeline_, "vkCreateGraphicsPipelines");
 
         set_ = context.allocateDescriptorSet(setLayout_);
-        gpu::writeStorageSet(context, set_,
+        gpu::writeStorageSet(context, set_, DAO_SHADE_BINDINGS,
                              {{DAO_SHADE_SURFACE, &surfacePoints}, {DAO_SHADE_POSITIONS, &positions}, {DAO_SHADE_DISKS, &disks},
                               {DAO_SHADE_OCCLUSION, &occlusion}, {DAO_SHADE_CLUSTERS, &clusters}});
     } catch (...) {
