@@ -62,7 +62,10 @@ using glm::normalize;
 #define DAO_SKIN_CAGE 0
 #define DAO_SKIN_PALETTE 1
 #define DAO_SKIN_SKINNED 2
-#define DAO_SKIN_BINDINGS 3
+#define DAO_SKIN_MORPH_RANGES 3
+#define DAO_SKIN_MORPH_DELTAS 4
+#define DAO_SKIN_MORPH_WEIGHTS 5
+#define DAO_SKIN_BINDINGS 6
 #define DAO_STENCIL_SKINNED 0
 #define DAO_STENCIL_RANGES 1
 #define DAO_STENCIL_SOURCES 2
@@ -135,6 +138,18 @@ struct CageVertex {
     vec4 restPosition;  // xyz, w = 1
     uvec4 joints;
     vec4 weights;
+};
+
+// Morph targets of one cage vertex: morphDeltas[begin .. begin + count), its non-zero
+// displacements, each with its scene-wide target (the index into the frame's morph weights).
+struct MorphRange {
+    uint begin;
+    uint count;
+};
+
+struct MorphDelta {
+    vec3 delta;
+    uint target;
 };
 
 // Refined vertex i = sum over k in [begin, begin + count) of stencilWeights[k] * cage[stencilSources[k]].

@@ -1,5 +1,6 @@
 #version 450
-// Skin pass: linear blend skinning of the control cage with the scene-wide joint palette.
+// Skin pass: morph targets, then linear blend skinning of the control cage with the scene-wide
+// joint palette (glTF's order). Same order of operations as dao::skinCage on the CPU.
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 
@@ -8,6 +9,9 @@ layout(local_size_x = DAO_GROUP_SIZE) in;
 layout(std430, binding = DAO_SKIN_CAGE) readonly buffer CageVertices { CageVertex cage[]; };
 layout(std430, binding = DAO_SKIN_PALETTE) readonly buffer Palette { mat4 palette[]; };
 layout(std430, binding = DAO_SKIN_SKINNED) writeonly buffer SkinnedCage { vec4 skinned[]; };
+layout(std430, binding = DAO_SKIN_MORPH_RANGES) readonly buffer MorphRanges { MorphRange morphRanges[]; };
+layout(std430, binding = DAO_SKIN_MORPH_DELTAS) readonly buffer MorphDeltas { MorphDelta morphDeltas[]; };
+layout(std430, binding = DAO_SKIN_MORPH_WEIGHTS) readonly buffer MorphWeights { float morphWeights[]; };
 
 layout(push_constant) uniform Push { SkinPush push; };
 
@@ -15,10 +19,12 @@ void main() {
     uint i = DAO_INVOCATION_INDEX;
     if (i >= push.vertexCount) return;
     CageVertex v = cage[i];
+    vec3 rest = v.restPosition.xyz;
+    MorphRange r = morphRanges[i];
+    for (uint k = r.begin; k < r.begin + r.count; ++k) rest += morphWeights[morphDeltas[k].target] * morphDeltas[k].delta;
     vec4 p = vec4(0.0);
-    // Same order of operations as dao::skinPoint on the CPU.
     for (int j = 0; j < 4; ++j) {
-        p += v.weights[j] * (palette[v.joints[j]] * v.restPosition);
+        if (v.weights[j] != 0.0) p += v.weights[j] * (palette[v.joints[j]] * vec4(rest, 1.0));
     }
     skinned[i] = vec4(p.xyz, 1.0);
 }

@@ -31,11 +31,23 @@ std::vector<glm::mat4> PreparedScene::paletteAt(float t) const {
     return scenePalette(scene, cage, poseNodes(scene, animation, t));
 }
 
+std::vector<float> PreparedScene::morphWeightsAt(float t) const {
+    return sceneMorphWeights(cage, poseMorphWeights(scene, animation, t));
+}
+
+std::vector<glm::vec3> PreparedScene::cageAt(float t) const { return posedCage(scene, cage, animation, t); }
+
 FrameInputs PreparedScene::frameAt(float t, float aspect) const {
     FrameInputs in;
     in.palette = paletteAt(t);
+    in.morphWeights = morphWeightsAt(t);
     in.camera = frameBounds(lo, hi, aspect);
     return in;
+}
+
+std::vector<glm::vec3> posedCage(const Scene& scene, const Cage& cage, int animation, float t) {
+    return skinCage(cage, scenePalette(scene, cage, poseNodes(scene, animation, t)),
+                    sceneMorphWeights(cage, poseMorphWeights(scene, animation, t)));
 }
 
 void animationBounds(const Scene& scene, const Cage& cage, int animation, int samples, glm::vec3& lo,
@@ -50,8 +62,7 @@ void animationBounds(const Scene& scene, const Cage& cage, int animation, int sa
     if (std::find(framed.begin(), framed.end(), 1) == framed.end()) std::fill(framed.begin(), framed.end(), 1);
     for (int s = 0; s < n; ++s) {
         const float t = n == 1 ? start : start + (end - start) * float(s) / float(n - 1);
-        const std::vector<glm::mat4> world = poseNodes(scene, animation, t);
-        const std::vector<glm::vec3> posed = skinCage(cage, scenePalette(scene, cage, world));
+        const std::vector<glm::vec3> posed = posedCage(scene, cage, animation, t);
         for (size_t i = 0; i < posed.size(); ++i) {
             const glm::vec3 p = posed[i];
             if (!framed[i] || !std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
@@ -65,7 +76,7 @@ void animationBounds(const Scene& scene, const Cage& cage, int animation, int sa
 Hierarchy buildSceneHierarchy(const Scene& scene, const Cage& cage, const Refinement& refinement, int animation,
                               const HierarchySettings& settings) {
     const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
-    const std::vector<glm::vec3> posed = skinCage(cage, scenePalette(scene, cage, poseNodes(scene, animation, start)));
+    const std::vector<glm::vec3> posed = posedCage(scene, cage, animation, start);
     // Buried throughout the clip: inside another body at every one of kBuriedPoses poses from
     // start to end (a finger base that leaves the palm as the finger bends must keep casting).
     std::vector<uint8_t> buried;
@@ -75,7 +86,7 @@ Hierarchy buildSceneHierarchy(const Scene& scene, const Cage& cage, const Refine
         for (int k = 0; k < poses; ++k) {
             const float t = poses == 1 ? start : start + (end - start) * float(k) / float(poses - 1);
             buried = buriedVertices(
-                cage, refinement, k == 0 ? posed : skinCage(cage, scenePalette(scene, cage, poseNodes(scene, animation, t))),
+                cage, refinement, k == 0 ? posed : posedCage(scene, cage, animation, t),
                 buried);  // from the second pose on, only the vertices buried so far
             if (std::find(buried.begin(), buried.end(), 1) == buried.end()) break;
         }

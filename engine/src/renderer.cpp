@@ -141,6 +141,10 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       cage_(makeStorage(context, cage.vertices)),
       palette_(gpu::storageBuffer(context, cage.paletteSize * sizeof(glm::mat4), gpu::MemoryUse::Upload)),
       skinned_(gpu::storageBuffer(context, cageCount_ * sizeof(glm::vec4))),
+      morphRanges_(makeStorage(context, cage.morphRanges)),
+      morphDeltas_(makeStorage(context, cage.morphDeltas)),
+      morphWeights_(gpu::storageBuffer(context, std::max<uint32_t>(cage.morphTargetCount, 1) * sizeof(float), gpu::MemoryUse::Upload)),
+      morphTargetCount_(cage.morphTargetCount),
       stencilRanges_(makeStorage(context, refinement.stencilRanges)),
       stencilSources_(makeStorage(context, refinement.stencilSources)),
       stencilWeights_(makeStorage(context, refinement.stencilWeights)),
@@ -170,7 +174,8 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       timestamps_(context, 8) {
     if (hierarchy.leafOfVertex.size() != refinedCount_)
         throw InputError("the disk hierarchy was built for another refinement");
-    skin_ = std::make_unique<SkinPass>(context, cage_, palette_, skinned_, cageCount_);
+    skin_ = std::make_unique<SkinPass>(context, cage_, palette_, skinned_, morphRanges_, morphDeltas_, morphWeights_,
+                                       cageCount_);
     refine_ = std::make_unique<StencilPass>(context, skinned_, stencilRanges_, stencilSources_, stencilWeights_,
                                             refined_, refinedCount_);
     disksPass_ = std::make_unique<DisksPass>(context, refined_, faces_, adjacencyRanges_, adjacentFaces_, disks_,
@@ -283,6 +288,11 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
         throw InputError("brute force is limited to " + std::to_string(kBruteMaxDisks) + " disks (this scene has " +
                          std::to_string(refinedCount_) + "): it is the O(n^2) baseline");
     palette_.upload(in.palette.data(), in.palette.size() * sizeof(glm::mat4));
+    if (!in.morphWeights.empty() && in.morphWeights.size() != morphTargetCount_)
+        throw InputError("the morph weights do not match the scene");
+    const std::vector<float> morph = in.morphWeights.empty() ? std::vector<float>(std::max<uint32_t>(morphTargetCount_, 1), 0.0f)
+                                                             : in.morphWeights;
+    morphWeights_.upload(morph.data(), std::min<size_t>(morph.size(), morphWeights_.size() / sizeof(float)) * sizeof(float));
     lastCoarse_ = in.occlusion.coarseReceivers;
     if (timing == Timing::Isolated) {
         IsolatedRecorder recorder(context_);

@@ -65,6 +65,12 @@ struct Cage {
     std::vector<Instance> instances;
     std::vector<uint32_t> paletteBase;         ///< per instance: first matrix in the palette
     uint32_t paletteSize = 0;
+    /// Morph targets: per cage vertex its non-zero displacements (each with its scene-wide target),
+    /// and per instance the first of its mesh's targets among the morphTargetCount of the scene.
+    std::vector<shader::MorphRange> morphRanges;
+    std::vector<shader::MorphDelta> morphDeltas;
+    std::vector<uint32_t> morphBase;
+    uint32_t morphTargetCount = 0;
 };
 
 /// Welds and concatenates every primitive of every instance. Degenerate faces (a vertex repeated
@@ -75,8 +81,14 @@ Cage buildCage(const Scene& scene);
 /// The scene-wide joint palette at a pose: instancePalette() of each instance, concatenated.
 std::vector<glm::mat4> scenePalette(const Scene& scene, const Cage& cage, const std::vector<glm::mat4>& world);
 
-/// CPU linear blend skinning of the whole cage (reference for tests, and bounds for the camera).
-std::vector<glm::vec3> skinCage(const Cage& cage, const std::vector<glm::mat4>& palette);
+/// The scene-wide morph weights (Cage::morphTargetCount) from every node's (poseMorphWeights).
+std::vector<float> sceneMorphWeights(const Cage& cage, const std::vector<std::vector<float>>& nodeWeights);
+
+/// CPU morphing and linear blend skinning of the whole cage (reference for tests, and bounds for
+/// the camera): each rest position plus its weighted morph displacements, then skinned. Empty
+/// morphWeights: no morphing.
+std::vector<glm::vec3> skinCage(const Cage& cage, const std::vector<glm::mat4>& palette,
+                                const std::vector<float>& morphWeights = {});
 
 /// Faces sampled per connected component by openSheetVertices.
 constexpr size_t kFacingSamples = 128;

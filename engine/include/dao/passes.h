@@ -11,11 +11,12 @@
 
 namespace dao {
 
-/// Skin (compute): skinned[i] = sum_j weights[i][j] * palette[joints[i][j]] * rest[i].
+/// Skin (compute): skinned[i] = sum_j weights[i][j] * palette[joints[i][j]] * (rest[i] + its morph displacements).
 class SkinPass {
 public:
     SkinPass(gpu::Context& context, const gpu::Buffer& cage, const gpu::Buffer& palette,
-             const gpu::Buffer& skinned, uint32_t vertexCount);
+             const gpu::Buffer& skinned, const gpu::Buffer& morphRanges, const gpu::Buffer& morphDeltas,
+             const gpu::Buffer& morphWeights, uint32_t vertexCount);
     void record(VkCommandBuffer cmd);
 
 private:

@@ -47,10 +47,17 @@ struct PreparedScene {
     float end() const;
     /// The scene-wide joint palette at time t (t clamped to the clip).
     std::vector<glm::mat4> paletteAt(float t) const;
-    /// The inputs of the frame at time t: its palette and a camera framing the clip's bounds at
+    /// The scene-wide morph weights at time t (sceneMorphWeights of poseMorphWeights).
+    std::vector<float> morphWeightsAt(float t) const;
+    /// The cage morphed and skinned on the CPU at time t (the reference of the skin pass).
+    std::vector<glm::vec3> cageAt(float t) const;
+    /// The inputs of the frame at time t: its palette, morph weights and a camera framing the clip's bounds at
     /// `aspect`; every other setting at its default.
     FrameInputs frameAt(float t, float aspect = 1.0f) const;
 };
+
+/// The cage at time t of the animation (-1: rest pose): morphed, then skinned, on the CPU.
+std::vector<glm::vec3> posedCage(const Scene& scene, const Cage& cage, int animation, float t);
 
 /// Axis-aligned bounds of the posed cage over `samples` times spread across the animation (the
 /// rest pose when animation < 0), so a fixed camera frames the whole clip. Open sheets (a ground

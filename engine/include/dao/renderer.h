@@ -30,6 +30,7 @@ public:
 
 struct FrameInputs {
     std::vector<glm::mat4> palette;  ///< scenePalette() at the frame's time
+    std::vector<float> morphWeights; ///< sceneMorphWeights() at the frame's time; empty: every weight 0
     Camera camera;
     uint32_t mode = DAO_MODE_SHADED;
     OcclusionSettings occlusion;
@@ -86,7 +87,8 @@ private:
 
     gpu::Context& context_;
     uint32_t cageCount_, refinedCount_, paletteSize_, levelCount_;
-    gpu::Buffer cage_, palette_, skinned_;
+    gpu::Buffer cage_, palette_, skinned_, morphRanges_, morphDeltas_, morphWeights_;
+    uint32_t morphTargetCount_ = 0;
     gpu::Buffer stencilRanges_, stencilSources_, stencilWeights_, refined_;
     gpu::Buffer faces_, adjacencyRanges_, adjacentFaces_, ownedRanges_, ownedFaces_, disks_;
     gpu::Buffer nodes_, pass1_, final_, evaluations_, bruteStates_;

@@ -30,6 +30,11 @@ struct Primitive {
     /// empty when the material has no base colour texture.
     std::vector<glm::vec2> texcoords;
     std::vector<glm::vec4> colors;    ///< COLOR_0 as linear RGBA (alpha 1 for RGB); empty when none
+    /// Morph targets: per target, the POSITION displacement of every vertex (each positions.size()).
+    /// The posed rest position is positions + sum over targets of weight * displacement, before
+    /// skinning (glTF order: morph, skin, then dao refines). NORMAL targets are not read: dao
+    /// computes its disk normals from the posed surface.
+    std::vector<std::vector<glm::vec3>> morphTargets;
 };
 
 /// How a texture is filtered and wrapped (glTF sampler; the defaults are glTF's when none is given).
@@ -67,6 +72,7 @@ struct Material {
 struct Mesh {
     std::string name;
     std::vector<Primitive> primitives;
+    std::vector<float> weights;  ///< default morph weights, one per target of its primitives (0 when the file gives none)
 };
 
 struct Node {
@@ -80,6 +86,7 @@ struct Node {
     glm::mat4 matrix{1.0f};
     int mesh = -1;
     int skin = -1;
+    std::vector<float> weights;  ///< morph weights that replace the mesh's defaults; empty: the mesh's
 
     /// T * R * S, or the matrix when hasMatrix.
     glm::mat4 localMatrix() const;
@@ -92,7 +99,7 @@ struct Skin {
 };
 
 enum class Interpolation { Step, Linear, CubicSpline };
-enum class AnimationPath { Translation, Rotation, Scale };
+enum class AnimationPath { Translation, Rotation, Scale, Weights };
 
 /// Keyframes of one channel. values hold vec3 (xyz, w = 0) for translation/scale and quaternions as
 /// (x, y, z, w) for rotation. For CubicSpline there are three values per key: in-tangent, value,
@@ -101,6 +108,9 @@ struct AnimationSampler {
     Interpolation interpolation = Interpolation::Linear;
     std::vector<float> times;
     std::vector<glm::vec4> values;
+    /// Morph weights (path Weights): weightCount floats per value, the values laid out as above.
+    std::vector<float> weights;
+    size_t weightCount = 0;
 };
 
 struct AnimationChannel {
@@ -198,6 +208,15 @@ glm::vec4 sampleAnimation(const AnimationSampler& sampler, AnimationPath path, f
 /// World matrix of every node at time t of the animation (-1 = rest pose). t is clamped to
 /// [start, end] of the animation.
 std::vector<glm::mat4> poseNodes(const Scene& scene, int animation, float t);
+
+/// Samples a Weights sampler at time t: weightCount weights (clamped to the key range; Step,
+/// Linear, or the cubic Hermite spline of glTF's Appendix C per weight).
+std::vector<float> sampleWeights(const AnimationSampler& sampler, float t);
+
+/// The morph weights of every node at time t of the animation (-1 = rest pose): the animated
+/// weights where a channel drives them, else the node's, else its mesh's defaults; empty for a
+/// node whose mesh has no morph targets (or no mesh).
+std::vector<std::vector<float>> poseMorphWeights(const Scene& scene, int animation, float t);
 
 /// A node with a mesh, reachable from the scene roots: one drawn copy of the mesh.
 struct Instance {

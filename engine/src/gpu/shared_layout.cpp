@@ -8,6 +8,8 @@ namespace dao::shader {
 
 static_assert(sizeof(CageVertex) == 48 && offsetof(CageVertex, joints) == 16 && offsetof(CageVertex, weights) == 32);
 static_assert(sizeof(StencilRange) == 8 && offsetof(StencilRange, count) == 4);
+static_assert(sizeof(MorphRange) == 8 && offsetof(MorphRange, count) == 4);
+static_assert(sizeof(MorphDelta) == 16 && offsetof(MorphDelta, target) == 12);
 static_assert(sizeof(AdjacencyRange) == 8 && offsetof(AdjacencyRange, count) == 4);
 static_assert(sizeof(BruteState) == 160 && offsetof(BruteState, farBins) == 32 && offsetof(BruteState, nearBins) == 96);
 static_assert(DAO_BINS == 16, "BruteState holds 16 bins");

@@ -58,7 +58,7 @@ ValueKey valueKeyOf(uint32_t vertex, const SurfaceValue& v) {
 
 // Welds one primitive into `cage` as a new part.
 void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int primitive, uint32_t paletteBase,
-             bool skinned, int texture) {
+             bool skinned, int texture, uint32_t morphBase) {
     // 0. Coordinates whose squares overflow a float make every area and distance infinite.
     for (const glm::vec3& p : prim.positions)
         if (!(std::abs(p.x) <= 1e15f && std::abs(p.y) <= 1e15f && std::abs(p.z) <= 1e15f))
@@ -143,6 +143,14 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
                 cv.weights = glm::vec4(1.0f, 0.0f, 0.0f, 0.0f);
             }
             cage.vertices.push_back(cv);
+            shader::MorphRange range{static_cast<uint32_t>(cage.morphDeltas.size()), 0};
+            for (size_t t = 0; t < prim.morphTargets.size(); ++t) {
+                const glm::vec3 d = prim.morphTargets[t][v];
+                if (d == glm::vec3(0.0f)) continue;
+                cage.morphDeltas.push_back({d, morphBase + static_cast<uint32_t>(t)});
+                range.count++;
+            }
+            cage.morphRanges.push_back(range);
         }
         v = local[v];
     }
@@ -179,11 +187,13 @@ Cage buildCage(const Scene& scene) {
         const bool skinned = inst.skin >= 0;
         cage.paletteSize += skinned ? static_cast<uint32_t>(scene.skins[inst.skin].joints.size()) : 1u;
         const Mesh& mesh = scene.meshes[inst.mesh];
+        cage.morphBase.push_back(cage.morphTargetCount);
         for (size_t p = 0; p < mesh.primitives.size(); ++p) {
             const Primitive& prim = mesh.primitives[p];
             addPart(cage, prim, static_cast<int>(i), inst.mesh, static_cast<int>(p), base, skinned,
-                    prim.texcoords.empty() ? -1 : cageTexture(scene, prim, cage, textureOf));
+                    prim.texcoords.empty() ? -1 : cageTexture(scene, prim, cage, textureOf), cage.morphTargetCount);
         }
+        cage.morphTargetCount += static_cast<uint32_t>(mesh.weights.size());
     }
     if (cage.parts.empty()) throw InputError("the scene has no drawable triangles");
     return cage;
@@ -199,11 +209,29 @@ std::vector<glm::mat4> scenePalette(const Scene& scene, const Cage& cage, const 
     return palette;
 }
 
-std::vector<glm::vec3> skinCage(const Cage& cage, const std::vector<glm::mat4>& palette) {
+std::vector<float> sceneMorphWeights(const Cage& cage, const std::vector<std::vector<float>>& nodeWeights) {
+    std::vector<float> out(cage.morphTargetCount, 0.0f);
+    for (size_t i = 0; i < cage.instances.size(); ++i) {
+        const int node = cage.instances[i].node;
+        if (node < 0 || size_t(node) >= nodeWeights.size()) continue;
+        const std::vector<float>& w = nodeWeights[size_t(node)];
+        for (size_t t = 0; t < w.size() && cage.morphBase[i] + t < out.size(); ++t) out[cage.morphBase[i] + t] = w[t];
+    }
+    return out;
+}
+
+std::vector<glm::vec3> skinCage(const Cage& cage, const std::vector<glm::mat4>& palette,
+                                const std::vector<float>& morphWeights) {
     std::vector<glm::vec3> out(cage.vertices.size());
     for (size_t i = 0; i < out.size(); ++i) {
         const shader::CageVertex& v = cage.vertices[i];
-        out[i] = skinPoint(palette, v.joints, v.weights, glm::vec3(v.restPosition));
+        glm::vec3 rest(v.restPosition);
+        if (!morphWeights.empty() && i < cage.morphRanges.size()) {
+            const shader::MorphRange r = cage.morphRanges[i];
+            for (uint32_t k = r.begin; k < r.begin + r.count; ++k)
+                rest += morphWeights.at(cage.morphDeltas[k].target) * cage.morphDeltas[k].delta;
+        }
+        out[i] = skinPoint(palette, v.joints, v.weights, rest);
     }
     return out;
 }

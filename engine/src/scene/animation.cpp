@@ -131,11 +131,13 @@ std::vector<glm::mat4> poseNodes(const Scene& scene, int animation, float t) {
                 continue;  // the loader rejects these; hand-built scenes are not trusted either
             Node& node = posed[size_t(ch.node)];
             if (node.hasMatrix) continue;  // glTF forbids animating a node given by "matrix"
+            if (ch.path == AnimationPath::Weights) continue;
             const glm::vec4 v = sampleAnimation(anim.samplers[size_t(ch.sampler)], ch.path, time);
             switch (ch.path) {
                 case AnimationPath::Translation: node.translation = glm::vec3(v); break;
                 case AnimationPath::Rotation: node.rotation = toQuat(v); break;
                 case AnimationPath::Scale: node.scale = glm::vec3(v); break;
+                case AnimationPath::Weights: break;  // poseMorphWeights
             }
         }
     }
@@ -165,6 +167,63 @@ std::vector<glm::mat4> poseNodes(const Scene& scene, int animation, float t) {
     for (size_t i = 0; i < n; ++i)
         if (!done[i]) world[i] = posed[i].localMatrix();
     return world;
+}
+
+std::vector<float> sampleWeights(const AnimationSampler& sampler, float t) {
+    const size_t keys = sampler.times.size(), n = sampler.weightCount;
+    const bool cubic = sampler.interpolation == Interpolation::CubicSpline;
+    std::vector<float> out(n, 0.0f);
+    if (keys == 0 || n == 0 || sampler.weights.size() < keys * n * (cubic ? 3 : 1)) return out;
+    // Element i of value slot `slot` (for cubic splines: 3 slots per key, in-tangent, value, out-tangent).
+    const auto at = [&](size_t slot, size_t i) { return sampler.weights[slot * n + i]; };
+    const auto valueSlot = [&](size_t k) { return cubic ? 3 * k + 1 : k; };
+    size_t k = 0;
+    float u = 0.0f, dt = 0.0f;
+    bool between = false;
+    if (keys > 1 && t > sampler.times.front() && t < sampler.times.back()) {
+        k = size_t(std::upper_bound(sampler.times.begin(), sampler.times.end(), t) - sampler.times.begin()) - 1;
+        dt = sampler.times[k + 1] - sampler.times[k];
+        u = std::clamp((t - sampler.times[k]) / dt, 0.0f, 1.0f);
+        between = true;
+    } else if (keys > 1 && t >= sampler.times.back()) {
+        k = keys - 1;
+    }
+    for (size_t i = 0; i < n; ++i) {
+        if (!between || sampler.interpolation == Interpolation::Step) {
+            out[i] = at(valueSlot(k), i);
+        } else if (sampler.interpolation == Interpolation::Linear) {
+            const float a = at(k, i), b = at(k + 1, i);
+            out[i] = a + u * (b - a);
+        } else {
+            const float p0 = at(3 * k + 1, i), m0 = at(3 * k + 2, i) * dt;
+            const float p1 = at(3 * (k + 1) + 1, i), m1 = at(3 * (k + 1), i) * dt;
+            const float u2 = u * u, u3 = u2 * u;
+            out[i] = (2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * p1 + (u3 - u2) * m1;
+        }
+    }
+    return out;
+}
+
+std::vector<std::vector<float>> poseMorphWeights(const Scene& scene, int animation, float t) {
+    std::vector<std::vector<float>> out(scene.nodes.size());
+    for (size_t i = 0; i < scene.nodes.size(); ++i) {
+        const Node& node = scene.nodes[i];
+        if (node.mesh < 0 || size_t(node.mesh) >= scene.meshes.size()) continue;
+        const Mesh& mesh = scene.meshes[size_t(node.mesh)];
+        if (mesh.weights.empty()) continue;
+        out[i] = node.weights.size() == mesh.weights.size() ? node.weights : mesh.weights;
+    }
+    if (animation < 0 || size_t(animation) >= scene.animations.size()) return out;
+    const Animation& anim = scene.animations[size_t(animation)];
+    const float time = std::clamp(std::isfinite(t) ? t : anim.start, anim.start, anim.end);
+    for (const AnimationChannel& ch : anim.channels) {
+        if (ch.path != AnimationPath::Weights || ch.node < 0 || size_t(ch.node) >= out.size() || ch.sampler < 0 ||
+            size_t(ch.sampler) >= anim.samplers.size())
+            continue;
+        std::vector<float> w = sampleWeights(anim.samplers[size_t(ch.sampler)], time);
+        if (w.size() == out[size_t(ch.node)].size()) out[size_t(ch.node)] = std::move(w);
+    }
+    return out;
 }
 
 std::vector<Instance> sceneInstances(const Scene& scene) {

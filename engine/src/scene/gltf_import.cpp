@@ -57,6 +57,14 @@ const AccessorRule kVec3OutputRule{"animation output", TINYGLTF_TYPE_VEC3, gltf:
 // Rotation outputs may also be normalized integers (glTF 2.0, "Animations").
 const AccessorRule kRotationOutputRule{"animation output", TINYGLTF_TYPE_VEC4, gltf::kFloat | kAnyInt16};
 const AccessorRule kInverseBindRule{"inverseBindMatrices", TINYGLTF_TYPE_MAT4, gltf::kFloat};
+const AccessorRule kMorphPositionRule{"morph target POSITION", TINYGLTF_TYPE_VEC3, gltf::kFloat};
+const AccessorRule kQuantizedMorphPositionRule{"morph target POSITION", TINYGLTF_TYPE_VEC3, gltf::kFloat | kAnyInt16, false};
+const AccessorRule kWeightsOutputRule{"animation output", TINYGLTF_TYPE_SCALAR, gltf::kFloat | kAnyInt16};
+
+// Morph targets: at most this many per mesh, and this many displacements over the whole model
+// (targets times vertices), so that a file cannot make dao allocate without bound.
+constexpr size_t kMaxMorphTargets = 256;
+constexpr size_t kMaxMorphElements = size_t(1) << 26;
 
 std::string str(size_t v) { return std::to_string(v); }
 
@@ -155,6 +163,10 @@ private:
                     error(who + " has a zero or huge rotation quaternion");
                 dst.rotation = q / len;
             }
+            if (!src.weights.empty()) {
+                if (!finite(src.weights)) error(who + " has non-finite morph weights");
+                dst.weights.assign(src.weights.begin(), src.weights.end());
+            }
             for (int c : src.children) {
                 checkRange(c, n, who, "child node");
                 if (size_t(c) == i) error(who + " is its own child");
@@ -238,8 +250,31 @@ private:
                     mesh.primitives.push_back(std::move(p));
                 }
             }
+            importMorphWeights(m_.meshes[mi], "mesh " + str(mi), mesh);
             s_.meshes.push_back(std::move(mesh));
         }
+        for (size_t i = 0; i < s_.nodes.size(); ++i) {
+            const Node& node = s_.nodes[i];
+            if (node.weights.empty() || node.mesh < 0) continue;
+            const size_t targets = s_.meshes[size_t(node.mesh)].weights.size();
+            if (node.weights.size() != targets)
+                error("node " + str(i) + " has " + str(node.weights.size()) + " morph weights, but its mesh has " +
+                      str(targets) + " morph targets");
+        }
+    }
+
+    // The mesh's default weights, one per morph target; every primitive must have that many targets.
+    void importMorphWeights(const tinygltf::Mesh& src, const std::string& who, Mesh& mesh) {
+        size_t targets = 0;
+        for (const tinygltf::Primitive& p : src.primitives) targets = std::max(targets, p.targets.size());
+        for (const Primitive& p : mesh.primitives)
+            if (p.morphTargets.size() != targets)
+                error(who + ": its primitives have different numbers of morph targets");
+        if (!src.weights.empty() && src.weights.size() != targets)
+            error(who + " has " + str(src.weights.size()) + " weights for " + str(targets) + " morph targets");
+        if (!finite(src.weights)) error(who + " has non-finite morph weights");
+        mesh.weights.assign(targets, 0.0f);
+        for (size_t t = 0; t < src.weights.size(); ++t) mesh.weights[t] = float(src.weights[t]);
     }
 
     // Fills `out`; returns false when the primitive has no triangles to draw, saying why in `skipped`.
@@ -321,6 +356,24 @@ private:
         }
 
         gltf::importSurface(m_, src, s_, n, quantized_, who, file_, out);
+        if (src.targets.size() > kMaxMorphTargets)
+            error(who + " has " + str(src.targets.size()) + " morph targets; dao reads at most " + str(kMaxMorphTargets));
+        for (size_t t = 0; t < src.targets.size(); ++t) {
+            morphElements_ += n;
+            if (morphElements_ > kMaxMorphElements)
+                error(who + ": the model's morph targets hold more than " + str(kMaxMorphElements) + " displacements");
+            std::vector<glm::vec3> delta(n, glm::vec3(0.0f));
+            const auto it = src.targets[t].find("POSITION");
+            if (it != src.targets[t].end()) {
+                const std::string target = who + " morph target " + str(t);
+                const AccessorRule& rule = quantized_ ? kQuantizedMorphPositionRule : kMorphPositionRule;
+                if (gltf::accessorCount(m_, it->second, rule, target, file_) != n)
+                    error(target + ": POSITION has a different count than the primitive's (" + str(n) + ")");
+                const std::vector<float> f = gltf::readFloats(m_, it->second, rule, target, file_);
+                for (size_t v = 0; v < n; ++v) delta[v] = glm::vec3(f[3 * v], f[3 * v + 1], f[3 * v + 2]);
+            }
+            out.morphTargets.push_back(std::move(delta));
+        }
         return true;
     }
 
@@ -354,9 +407,10 @@ private:
             for (size_t ci = 0; ci < src.channels.size(); ++ci) {
                 const tinygltf::AnimationChannel& ch = src.channels[ci];
                 const std::string who = "animation " + str(ai) + " channel " + str(ci);
-                if (ch.target_path == "weights") continue;  // morph targets are not supported
                 AnimationChannel out;
-                if (ch.target_path == "translation")
+                if (ch.target_path == "weights")
+                    out.path = AnimationPath::Weights;
+                else if (ch.target_path == "translation")
                     out.path = AnimationPath::Translation;
                 else if (ch.target_path == "rotation")
                     out.path = AnimationPath::Rotation;
@@ -367,6 +421,26 @@ private:
                 checkRange(ch.target_node, m_.nodes.size(), who, "node");
                 checkRange(ch.sampler, src.samplers.size(), who, "sampler");
                 const size_t si = size_t(ch.sampler);
+                if (out.path == AnimationPath::Weights) {  // one output value per morph target and key
+                    const int mesh = s_.nodes[size_t(ch.target_node)].mesh;
+                    const size_t targets = mesh >= 0 ? s_.meshes[size_t(mesh)].weights.size() : 0;
+                    if (targets == 0)
+                        error(who + " animates the morph weights of node " + std::to_string(ch.target_node) +
+                              ", which has no morph targets");
+                    const int comps = -int(targets);  // (negative: weights, in `components`)
+                    if (remap[si] < 0) {
+                        remap[si] = int(dst.samplers.size());
+                        components[si] = comps;
+                        dst.samplers.push_back(importWeightsSampler(
+                            src.samplers[si], "animation " + str(ai) + " sampler " + str(si), targets));
+                    } else if (components[si] != comps) {
+                        error(who + " uses sampler " + str(si) + " for morph weights and another path");
+                    }
+                    out.node = ch.target_node;
+                    out.sampler = remap[si];
+                    dst.channels.push_back(out);
+                    continue;
+                }
                 const int comps = out.path == AnimationPath::Rotation ? 4 : 3;
                 if (remap[si] < 0) {
                     remap[si] = int(dst.samplers.size());
@@ -389,19 +463,38 @@ private:
         }
     }
 
+    Interpolation interpolationOf(const tinygltf::AnimationSampler& src, const std::string& who) const {
+        if (src.interpolation == "LINEAR") return Interpolation::Linear;
+        if (src.interpolation == "STEP") return Interpolation::Step;
+        if (src.interpolation == "CUBICSPLINE") return Interpolation::CubicSpline;
+        error(who + " has unknown interpolation '" + src.interpolation + "'");
+    }
+
+    // Key times: finite (readFloats) and non-decreasing.
+    std::vector<float> keyTimes(const tinygltf::AnimationSampler& src, const std::string& who) const {
+        std::vector<float> times = gltf::readFloats(m_, src.input, kTimesRule, who, file_);
+        for (size_t k = 1; k < times.size(); ++k)
+            if (times[k] < times[k - 1]) error(who + " has decreasing key times at key " + str(k));
+        return times;
+    }
+
+    AnimationSampler importWeightsSampler(const tinygltf::AnimationSampler& src, const std::string& who, size_t targets) {
+        AnimationSampler out;
+        out.interpolation = interpolationOf(src, who);
+        out.times = keyTimes(src, who);
+        out.weightCount = targets;
+        out.weights = gltf::readFloats(m_, src.output, kWeightsOutputRule, who, file_);
+        const size_t expected = out.times.size() * (out.interpolation == Interpolation::CubicSpline ? 3 : 1) * targets;
+        if (out.weights.size() != expected)
+            error(who + " has " + str(out.weights.size()) + " output values for " + str(out.times.size()) + " keys of " +
+                  str(targets) + " morph weights");
+        return out;
+    }
+
     AnimationSampler importSampler(const tinygltf::AnimationSampler& src, const std::string& who, int comps) {
         AnimationSampler out;
-        if (src.interpolation == "LINEAR")
-            out.interpolation = Interpolation::Linear;
-        else if (src.interpolation == "STEP")
-            out.interpolation = Interpolation::Step;
-        else if (src.interpolation == "CUBICSPLINE")
-            out.interpolation = Interpolation::CubicSpline;
-        else
-            error(who + " has unknown interpolation '" + src.interpolation + "'");
-        out.times = gltf::readFloats(m_, src.input, kTimesRule, who, file_);
-        for (size_t k = 1; k < out.times.size(); ++k)
-            if (out.times[k] < out.times[k - 1]) error(who + " has decreasing key times at key " + str(k));
+        out.interpolation = interpolationOf(src, who);
+        out.times = keyTimes(src, who);
         const bool cubic = out.interpolation == Interpolation::CubicSpline;
         const std::vector<float> f =
             gltf::readFloats(m_, src.output, comps == 4 ? kRotationOutputRule : kVec3OutputRule, who, file_);
@@ -456,6 +549,7 @@ private:
     const tinygltf::Model& m_;
     const std::string& file_;
     bool quantized_ = false;
+    size_t morphElements_ = 0;  // morph displacements read so far (kMaxMorphElements)
     std::vector<std::vector<std::string>> skipped_;  // per mesh: why each skipped primitive was skipped
     Scene s_;
 };
