@@ -65,7 +65,9 @@ using glm::normalize;
 #define DAO_SKIN_MORPH_RANGES 3
 #define DAO_SKIN_MORPH_DELTAS 4
 #define DAO_SKIN_MORPH_WEIGHTS 5
-#define DAO_SKIN_BINDINGS 6
+#define DAO_SKIN_INFLUENCE_RANGES 6
+#define DAO_SKIN_INFLUENCES 7
+#define DAO_SKIN_BINDINGS 8
 #define DAO_STENCIL_SKINNED 0
 #define DAO_STENCIL_RANGES 1
 #define DAO_STENCIL_SOURCES 2
@@ -138,6 +140,18 @@ struct CageVertex {
     vec4 restPosition;  // xyz, w = 1
     uvec4 joints;
     vec4 weights;
+};
+
+// Influences of one cage vertex beyond the four of CageVertex (JOINTS_1/WEIGHTS_1, ...):
+// extraInfluences[begin .. begin + count), each a joint of the scene palette and its weight.
+struct InfluenceRange {
+    uint begin;
+    uint count;
+};
+
+struct Influence {
+    uint joint;
+    float weight;
 };
 
 // Morph targets of one cage vertex: morphDeltas[begin .. begin + count), its non-zero

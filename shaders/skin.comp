@@ -12,6 +12,8 @@ layout(std430, binding = DAO_SKIN_SKINNED) writeonly buffer SkinnedCage { vec4 s
 layout(std430, binding = DAO_SKIN_MORPH_RANGES) readonly buffer MorphRanges { MorphRange morphRanges[]; };
 layout(std430, binding = DAO_SKIN_MORPH_DELTAS) readonly buffer MorphDeltas { MorphDelta morphDeltas[]; };
 layout(std430, binding = DAO_SKIN_MORPH_WEIGHTS) readonly buffer MorphWeights { float morphWeights[]; };
+layout(std430, binding = DAO_SKIN_INFLUENCE_RANGES) readonly buffer InfluenceRanges { InfluenceRange influenceRanges[]; };
+layout(std430, binding = DAO_SKIN_INFLUENCES) readonly buffer Influences { Influence influences[]; };
 
 layout(push_constant) uniform Push { SkinPush push; };
 
@@ -26,5 +28,10 @@ void main() {
     for (int j = 0; j < 4; ++j) {
         if (v.weights[j] != 0.0) p += v.weights[j] * (palette[v.joints[j]] * vec4(rest, 1.0));
     }
-    skinned[i] = vec4(p.xyz, 1.0);
+    // Influences beyond four (JOINTS_1/WEIGHTS_1, ...): the CPU adds them in xyz after the first four.
+    vec3 q = p.xyz;
+    InfluenceRange more = influenceRanges[i];
+    for (uint k = more.begin; k < more.begin + more.count; ++k)
+        q += (influences[k].weight * (palette[influences[k].joint] * vec4(rest, 1.0))).xyz;
+    skinned[i] = vec4(q, 1.0);
 }

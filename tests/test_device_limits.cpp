@@ -9,7 +9,7 @@
 #include "dao/error.h"
 #include "dao/renderer.h"
 #include "dao/prepared_scene.h"
-#include "skin_comp.h"
+#include "refit_comp.h"
 #include "test_support.h"
 
 using namespace dao;
@@ -123,11 +123,11 @@ TEST_F(DeviceLimits, SceneOverTheMemoryHeapIsRefused) {
 // A pass's descriptor set must name every binding of its shader once (shared.h's DAO_* names): a
 // missing or repeated binding is a programming error caught when the set is written.
 TEST_F(DeviceLimits, ADescriptorSetWithAMissingOrRepeatedBindingIsRefused) {
-    gpu::ComputePipeline pipeline(*context, skin_comp_spv, sizeof(skin_comp_spv), DAO_SKIN_BINDINGS,
-                                  sizeof(shader::SkinPush));
+    gpu::ComputePipeline pipeline(*context, refit_comp_spv, sizeof(refit_comp_spv), DAO_REFIT_BINDINGS,
+                                  sizeof(shader::RefitPush));
     gpu::Buffer a = gpu::storageBuffer(*context, 64), b = gpu::storageBuffer(*context, 64), c = gpu::storageBuffer(*context, 64);
-    EXPECT_THROW(pipeline.makeSet({{DAO_SKIN_CAGE, &a}, {DAO_SKIN_PALETTE, &b}}), std::logic_error);
-    EXPECT_THROW(pipeline.makeSet({{DAO_SKIN_CAGE, &a}, {DAO_SKIN_CAGE, &b}, {DAO_SKIN_SKINNED, &c}}), std::logic_error);
-    EXPECT_THROW(pipeline.makeSet({{DAO_SKIN_CAGE, &a}, {DAO_SKIN_PALETTE, &b}, {7, &c}}), std::logic_error);
-    EXPECT_NO_THROW(pipeline.makeSet({{DAO_SKIN_SKINNED, &c}, {DAO_SKIN_CAGE, &a}, {DAO_SKIN_PALETTE, &b}}));
+    EXPECT_THROW(pipeline.makeSet({{DAO_REFIT_DISKS, &a}, {DAO_REFIT_PASS1, &b}}), std::logic_error);
+    EXPECT_THROW(pipeline.makeSet({{DAO_REFIT_DISKS, &a}, {DAO_REFIT_DISKS, &b}, {DAO_REFIT_NODES, &c}}), std::logic_error);
+    EXPECT_THROW(pipeline.makeSet({{DAO_REFIT_DISKS, &a}, {DAO_REFIT_PASS1, &b}, {7, &c}}), std::logic_error);
+    EXPECT_NO_THROW(pipeline.makeSet({{DAO_REFIT_NODES, &c}, {DAO_REFIT_DISKS, &a}, {DAO_REFIT_PASS1, &b}}));
 }

@@ -574,7 +574,7 @@ TEST(GltfImport, Animations) {
     d.extra = R"(,"animations":[{"name":"move","samplers":[{"input":2,"output":3}],)" + channels + "}]";
     const dao::Scene s = d.load("anim");
     ASSERT_EQ(s.animations.size(), 1u);
-    EXPECT_EQ(s.animations[0].channels.size(), 1u);  // the "weights" channel is ignored
+    EXPECT_EQ(s.animations[0].channels.size(), 1u);  // node 0 has no morph targets: its "weights" channel is ignored
     EXPECT_EQ(s.animations[0].start, 0.0f);
     EXPECT_EQ(s.animations[0].end, 2.0f);
     EXPECT_NEAR(dao::poseNodes(s, 0, 1.5f)[0][3].x, 1.5f, 1e-6f);

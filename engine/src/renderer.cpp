@@ -141,6 +141,8 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       cage_(makeStorage(context, cage.vertices)),
       palette_(gpu::storageBuffer(context, cage.paletteSize * sizeof(glm::mat4), gpu::MemoryUse::Upload)),
       skinned_(gpu::storageBuffer(context, cageCount_ * sizeof(glm::vec4))),
+      influenceRanges_(makeStorage(context, cage.influenceRanges)),
+      influences_(makeStorage(context, cage.influences)),
       morphRanges_(makeStorage(context, cage.morphRanges)),
       morphDeltas_(makeStorage(context, cage.morphDeltas)),
       morphWeights_(gpu::storageBuffer(context, std::max<uint32_t>(cage.morphTargetCount, 1) * sizeof(float), gpu::MemoryUse::Upload)),
@@ -175,7 +177,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
     if (hierarchy.leafOfVertex.size() != refinedCount_)
         throw InputError("the disk hierarchy was built for another refinement");
     skin_ = std::make_unique<SkinPass>(context, cage_, palette_, skinned_, morphRanges_, morphDeltas_, morphWeights_,
-                                       cageCount_);
+                                       influenceRanges_, influences_, cageCount_);
     refine_ = std::make_unique<StencilPass>(context, skinned_, stencilRanges_, stencilSources_, stencilWeights_,
                                             refined_, refinedCount_);
     disksPass_ = std::make_unique<DisksPass>(context, refined_, faces_, adjacencyRanges_, adjacentFaces_, disks_,

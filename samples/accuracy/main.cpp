@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
             PreparedScene prepared(c.scene, so);  // (computeOcclusion refits its hierarchy)
             const Refinement& r = prepared.refinement;
             Hierarchy& h = prepared.hierarchy;
-            const std::vector<glm::vec3> posed = applyStencils(r, skinCage(prepared.cage, prepared.paletteAt(c.time)));
+            const std::vector<glm::vec3> posed = applyStencils(r, prepared.cageAt(c.time));
             const std::vector<shader::Disk> disks = computeDisks(r, posed);
             std::vector<glm::vec3> normals;
             for (const shader::Disk& d : disks) normals.emplace_back(d.normal);

@@ -82,6 +82,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     for (int f = 0; f < total; ++f) {
         const float t = start + (end - start) * float(f % 16) / 16.0f;
         in.palette = prepared.paletteAt(t);
+        in.morphWeights = prepared.morphWeightsAt(t);
         renderer.render(in, timing);
         if (f == 0) {
             renderer.checkWalksComplete();

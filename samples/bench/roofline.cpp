@@ -28,6 +28,7 @@ nlohmann::json occlusionRate(gpu::Context& context, const PreparedScene& s, Occl
     Renderer renderer(context, s, 32, 32);
     FrameInputs in;
     in.palette = s.paletteAt(time);
+    in.morphWeights = s.morphWeightsAt(time);
     in.occlusion = settings;
     std::vector<double> ms;
     for (int f = 0; f < frames; ++f) {
@@ -74,6 +75,7 @@ nlohmann::json roofline(gpu::Context& context, const PreparedScene& s, const Occ
         Renderer renderer(context, s, 32, 32);
         FrameInputs in;
         in.palette = s.paletteAt(time);
+        in.morphWeights = s.morphWeightsAt(time);
         in.occlusion = settings;
         renderer.render(in, Timing::Isolated);
         disks = renderer.disks();

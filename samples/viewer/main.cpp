@@ -304,6 +304,7 @@ int run(const Options& o) {
         const auto inputs = [&]() {
             FrameInputs in;
             in.palette = l.p().paletteAt(time);
+            in.morphWeights = l.p().morphWeightsAt(time);
             in.camera = orbit.camera(float(width) / float(height));
             in.mode = modes[mode];
             in.occlusion = occlusion;

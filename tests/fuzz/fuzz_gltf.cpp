@@ -21,6 +21,7 @@
 #include "dao/error.h"
 #include "dao/geometry.h"
 #include "dao/occlusion.h"
+#include "dao/prepared_scene.h"
 #include "dao/scene.h"
 
 namespace {
@@ -68,9 +69,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     try {
         const dao::Scene scene = dao::loadGltfFromMemory(data, size, "fuzz input");
         const int animation = dao::findAnimation(scene, "");
-        const std::vector<glm::mat4> world = dao::poseNodes(scene, animation, 0.5f);
         const dao::Cage cage = dao::buildCage(scene);
-        (void)dao::skinCage(cage, dao::scenePalette(scene, cage, world));
+        (void)dao::posedCage(scene, cage, animation, 0.5f);  // morph weights, then skin
         if (cage.faceVertexCounts.size() > 20000) return 0;  // keep each input fast
         const dao::Refinement refinement = dao::buildRefinement(cage, 1);
         std::vector<glm::vec3> rest;

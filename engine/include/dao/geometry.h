@@ -67,6 +67,8 @@ struct Cage {
     uint32_t paletteSize = 0;
     /// Morph targets: per cage vertex its non-zero displacements (each with its scene-wide target),
     /// and per instance the first of its mesh's targets among the morphTargetCount of the scene.
+    std::vector<shader::InfluenceRange> influenceRanges;  ///< per cage vertex: its influences beyond the first four
+    std::vector<shader::Influence> influences;          ///< joints already offset into the scene palette
     std::vector<shader::MorphRange> morphRanges;
     std::vector<shader::MorphDelta> morphDeltas;
     std::vector<uint32_t> morphBase;

@@ -16,7 +16,8 @@ class SkinPass {
 public:
     SkinPass(gpu::Context& context, const gpu::Buffer& cage, const gpu::Buffer& palette,
              const gpu::Buffer& skinned, const gpu::Buffer& morphRanges, const gpu::Buffer& morphDeltas,
-             const gpu::Buffer& morphWeights, uint32_t vertexCount);
+             const gpu::Buffer& morphWeights, const gpu::Buffer& influenceRanges, const gpu::Buffer& influences,
+             uint32_t vertexCount);
     void record(VkCommandBuffer cmd);
 
 private:

@@ -87,7 +87,7 @@ private:
 
     gpu::Context& context_;
     uint32_t cageCount_, refinedCount_, paletteSize_, levelCount_;
-    gpu::Buffer cage_, palette_, skinned_, morphRanges_, morphDeltas_, morphWeights_;
+    gpu::Buffer cage_, palette_, skinned_, influenceRanges_, influences_, morphRanges_, morphDeltas_, morphWeights_;
     uint32_t morphTargetCount_ = 0;
     gpu::Buffer stencilRanges_, stencilSources_, stencilWeights_, refined_;
     gpu::Buffer faces_, adjacencyRanges_, adjacentFaces_, ownedRanges_, ownedFaces_, disks_;

@@ -21,7 +21,11 @@ struct Primitive {
     std::vector<glm::vec3> positions;
     std::vector<glm::vec3> normals;   ///< same size as positions; computed when the file has none
     std::vector<glm::uvec4> joints;   ///< JOINTS_0, indices into the skin's joint list; empty if none
-    std::vector<glm::vec4> weights;   ///< WEIGHTS_0, same size as joints, each summing to 1
+    std::vector<glm::vec4> weights;   ///< WEIGHTS_0, same size as joints
+    /// JOINTS_1, JOINTS_2, ... and WEIGHTS_1, ...: per further set, one per vertex. A vertex's
+    /// weights over all sets sum to 1.
+    std::vector<std::vector<glm::uvec4>> moreJoints;
+    std::vector<std::vector<glm::vec4>> moreWeights;
     std::vector<uint32_t> faceVertexCounts;
     std::vector<uint32_t> faceVertexIndices;
     glm::vec4 baseColor{1.0f};        ///< material's baseColorFactor (linear), white when none

@@ -8,6 +8,7 @@ namespace dao::shader {
 
 static_assert(sizeof(CageVertex) == 48 && offsetof(CageVertex, joints) == 16 && offsetof(CageVertex, weights) == 32);
 static_assert(sizeof(StencilRange) == 8 && offsetof(StencilRange, count) == 4);
+static_assert(sizeof(InfluenceRange) == 8 && sizeof(Influence) == 8 && offsetof(Influence, weight) == 4);
 static_assert(sizeof(MorphRange) == 8 && offsetof(MorphRange, count) == 4);
 static_assert(sizeof(MorphDelta) == 16 && offsetof(MorphDelta, target) == 12);
 static_assert(sizeof(AdjacencyRange) == 8 && offsetof(AdjacencyRange, count) == 4);

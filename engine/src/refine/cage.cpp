@@ -143,6 +143,15 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
                 cv.weights = glm::vec4(1.0f, 0.0f, 0.0f, 0.0f);
             }
             cage.vertices.push_back(cv);
+            shader::InfluenceRange more{static_cast<uint32_t>(cage.influences.size()), 0};
+            if (skinned)
+                for (size_t set = 0; set < prim.moreJoints.size(); ++set)
+                    for (int c = 0; c < 4; ++c)
+                        if (prim.moreWeights[set][v][c] != 0.0f) {
+                            cage.influences.push_back({prim.moreJoints[set][v][c] + paletteBase, prim.moreWeights[set][v][c]});
+                            more.count++;
+                        }
+            cage.influenceRanges.push_back(more);
             shader::MorphRange range{static_cast<uint32_t>(cage.morphDeltas.size()), 0};
             for (size_t t = 0; t < prim.morphTargets.size(); ++t) {
                 const glm::vec3 d = prim.morphTargets[t][v];
@@ -231,7 +240,13 @@ std::vector<glm::vec3> skinCage(const Cage& cage, const std::vector<glm::mat4>& 
             for (uint32_t k = r.begin; k < r.begin + r.count; ++k)
                 rest += morphWeights.at(cage.morphDeltas[k].target) * cage.morphDeltas[k].delta;
         }
-        out[i] = skinPoint(palette, v.joints, v.weights, rest);
+        glm::vec3 p = skinPoint(palette, v.joints, v.weights, rest);
+        if (i < cage.influenceRanges.size()) {  // the influences beyond four, in the skin pass's order
+            const shader::InfluenceRange r = cage.influenceRanges[i];
+            for (uint32_t k = r.begin; k < r.begin + r.count; ++k)
+                p += glm::vec3(cage.influences[k].weight * (palette.at(cage.influences[k].joint) * glm::vec4(rest, 1.0f)));
+        }
+        out[i] = p;
     }
     return out;
 }

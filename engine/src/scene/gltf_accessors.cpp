@@ -420,21 +420,28 @@ void computeNormals(Primitive& p, const std::vector<bool>& needed) {
     }
 }
 
-bool repairWeights(glm::uvec4& joints, glm::vec4& weights) {
+bool repairWeights(std::vector<glm::uvec4*> joints, std::vector<glm::vec4*> weights) {
     constexpr float kTolerance = 1e-4f;
-    for (int c = 0; c < 4; ++c) {
-        if (weights[c] < -kTolerance) return false;
-        weights[c] = std::max(weights[c], 0.0f);
-    }
-    const float sum = weights.x + weights.y + weights.z + weights.w;
+    float sum = 0.0f;
+    for (glm::vec4* w : weights)
+        for (int c = 0; c < 4; ++c) {
+            if ((*w)[c] < -kTolerance) return false;
+            (*w)[c] = std::max((*w)[c], 0.0f);
+            sum += (*w)[c];
+        }
     if (!(sum > 0.0f)) {
-        joints = glm::uvec4(0);
-        weights = glm::vec4(1, 0, 0, 0);
+        for (size_t s = 0; s < joints.size(); ++s) {
+            *joints[s] = glm::uvec4(0);
+            *weights[s] = s == 0 ? glm::vec4(1, 0, 0, 0) : glm::vec4(0.0f);
+        }
         return true;
     }
-    weights /= sum;
-    for (int c = 0; c < 4; ++c)
-        if (weights[c] == 0.0f) joints[c] = 0;
+    // Weights that already sum to 1 are kept exactly; others are scaled to sum 1.
+    if (std::abs(sum - 1.0f) > 1e-5f)
+        for (glm::vec4* w : weights) *w /= sum;
+    for (size_t s = 0; s < joints.size(); ++s)
+        for (int c = 0; c < 4; ++c)
+            if ((*weights[s])[c] == 0.0f) (*joints[s])[c] = 0;
     return true;
 }
 

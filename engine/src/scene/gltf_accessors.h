@@ -132,9 +132,10 @@ void appendTriangles(int mode, const std::vector<uint32_t>& indices, Primitive& 
 /// normals of the faces (triangles) around v; +Y (glTF's up) where that sum is zero.
 void computeNormals(Primitive& p, const std::vector<bool>& needed);
 
-/// Makes one vertex's four influences valid: weights above -1e-4 but below 0 (exporter rounding)
-/// become 0, the rest are divided by their sum, and joints under a zero weight become 0; all-zero
-/// weights become joint 0 with weight 1. Returns false for a clearly negative weight.
-bool repairWeights(glm::uvec4& joints, glm::vec4& weights);
+/// Makes one vertex's influences valid, over all its sets (JOINTS_n/WEIGHTS_n, four each): weights
+/// above -1e-4 but below 0 (exporter rounding) become 0; unless they already sum to 1 (within
+/// 1e-5) they are divided by their sum; joints under a zero weight become 0; all-zero weights
+/// become joint 0 with weight 1. Returns false for a clearly negative weight.
+bool repairWeights(std::vector<glm::uvec4*> joints, std::vector<glm::vec4*> weights);
 
 }  // namespace dao::gltf

@@ -6,7 +6,9 @@
 // Any problem becomes one InputError "<file>: <what>".
 //
 // Decisions beyond the glTF specification (the repairs are also listed in scene.h):
-// - JOINTS_1/WEIGHTS_1 and morph targets are ignored; the first four influences are renormalised.
+// - A "weights" channel on a node without morph targets is ignored.
+// - Every set of JOINTS_n/WEIGHTS_n is kept; a vertex's weights over all sets are scaled to sum 1
+//   only when they do not already. Morph targets: POSITION only (dao computes the normals).
 // - A weight slightly below zero (> -1e-4, rounding in exporters) is clamped to 0; a more negative
 //   one is an error. A joint index whose weight is 0 is set to 0, so garbage in unused slots
 //   (which exporters do write) neither fails the joint range check nor reaches the GPU.
@@ -65,6 +67,8 @@ const AccessorRule kWeightsOutputRule{"animation output", TINYGLTF_TYPE_SCALAR, 
 // (targets times vertices), so that a file cannot make dao allocate without bound.
 constexpr size_t kMaxMorphTargets = 256;
 constexpr size_t kMaxMorphElements = size_t(1) << 26;
+// Sets of four joints and weights per vertex (JOINTS_n/WEIGHTS_n): 64 influences.
+constexpr int kMaxInfluenceSets = 16;
 
 std::string str(size_t v) { return std::to_string(v); }
 
@@ -241,12 +245,15 @@ private:
                 if (!importPrimitive(m_.meshes[mi].primitives[pi], who, skinned, p, skipped)) {
                     skipped_.back().push_back(who + " " + skipped);
                 } else {
-                    for (const glm::uvec4& j : p.joints)
-                        for (int c = 0; c < 4; ++c)
-                            if (j[c] >= uint32_t(smallestSkin[mi]))
-                                error(who + " uses joint " + std::to_string(j[c]) +
-                                      ", but it is drawn with a skin of " + std::to_string(smallestSkin[mi]) +
-                                      " joints");
+                    std::vector<const std::vector<glm::uvec4>*> sets{&p.joints};
+                    for (const auto& more : p.moreJoints) sets.push_back(&more);
+                    for (const auto* set : sets)
+                        for (const glm::uvec4& j : *set)
+                            for (int c = 0; c < 4; ++c)
+                                if (j[c] >= uint32_t(smallestSkin[mi]))
+                                    error(who + " uses joint " + std::to_string(j[c]) +
+                                          ", but it is drawn with a skin of " + std::to_string(smallestSkin[mi]) +
+                                          " joints");
                     mesh.primitives.push_back(std::move(p));
                 }
             }
@@ -333,23 +340,44 @@ private:
         }
         if (std::find(needed.begin(), needed.end(), true) != needed.end()) gltf::computeNormals(out, needed);
 
-        const int joints = attribute("JOINTS_0"), weights = attribute("WEIGHTS_0");
-        if ((joints < 0) != (weights < 0)) error(who + " has only one of JOINTS_0 and WEIGHTS_0");
-        if (joints >= 0) {
-            sameCount(joints, kJointsRule);
-            sameCount(weights, kWeightsRule);
-            const std::vector<uint32_t> j = gltf::readUints(m_, joints, kJointsRule, who, file_);
-            const std::vector<float> w = gltf::readFloats(m_, weights, kWeightsRule, who, file_);
-            out.joints.resize(n);
-            out.weights.resize(n);
+        // Influence sets JOINTS_n/WEIGHTS_n, n = 0, 1, ... while both are given.
+        std::vector<std::vector<glm::uvec4>> jointSets;
+        std::vector<std::vector<glm::vec4>> weightSets;
+        for (int set = 0;; ++set) {
+            const std::string jn = "JOINTS_" + std::to_string(set), wn = "WEIGHTS_" + std::to_string(set);
+            const int joints = attribute(jn.c_str()), weights = attribute(wn.c_str());
+            if ((joints < 0) != (weights < 0)) error(who + " has only one of " + jn + " and " + wn);
+            if (joints < 0) break;
+            if (set >= kMaxInfluenceSets)
+                error(who + " has more than " + str(kMaxInfluenceSets) + " sets of joints and weights");
+            AccessorRule jointRule = kJointsRule, weightRule = kWeightsRule;
+            jointRule.usage = jn.c_str();
+            weightRule.usage = wn.c_str();
+            sameCount(joints, jointRule);
+            sameCount(weights, weightRule);
+            const std::vector<uint32_t> j = gltf::readUints(m_, joints, jointRule, who, file_);
+            const std::vector<float> w = gltf::readFloats(m_, weights, weightRule, who, file_);
+            jointSets.emplace_back(n);
+            weightSets.emplace_back(n);
             for (size_t v = 0; v < n; ++v) {
-                glm::uvec4 jv(j[4 * v], j[4 * v + 1], j[4 * v + 2], j[4 * v + 3]);
-                glm::vec4 wv(w[4 * v], w[4 * v + 1], w[4 * v + 2], w[4 * v + 3]);
-                if (!gltf::repairWeights(jv, wv))
-                    error(who + ": vertex " + str(v) + " has a negative weight");
-                out.joints[v] = jv;
-                out.weights[v] = wv;
+                jointSets.back()[v] = glm::uvec4(j[4 * v], j[4 * v + 1], j[4 * v + 2], j[4 * v + 3]);
+                weightSets.back()[v] = glm::vec4(w[4 * v], w[4 * v + 1], w[4 * v + 2], w[4 * v + 3]);
             }
+        }
+        if (!jointSets.empty()) {
+            std::vector<glm::uvec4*> jv(jointSets.size());
+            std::vector<glm::vec4*> wv(weightSets.size());
+            for (size_t v = 0; v < n; ++v) {
+                for (size_t set = 0; set < jointSets.size(); ++set) {
+                    jv[set] = &jointSets[set][v];
+                    wv[set] = &weightSets[set][v];
+                }
+                if (!gltf::repairWeights(jv, wv)) error(who + ": vertex " + str(v) + " has a negative weight");
+            }
+            out.joints = std::move(jointSets[0]);
+            out.weights = std::move(weightSets[0]);
+            out.moreJoints.assign(std::make_move_iterator(jointSets.begin() + 1), std::make_move_iterator(jointSets.end()));
+            out.moreWeights.assign(std::make_move_iterator(weightSets.begin() + 1), std::make_move_iterator(weightSets.end()));
         } else if (skinned) {
             out.joints.assign(n, glm::uvec4(0));
             out.weights.assign(n, glm::vec4(1, 0, 0, 0));
@@ -424,9 +452,7 @@ private:
                 if (out.path == AnimationPath::Weights) {  // one output value per morph target and key
                     const int mesh = s_.nodes[size_t(ch.target_node)].mesh;
                     const size_t targets = mesh >= 0 ? s_.meshes[size_t(mesh)].weights.size() : 0;
-                    if (targets == 0)
-                        error(who + " animates the morph weights of node " + std::to_string(ch.target_node) +
-                              ", which has no morph targets");
+                    if (targets == 0) continue;  // a node without morph targets: nothing to animate
                     const int comps = -int(targets);  // (negative: weights, in `components`)
                     if (remap[si] < 0) {
                         remap[si] = int(dst.samplers.size());
