@@ -238,6 +238,35 @@ TEST(GltfMaterials, BaseColorTextureSamplerAndVertexColoursAreImported) {
     EXPECT_EQ(cage.values[0].color, glm::vec4(0.5f, 0, 0, 1));
 }
 
+// KHR_texture_transform, the specification's example: the lower left quadrant of the image,
+// turned 90 degrees (offset (0, 1), rotation pi/2, scale 1/2), read through the texCoord the
+// extension names (the textureInfo says 0, which the triangle does not have).
+TEST(GltfMaterials, TextureTransformIsAppliedToTheUvs) {
+    std::string json = texturedTriangle(test::pngBytes(1, 1, {255, 255, 255, 255}));
+    const std::string plain = "\"baseColorTexture\":{\"index\":0,\"texCoord\":1}";
+    ASSERT_NE(json.find(plain), std::string::npos);
+    json.replace(json.find(plain), plain.size(),
+                 "\"baseColorTexture\":{\"index\":0,\"texCoord\":0,\"extensions\":{\"KHR_texture_transform\":"
+                 "{\"offset\":[0,1],\"rotation\":1.57079632679,\"scale\":[0.5,0.5],\"texCoord\":1}}}");
+    const Scene s = loadGltfFromMemory(json.data(), json.size(), "transform.gltf");
+    EXPECT_EQ(s.materials[0].texCoord, 1);
+    const Primitive& p = s.meshes[0].primitives[0];
+    ASSERT_EQ(p.texcoords.size(), 3u);
+    const glm::vec2 expected[3] = {{0.0f, 1.0f}, {0.0f, 0.5f}, {0.5f, 1.0f}};  // from (0,0), (1,0), (0,1)
+    for (int v = 0; v < 3; ++v)
+        EXPECT_LT(glm::length(p.texcoords[size_t(v)] - expected[v]), 1e-6f) << "vertex " << v << ": " << p.texcoords[size_t(v)].x
+                                                                            << ", " << p.texcoords[size_t(v)].y;
+    json.replace(json.find("\"rotation\":1.57079632679"), 24, "\"rotation\":\"left\"");
+    try {
+        loadGltfFromMemory(json.data(), json.size(), "transform.gltf");
+        ADD_FAILURE() << "a rotation that is not a number loaded";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("KHR_texture_transform holds a value that is not a finite number"),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
 TEST(GltfMaterials, BrokenImagesAreRefusedWithTheirIndex) {
     const auto error = [](const std::string& json) {
         try {

@@ -70,7 +70,12 @@ struct Material {
     std::string name;
     glm::vec4 baseColorFactor{1.0f};
     int baseColorTexture = -1;  ///< index into Scene::textures; -1 for none
-    int texCoord = 0;
+    int texCoord = 0;           ///< the TEXCOORD set (KHR_texture_transform's texCoord when it gives one)
+    /// KHR_texture_transform of the base colour texture: uv' = offset + rotation(scale * uv), the
+    /// rotation turning UVs counter-clockwise (u' = c u + s v, v' = -s u + c v). The importer
+    /// applies it to Primitive::texcoords.
+    glm::vec2 uvOffset{0.0f}, uvScale{1.0f};
+    float uvRotation = 0.0f;
 };
 
 struct Mesh {

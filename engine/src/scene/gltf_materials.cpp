@@ -115,6 +115,35 @@ Image decodeImage(const tinygltf::Model& m, size_t index, uint64_t& pixels, cons
     return out;
 }
 
+// A JSON number of KHR_texture_transform, finite in float.
+float transformNumber(const tinygltf::Value& v, const std::string& who, const std::string& file) {
+    if (!v.IsNumber() || !std::isfinite(float(v.GetNumberAsDouble())))
+        fail(file, who + ": KHR_texture_transform holds a value that is not a finite number");
+    return float(v.GetNumberAsDouble());
+}
+
+glm::vec2 transformPair(const tinygltf::Value& ext, const char* key, glm::vec2 fallback, const std::string& who,
+                        const std::string& file) {
+    if (!ext.Has(key)) return fallback;
+    const tinygltf::Value& a = ext.Get(key);
+    if (!a.IsArray() || a.ArrayLen() != 2)
+        fail(file, who + ": KHR_texture_transform's " + key + " is not an array of two numbers");
+    return {transformNumber(a.Get(0), who, file), transformNumber(a.Get(1), who, file)};
+}
+
+void readTextureTransform(const tinygltf::Value& ext, const std::string& who, const std::string& file, Material& m,
+                          int& texCoord) {
+    if (!ext.IsObject()) fail(file, who + ": KHR_texture_transform is not an object");
+    m.uvOffset = transformPair(ext, "offset", glm::vec2(0.0f), who, file);
+    m.uvScale = transformPair(ext, "scale", glm::vec2(1.0f), who, file);
+    if (ext.Has("rotation")) m.uvRotation = transformNumber(ext.Get("rotation"), who, file);
+    if (ext.Has("texCoord")) {
+        const tinygltf::Value& t = ext.Get("texCoord");
+        if (!t.IsInt()) fail(file, who + ": KHR_texture_transform's texCoord is not an integer");
+        texCoord = t.GetNumberAsInt();
+    }
+}
+
 }  // namespace
 
 bool keepEncodedImage(tinygltf::Image* image, int, std::string*, std::string*, int, int, const unsigned char* bytes,
@@ -152,14 +181,17 @@ void importMaterials(const tinygltf::Model& m, const std::string& file, Scene& s
             fail(file, who + " has an invalid baseColorFactor");
         dst.baseColorFactor = glm::vec4(c[0], c[1], c[2], c[3]);
         const tinygltf::TextureInfo& info = src.pbrMetallicRoughness.baseColorTexture;
+        const auto transform = info.extensions.find("KHR_texture_transform");
+        int texCoord = info.texCoord;
+        if (transform != info.extensions.end()) readTextureTransform(transform->second, who, file, dst, texCoord);
         if (info.index != -1) {
             checkIndex(info.index, scene.textures.size(), who, "texture", file);
-            if (info.texCoord < 0 || info.texCoord > 31)
-                fail(file, who + " has an invalid texCoord " + std::to_string(info.texCoord));
+            if (texCoord < 0 || texCoord > 31)
+                fail(file, who + " has an invalid texCoord " + std::to_string(texCoord));
             const int image = scene.textures[size_t(info.index)].image;
             if (image >= 0) {
                 dst.baseColorTexture = info.index;
-                dst.texCoord = info.texCoord;
+                dst.texCoord = texCoord;
                 used[size_t(image)] = true;
             }
         }
@@ -194,8 +226,13 @@ void importSurface(const tinygltf::Model& m, const tinygltf::Primitive& src, con
             rule.usage = usage.c_str();
             sameCount(texcoord, rule);
             const std::vector<float> f = readFloats(m, texcoord, rule, who, file);
+            // KHR_texture_transform is affine, so applying it before subdivision is exact.
+            const float c = std::cos(material.uvRotation), s = std::sin(material.uvRotation);
             out.texcoords.resize(n);
-            for (size_t v = 0; v < n; ++v) out.texcoords[v] = glm::vec2(f[2 * v], f[2 * v + 1]);
+            for (size_t v = 0; v < n; ++v) {
+                const glm::vec2 uv = material.uvScale * glm::vec2(f[2 * v], f[2 * v + 1]);
+                out.texcoords[v] = material.uvOffset + glm::vec2(c * uv.x + s * uv.y, -s * uv.x + c * uv.y);
+            }
         }
     }
     const int color = attribute("COLOR_0");
