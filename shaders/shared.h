@@ -143,7 +143,7 @@ struct CageVertex {
 };
 
 // Influences of one cage vertex beyond the four of CageVertex (JOINTS_1/WEIGHTS_1, ...):
-// extraInfluences[begin .. begin + count), each a joint of the scene palette and its weight.
+// influences[begin .. begin + count), each a joint of the scene palette and its weight.
 struct InfluenceRange {
     uint begin;
     uint count;

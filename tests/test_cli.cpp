@@ -15,6 +15,7 @@
 
 #include "dao/geometry.h"
 #include "dao/io.h"
+#include "dao/prepared_scene.h"
 #include "test_support.h"
 
 namespace fs = std::filesystem;
@@ -49,17 +50,25 @@ std::vector<glm::vec3> plyPositions(const PlyData& ply) {
     return out;
 }
 
-// Posed positions of every vertex of every primitive as the file stores them (no welding).
+// Posed positions of every vertex of every primitive as the file stores them (no welding): the
+// morph targets at the node's weights, then every influence set.
 std::vector<glm::vec3> posedFileVertices(const Scene& scene, int animation, float t) {
     const std::vector<glm::mat4> world = poseNodes(scene, animation, t);
+    const std::vector<std::vector<float>> morph = poseMorphWeights(scene, animation, t);
     std::vector<glm::vec3> out;
     for (const Instance& inst : sceneInstances(scene)) {
         const std::vector<glm::mat4> palette = instancePalette(scene, inst, world);
         for (const Primitive& p : scene.meshes[inst.mesh].primitives)
             for (size_t i = 0; i < p.positions.size(); ++i) {
+                glm::vec3 rest = p.positions[i];
+                for (size_t k = 0; k < p.morphTargets.size(); ++k) rest += morph[size_t(inst.node)][k] * p.morphTargets[k][i];
                 const bool skinned = inst.skin >= 0 && !p.joints.empty();
-                out.push_back(skinPoint(palette, skinned ? p.joints[i] : glm::uvec4(0),
-                                        skinned ? p.weights[i] : glm::vec4(1, 0, 0, 0), p.positions[i]));
+                glm::vec3 q = skinPoint(palette, skinned ? p.joints[i] : glm::uvec4(0),
+                                        skinned ? p.weights[i] : glm::vec4(1, 0, 0, 0), rest);
+                for (size_t set = 0; skinned && set < p.moreJoints.size(); ++set)
+                    for (int c = 0; c < 4; ++c)
+                        q += p.moreWeights[set][i][c] * glm::vec3(palette[p.moreJoints[set][i][c]] * glm::vec4(rest, 1.0f));
+                out.push_back(q);
             }
     }
     return out;
@@ -205,6 +214,9 @@ TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
         }
         scenes.emplace_back(path, loadGltf(path));
     }
+    // Morph targets: the assimp corpus's AnimatedMorphCube (Debian's assimp-testmodels).
+    const std::string morphCube = "/usr/share/assimp/models/glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf";
+    if (fs::exists(morphCube)) scenes.emplace_back(morphCube, loadGltf(morphCube));
     for (const auto& [path, scene] : scenes) {
         const int animation = findAnimation(scene, "");
         const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
@@ -218,7 +230,7 @@ TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
             SCOPED_TRACE((path.empty() ? "builtin" : path) + " t=" + std::to_string(t));
             const std::vector<glm::vec3> file = posedFileVertices(scene, animation, t);
             const float diag = test::diagonal(file);
-            const std::vector<glm::vec3> cagePosed = skinCage(cage, scenePalette(scene, cage, poseNodes(scene, animation, t)));
+            const std::vector<glm::vec3> cagePosed = posedCage(scene, cage, animation, t);
             for (int level : big ? std::vector<int>{0, 1} : std::vector<int>{0, 1, 2}) {
                 const std::string ply = temp("export.ply");
                 ASSERT_EQ(runRender("\"" + path + "\" --validate --size 32x32 --time " + std::to_string(t) +

@@ -40,7 +40,7 @@ FrameCheck renderAndCompare(gpu::Context& context, const Scene& scene, int level
     renderer.render(in);
 
     FrameCheck c;
-    const std::vector<glm::vec3> cpuSkinned = skinCage(cage, in.palette);
+    const std::vector<glm::vec3> cpuSkinned = skinCage(cage, in.palette, in.morphWeights);
     const std::vector<glm::vec3> gpuSkinned = xyz(renderer.skinnedCage());
     c.diagonal = test::diagonal(cpuSkinned);
     for (size_t i = 0; i < cpuSkinned.size(); ++i)

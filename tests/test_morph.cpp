@@ -115,6 +115,27 @@ TEST(MorphTargets, ImportedWithDefaultsNodeWeightsAndAnimatedChannels) {
     EXPECT_EQ(poseMorphWeights(n, -1, 0.0f)[0], (std::vector<float>{0.0f, 1.0f}));
 }
 
+// Closed lips: two triangles that share an edge's positions at rest. Where their morph
+// displacements differ the cage keeps the vertices apart (they must open); where they agree it
+// welds them as it welds any seam.
+TEST(MorphTargets, VerticesThatTouchAtRestButMoveApartAreNotWelded) {
+    Scene s;
+    Primitive p;
+    p.positions = {{0, 0, 0}, {1, 0, 0}, {0.5f, 1, 0}, {0, 0, 0}, {1, 0, 0}, {0.5f, -1, 0}};
+    p.normals.assign(6, glm::vec3(0, 0, 1));
+    p.faceVertexCounts = {3, 3};
+    p.faceVertexIndices = {0, 1, 2, 4, 3, 5};
+    p.morphTargets = {{{0, 0, 0}, {0, 0.2f, 0}, {0, 0.2f, 0}, {0, 0, 0}, {0, -0.2f, 0}, {0, -0.2f, 0}}};
+    s.meshes.push_back({"lips", {p}, {1.0f}});
+    Node n;
+    n.mesh = 0;
+    s.nodes.push_back(n);
+    s.roots = {0};
+    EXPECT_EQ(buildCage(s).vertices.size(), 5u);  // vertex 0 and 3 agree (no displacement), 1 and 4 do not
+    s.meshes[0].primitives[0].morphTargets[0][4] = {0, 0.2f, 0};
+    EXPECT_EQ(buildCage(s).vertices.size(), 4u);
+}
+
 TEST(MorphTargets, InconsistentCountsAreRefused) {
     std::string j = morphTriangle(",\"weights\":[1,2,3]");
     EXPECT_NE(loadError(j).find("node 0 has 3 morph weights, but its mesh has 2 morph targets"), std::string::npos)

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <stb_image_write.h>
+
 #include "dao/error.h"
 #include "dao/geometry.h"
 #include "dao/renderer.h"
@@ -147,6 +149,24 @@ TEST(SurfaceValues, UvsFollowEachChartAcrossASeam) {
         }
 }
 
+// Two textures (two samplers) on one image: the cage holds the image once.
+TEST(SurfaceValues, TexturesThatShareAnImageShareItsPixels) {
+    Scene scene = seamedGrid(false, leftChart, rightChart, false);
+    addTexture(scene, 2, 1, {255, 0, 0, 255, 0, 255, 0, 255}, {});
+    scene.textures.push_back({0, TextureSampler{TextureFilter::Nearest, TextureFilter::Nearest, false}});
+    scene.materials.push_back(scene.materials[0]);
+    scene.materials[1].baseColorTexture = 1;
+    Primitive second = scene.meshes[0].primitives[0];
+    for (glm::vec3& p : second.positions) p.z += 1.0f;
+    second.material = 1;
+    scene.meshes[0].primitives.push_back(second);
+    const Cage cage = buildCage(scene);
+    ASSERT_EQ(cage.textures.size(), 2u);
+    EXPECT_EQ(cage.images.size(), 1u);
+    EXPECT_EQ(cage.textures[0].image, 0u);
+    EXPECT_EQ(cage.textures[1].image, 0u);
+}
+
 // Without texture coordinates or vertex colours a part has no values: one surface point per
 // refined vertex with the material's factor, and no texture.
 TEST(SurfaceValues, APartWithoutValuesDrawsItsFactor) {
@@ -284,6 +304,17 @@ TEST(GltfMaterials, BrokenImagesAreRefusedWithTheirIndex) {
               std::string::npos) << error(texturedTriangle(wide));
     const std::string outOfRange = texturedTriangle({}, R"("images":[{"bufferView":9,"mimeType":"image/png"}])");
     EXPECT_NE(error(outOfRange).find("bad.gltf: "), std::string::npos) << error(outOfRange);
+    // A valid BMP: stb_image would read it, but glTF images are PNG or JPEG.
+    std::vector<uint8_t> bmp;
+    const std::vector<uint8_t> pixel(4 * 4 * 4, 90);
+    stbi_write_bmp_to_func(
+        [](void* context, void* data, int size) {
+            auto* bytes = static_cast<std::vector<uint8_t>*>(context);
+            bytes->insert(bytes->end(), static_cast<uint8_t*>(data), static_cast<uint8_t*>(data) + size);
+        },
+        &bmp, 4, 4, 4, pixel.data());
+    EXPECT_NE(error(texturedTriangle(bmp)).find("image 0 cannot be decoded (neither PNG nor JPEG"), std::string::npos)
+        << error(texturedTriangle(bmp));
     std::vector<uint8_t> truncated = test::pngBytes(4, 4, std::vector<uint8_t>(64, 200));
     truncated.resize(truncated.size() / 2);
     EXPECT_NE(error(texturedTriangle(truncated)).find("image 0 cannot be decoded"), std::string::npos)

@@ -189,7 +189,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                                                  static_cast<uint32_t>(refinement.carry.carried.size()), hierarchy);
     carry_ = std::make_unique<CarryPass>(context, pass1_, final_, carried_, carryRanges_, carrySources_, carryWeights_,
                                          refineList_, static_cast<uint32_t>(refinement.carry.carried.size()));
-    textures_ = std::make_unique<BaseColorTextures>(context, cage.textures);
+    textures_ = std::make_unique<BaseColorTextures>(context, cage.images, cage.textures);
     shade_ = std::make_unique<ShadePass>(context, surfacePoints_, refined_, disks_, final_, clusters_, surfaceTriangles_,
                                          refinement.draws, *textures_);
 } catch (const DeviceLimitError& e) {
@@ -290,11 +290,10 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
         throw InputError("brute force is limited to " + std::to_string(kBruteMaxDisks) + " disks (this scene has " +
                          std::to_string(refinedCount_) + "): it is the O(n^2) baseline");
     palette_.upload(in.palette.data(), in.palette.size() * sizeof(glm::mat4));
-    if (!in.morphWeights.empty() && in.morphWeights.size() != morphTargetCount_)
-        throw InputError("the morph weights do not match the scene");
-    const std::vector<float> morph = in.morphWeights.empty() ? std::vector<float>(std::max<uint32_t>(morphTargetCount_, 1), 0.0f)
-                                                             : in.morphWeights;
-    morphWeights_.upload(morph.data(), std::min<size_t>(morph.size(), morphWeights_.size() / sizeof(float)) * sizeof(float));
+    if (in.morphWeights.size() != morphTargetCount_)
+        throw InputError("the morph weights do not match the scene (" + std::to_string(in.morphWeights.size()) + " for " +
+                         std::to_string(morphTargetCount_) + " targets)");
+    if (morphTargetCount_ > 0) morphWeights_.upload(in.morphWeights.data(), in.morphWeights.size() * sizeof(float));
     lastCoarse_ = in.occlusion.coarseReceivers;
     if (timing == Timing::Isolated) {
         IsolatedRecorder recorder(context_);

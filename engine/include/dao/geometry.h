@@ -1,8 +1,8 @@
 // dao: the scene-wide control cage (welded, skinnable) and its OpenSubdiv refinement.
 //
 // The cage concatenates every (instance, primitive) of the scene. Each part is welded: vertices
-// with bit-identical positions become one cage vertex, so UV and normal seams do not crack the
-// subdivided surface. Static meshes are "skinned" by a single palette matrix (their node's world
+// with bit-identical positions (and the same morph displacements) become one cage vertex, so UV
+// and normal seams do not crack the subdivided surface. Static meshes are "skinned" by a single palette matrix (their node's world
 // matrix), so one skin dispatch poses the whole scene.
 #pragma once
 
@@ -48,9 +48,10 @@ struct SurfaceValue {
     }
 };
 
-/// A base colour texture as the cage draws it: its image (decoded, RGBA8 sRGB) and sampler.
+/// A base colour texture as the cage draws it: one of Cage::images (decoded, RGBA8 sRGB) and a
+/// sampler. Textures that share an image share its pixels.
 struct CageTexture {
-    Image image;
+    uint32_t image = 0;
     TextureSampler sampler;
 };
 
@@ -62,13 +63,14 @@ struct Cage {
     std::vector<uint32_t> faceValueIndices;    ///< parallel to faceVertexIndices, local to the part (0 for a part without values)
     std::vector<CagePart> parts;
     std::vector<CageTexture> textures;         ///< the base colour textures the parts use
+    std::vector<Image> images;                 ///< their images, each once
     std::vector<Instance> instances;
     std::vector<uint32_t> paletteBase;         ///< per instance: first matrix in the palette
     uint32_t paletteSize = 0;
-    /// Morph targets: per cage vertex its non-zero displacements (each with its scene-wide target),
-    /// and per instance the first of its mesh's targets among the morphTargetCount of the scene.
     std::vector<shader::InfluenceRange> influenceRanges;  ///< per cage vertex: its influences beyond the first four
     std::vector<shader::Influence> influences;          ///< joints already offset into the scene palette
+    /// Morph targets: per cage vertex its non-zero displacements (each with its scene-wide target),
+    /// and per instance the first of its mesh's targets among the morphTargetCount of the scene.
     std::vector<shader::MorphRange> morphRanges;
     std::vector<shader::MorphDelta> morphDeltas;
     std::vector<uint32_t> morphBase;
@@ -155,7 +157,7 @@ struct Refinement {
     std::vector<uint32_t> stencilSources;             ///< global cage vertex indices
     std::vector<float> stencilWeights;
     std::vector<glm::uvec4> faces;                    ///< triangles have w = DAO_NO_VERTEX
-    std::vector<uint32_t> triangles;                  ///< faces split into triangles for raster
+    std::vector<uint32_t> triangles;                  ///< faces split into triangles (the ray-traced reference, PLY)
     std::vector<shader::AdjacencyRange> adjacencyRanges;  ///< one per refined vertex
     std::vector<uint32_t> adjacentFaces;              ///< indices into faces, ascending per vertex
     /// The near field's faces: every face belongs to exactly one of its corners, and a near leaf

@@ -11,7 +11,8 @@
 
 namespace dao {
 
-/// Skin (compute): skinned[i] = sum_j weights[i][j] * palette[joints[i][j]] * (rest[i] + its morph displacements).
+/// Skin (compute): skinned[i] = sum over all its influences (four, then the extra ones) of
+/// weight * palette[joint] * (rest[i] + its weighted morph displacements).
 class SkinPass {
 public:
     SkinPass(gpu::Context& context, const gpu::Buffer& cage, const gpu::Buffer& palette,

@@ -56,14 +56,14 @@ private:
     gpu::Buffer readback_;
 };
 
-/// The cage's base colour textures on the GPU: each an R8G8B8A8_SRGB image with a mip chain
-/// blitted from its first level (when the sampler uses mipmaps and the device can blit), the
-/// glTF sampler, and a descriptor set (one combined image sampler, set 1 of the shade pass). A 1x1
-/// white texture stands for "no texture". Throws DeviceError when an image exceeds the device's
-/// maxImageDimension2D.
+/// The cage's base colour textures on the GPU: each image once, as R8G8B8A8_SRGB with a mip chain
+/// blitted from its first level (when a texture samples it with mipmaps and the device can blit);
+/// per texture its glTF sampler and a descriptor set (one combined image sampler, set 1 of the
+/// shade pass). A 1x1 white texture stands for "no texture". Throws DeviceError when an image
+/// exceeds the device's maxImageDimension2D.
 class BaseColorTextures {
 public:
-    BaseColorTextures(gpu::Context& context, const std::vector<CageTexture>& textures);
+    BaseColorTextures(gpu::Context& context, const std::vector<Image>& images, const std::vector<CageTexture>& textures);
     ~BaseColorTextures();
     BaseColorTextures(const BaseColorTextures&) = delete;
     BaseColorTextures& operator=(const BaseColorTextures&) = delete;
@@ -74,18 +74,21 @@ public:
 
 private:
     void destroy();
-    struct Entry {
+    struct GpuImage {
         VkImage image = VK_NULL_HANDLE;
         VkDeviceMemory memory = VK_NULL_HANDLE;
         VkImageView view = VK_NULL_HANDLE;
+        uint32_t levels = 1;
+    };
+    struct Sampled {
         VkSampler sampler = VK_NULL_HANDLE;
         VkDescriptorSet set = VK_NULL_HANDLE;
-        uint32_t levels = 1;
     };
     gpu::Context& context_;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkDescriptorPool pool_ = VK_NULL_HANDLE;
-    std::vector<Entry> entries_;  ///< the white texture first, then the cage's
+    std::vector<GpuImage> images_;  ///< the white image first, then the cage's
+    std::vector<Sampled> sets_;     ///< the white texture first, then the cage's
 };
 
 /// Shade (raster): draws the refined surface from the storage buffers (surface points, positions,

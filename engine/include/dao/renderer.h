@@ -30,7 +30,7 @@ public:
 
 struct FrameInputs {
     std::vector<glm::mat4> palette;  ///< scenePalette() at the frame's time
-    std::vector<float> morphWeights; ///< sceneMorphWeights() at the frame's time; empty: every weight 0
+    std::vector<float> morphWeights; ///< sceneMorphWeights() at the frame's time (one per morph target of the cage)
     Camera camera;
     uint32_t mode = DAO_MODE_SHADED;
     OcclusionSettings occlusion;

@@ -1,4 +1,5 @@
 // Control cage: welding, concatenation over instances, the scene palette and CPU skinning.
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -34,6 +35,10 @@ PositionKey keyOf(glm::vec3 p) {
     return k;
 }
 
+// What the cage holds at most over all instances (each instance copies its mesh's data).
+constexpr size_t kMaxCageMorphDeltas = size_t(1) << 26;
+constexpr size_t kMaxCageInfluences = size_t(1) << 26;
+
 // A face corner's value, keyed by its welded vertex and the bits of what it carries.
 struct ValueKey {
     uint32_t vertex;
@@ -64,14 +69,39 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
         if (!(std::abs(p.x) <= 1e15f && std::abs(p.y) <= 1e15f && std::abs(p.z) <= 1e15f))
             throw InputError("mesh " + std::to_string(mesh) + " primitive " + std::to_string(primitive) +
                              " has a POSITION beyond +-1e15");
-    // 1. weld: original vertex -> first vertex with the same position bits.
+    // 1. weld: original vertex -> first vertex with the same position bits and the same morph
+    //    displacements (closed lips or eyelids touch at rest but must open apart).
     const size_t n = prim.positions.size();
+    const auto sameMorph = [&](size_t a, size_t b) {
+        for (const std::vector<glm::vec3>& target : prim.morphTargets)
+            if (target[a] != target[b]) return false;
+        return true;
+    };
+    // The morph displacements' bits hashed into the key keep a pile of vertices at one position
+    // from a quadratic scan; vertices in one bucket are still compared exactly.
+    const auto morphHash = [&](size_t i) {
+        uint64_t h = 0;
+        for (const std::vector<glm::vec3>& target : prim.morphTargets) h = h * 0x100000001B3ull ^ std::hash<float>{}(target[i].x + 0.0f) ^
+                                                                              (std::hash<float>{}(target[i].y + 0.0f) << 1) ^
+                                                                              (std::hash<float>{}(target[i].z + 0.0f) << 2);
+        return h;
+    };
     std::vector<uint32_t> weldedOf(n);
-    std::unordered_map<PositionKey, uint32_t, PositionKeyHash> first;
+    std::unordered_map<PositionKey, std::vector<uint32_t>, PositionKeyHash> first;  // key -> its welded vertices
     first.reserve(n);
     for (size_t i = 0; i < n; ++i) {
-        auto it = first.emplace(keyOf(prim.positions[i]), static_cast<uint32_t>(i)).first;
-        weldedOf[i] = it->second;
+        PositionKey key = keyOf(prim.positions[i]);
+        key.x ^= static_cast<uint32_t>(prim.morphTargets.empty() ? 0 : morphHash(i));  // (equal keys still compare)
+        std::vector<uint32_t>& candidates = first[key];
+        const auto same = std::find_if(candidates.begin(), candidates.end(), [&](uint32_t c) {
+            return prim.positions[c] + glm::vec3(0.0f) == prim.positions[i] + glm::vec3(0.0f) && sameMorph(c, i);
+        });
+        if (same != candidates.end()) {
+            weldedOf[i] = *same;
+        } else {
+            weldedOf[i] = static_cast<uint32_t>(i);
+            candidates.push_back(static_cast<uint32_t>(i));
+        }
     }
     // 2. faces over welded vertices; drop those that repeat a vertex.
     std::vector<uint32_t> counts, indices;
@@ -152,6 +182,10 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
                             more.count++;
                         }
             cage.influenceRanges.push_back(more);
+            if (cage.influences.size() > kMaxCageInfluences || cage.morphDeltas.size() > kMaxCageMorphDeltas)
+                throw InputError("the scene's instances hold more than " + std::to_string(kMaxCageMorphDeltas) +
+                                 " morph displacements or " + std::to_string(kMaxCageInfluences) +
+                                 " influences beyond four");
             shader::MorphRange range{static_cast<uint32_t>(cage.morphDeltas.size()), 0};
             for (size_t t = 0; t < prim.morphTargets.size(); ++t) {
                 const glm::vec3 d = prim.morphTargets[t][v];
@@ -170,8 +204,9 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
     cage.parts.push_back(part);
 }
 
-// The cage texture of the primitive's base colour texture (added on first use).
-int cageTexture(const Scene& scene, const Primitive& prim, Cage& cage, std::unordered_map<int, int>& textureOf) {
+// The cage texture of the primitive's base colour texture (added on first use; its image too, once).
+int cageTexture(const Scene& scene, const Primitive& prim, Cage& cage, std::unordered_map<int, int>& textureOf,
+                std::unordered_map<int, uint32_t>& imageOf) {
     if (prim.material < 0 || size_t(prim.material) >= scene.materials.size()) return -1;
     const int texture = scene.materials[size_t(prim.material)].baseColorTexture;
     if (texture < 0 || size_t(texture) >= scene.textures.size()) return -1;
@@ -179,7 +214,12 @@ int cageTexture(const Scene& scene, const Primitive& prim, Cage& cage, std::unor
     if (image < 0 || size_t(image) >= scene.images.size() || scene.images[size_t(image)].rgba.empty()) return -1;
     auto it = textureOf.find(texture);
     if (it != textureOf.end()) return it->second;
-    cage.textures.push_back({scene.images[size_t(image)], scene.textures[size_t(texture)].sampler});
+    auto known = imageOf.find(image);
+    if (known == imageOf.end()) {
+        known = imageOf.emplace(image, static_cast<uint32_t>(cage.images.size())).first;
+        cage.images.push_back(scene.images[size_t(image)]);
+    }
+    cage.textures.push_back({known->second, scene.textures[size_t(texture)].sampler});
     return textureOf[texture] = static_cast<int>(cage.textures.size()) - 1;
 }
 
@@ -187,7 +227,8 @@ int cageTexture(const Scene& scene, const Primitive& prim, Cage& cage, std::unor
 
 Cage buildCage(const Scene& scene) {
     Cage cage;
-    std::unordered_map<int, int> textureOf;  // scene texture -> cage texture
+    std::unordered_map<int, int> textureOf;       // scene texture -> cage texture
+    std::unordered_map<int, uint32_t> imageOf;  // scene image -> cage image
     cage.instances = sceneInstances(scene);
     for (size_t i = 0; i < cage.instances.size(); ++i) {
         const Instance& inst = cage.instances[i];
@@ -200,7 +241,7 @@ Cage buildCage(const Scene& scene) {
         for (size_t p = 0; p < mesh.primitives.size(); ++p) {
             const Primitive& prim = mesh.primitives[p];
             addPart(cage, prim, static_cast<int>(i), inst.mesh, static_cast<int>(p), base, skinned,
-                    prim.texcoords.empty() ? -1 : cageTexture(scene, prim, cage, textureOf), cage.morphTargetCount);
+                    prim.texcoords.empty() ? -1 : cageTexture(scene, prim, cage, textureOf, imageOf), cage.morphTargetCount);
         }
         cage.morphTargetCount += static_cast<uint32_t>(mesh.weights.size());
     }

@@ -38,13 +38,20 @@ uint32_t mipLevelsOf(uint32_t width, uint32_t height) {
 
 }  // namespace
 
-BaseColorTextures::BaseColorTextures(gpu::Context& context, const std::vector<CageTexture>& textures)
+BaseColorTextures::BaseColorTextures(gpu::Context& context, const std::vector<Image>& images,
+                                     const std::vector<CageTexture>& textures)
     : context_(context) {
     try {
-        // Texture 0 is the white texture of surfaces without one; cage texture i is i + 1.
-        std::vector<CageTexture> all;
-        all.push_back({Image{"white", 1, 1, {255, 255, 255, 255}}, TextureSampler{}});
-        all.insert(all.end(), textures.begin(), textures.end());
+        // Image 0 and texture 0 are the white texture of surfaces without one; cage image i and
+        // cage texture t are i + 1 and t + 1.
+        const Image white{"white", 1, 1, {255, 255, 255, 255}};
+        std::vector<const Image*> all{&white};
+        for (const Image& image : images) all.push_back(&image);
+        std::vector<CageTexture> samplers{CageTexture{0, TextureSampler{}}};
+        for (const CageTexture& t : textures) {
+            if (t.image >= images.size()) throw DeviceError("a texture refers to a missing image");
+            samplers.push_back({t.image + 1, t.sampler});
+        }
         VkFormatProperties format;
         vkGetPhysicalDeviceFormatProperties(context.physicalDevice, kFormat, &format);
         const VkFormatFeatureFlags need = VK_FORMAT_FEATURE_SAMPLED_IMAGE_BIT | VK_FORMAT_FEATURE_TRANSFER_DST_BIT;
@@ -54,6 +61,9 @@ BaseColorTextures::BaseColorTextures(gpu::Context& context, const std::vector<Ca
                                           VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT;
         const bool canBlit = (format.optimalTilingFeatures & blit) == blit;
         const uint32_t maxSide = context.properties.limits.maxImageDimension2D;
+        // An image gets a mip chain when a texture that samples it uses mipmaps.
+        std::vector<bool> mipmapped(all.size(), false);
+        for (const CageTexture& t : samplers) mipmapped[t.image] = mipmapped[t.image] || t.sampler.mipmaps;
 
         VkDescriptorSetLayoutBinding binding{0, VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 1, VK_SHADER_STAGE_FRAGMENT_BIT,
                                              nullptr};
@@ -62,30 +72,28 @@ BaseColorTextures::BaseColorTextures(gpu::Context& context, const std::vector<Ca
         layoutInfo.pBindings = &binding;
         gpu::checkCreate(vkCreateDescriptorSetLayout(context.device, &layoutInfo, nullptr, &setLayout_), setLayout_,
                          "vkCreateDescriptorSetLayout");
-        VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(all.size())};
+        VkDescriptorPoolSize size{VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, uint32_t(samplers.size())};
         VkDescriptorPoolCreateInfo poolInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
-        poolInfo.maxSets = uint32_t(all.size());
+        poolInfo.maxSets = uint32_t(samplers.size());
         poolInfo.poolSizeCount = 1;
         poolInfo.pPoolSizes = &size;
         gpu::checkCreate(vkCreateDescriptorPool(context.device, &poolInfo, nullptr, &pool_), pool_, "vkCreateDescriptorPool");
 
         VkDeviceSize stagingBytes = 0;
-        for (const CageTexture& t : all) stagingBytes += t.image.rgba.size();
+        for (const Image* image : all) stagingBytes += image->rgba.size();
         gpu::Buffer staging(context, stagingBytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, gpu::MemoryUse::Staging);
         VkDeviceSize offset = 0;
         for (size_t i = 0; i < all.size(); ++i) {
-            const Image& image = all[i].image;
+            const Image& image = *all[i];
             if (image.width > maxSide || image.height > maxSide)
                 throw DeviceError("texture image \"" + image.name + "\" is " + std::to_string(image.width) + "x" +
                                   std::to_string(image.height) + ", larger than the device's maxImageDimension2D (" +
                                   std::to_string(maxSide) + ")");
             std::memcpy(static_cast<uint8_t*>(staging.mapped()) + offset, image.rgba.data(), image.rgba.size());
             offset += image.rgba.size();
-            const TextureSampler& s = all[i].sampler;
-            Entry e;
-            e.levels = canBlit && s.mipmaps ? mipLevelsOf(image.width, image.height) : 1;
-            entries_.push_back(e);
-            Entry& entry = entries_.back();
+            images_.push_back({});
+            GpuImage& entry = images_.back();
+            entry.levels = canBlit && mipmapped[i] ? mipLevelsOf(image.width, image.height) : 1;
             VkImageCreateInfo info{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
             info.imageType = VK_IMAGE_TYPE_2D;
             info.format = kFormat;
@@ -115,6 +123,12 @@ BaseColorTextures::BaseColorTextures(gpu::Context& context, const std::vector<Ca
             view.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, entry.levels, 0, 1};
             gpu::checkCreate(vkCreateImageView(context.device, &view, nullptr, &entry.view), entry.view,
                              "vkCreateImageView (texture)");
+        }
+        for (const CageTexture& t : samplers) {
+            const TextureSampler& s = t.sampler;
+            const GpuImage& image = images_[t.image];
+            sets_.push_back({});
+            Sampled& entry = sets_.back();
             VkSamplerCreateInfo sampler{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
             sampler.magFilter = filterOf(s.magFilter);
             sampler.minFilter = filterOf(s.minFilter);
@@ -123,7 +137,7 @@ BaseColorTextures::BaseColorTextures(gpu::Context& context, const std::vector<Ca
             sampler.addressModeU = wrapOf(s.wrapS);
             sampler.addressModeV = wrapOf(s.wrapT);
             sampler.addressModeW = VK_SAMPLER_ADDRESS_MODE_REPEAT;
-            sampler.maxLod = float(entry.levels - 1);
+            sampler.maxLod = s.mipmaps ? float(image.levels - 1) : 0.0f;
             gpu::checkCreate(vkCreateSampler(context.device, &sampler, nullptr, &entry.sampler), entry.sampler,
                              "vkCreateSampler");
             VkDescriptorSetAllocateInfo setInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
@@ -131,7 +145,7 @@ BaseColorTextures::BaseColorTextures(gpu::Context& context, const std::vector<Ca
             setInfo.descriptorSetCount = 1;
             setInfo.pSetLayouts = &setLayout_;
             gpu::check(vkAllocateDescriptorSets(context.device, &setInfo, &entry.set), "vkAllocateDescriptorSets (texture)");
-            VkDescriptorImageInfo imageInfo{entry.sampler, entry.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+            VkDescriptorImageInfo imageInfo{entry.sampler, image.view, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
             VkWriteDescriptorSet write{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
             write.dstSet = entry.set;
             write.descriptorCount = 1;
@@ -143,8 +157,8 @@ BaseColorTextures::BaseColorTextures(gpu::Context& context, const std::vector<Ca
         context.submitAndWait([&](VkCommandBuffer cmd) {
             VkDeviceSize at = 0;
             for (size_t i = 0; i < all.size(); ++i) {
-                const Entry& e = entries_[i];
-                const int32_t w = int32_t(all[i].image.width), h = int32_t(all[i].image.height);
+                const GpuImage& e = images_[i];
+                const int32_t w = int32_t(all[i]->width), h = int32_t(all[i]->height);
                 mipBarrier(cmd, e.image, 0, e.levels, VK_PIPELINE_STAGE_2_NONE, VK_ACCESS_2_NONE,
                            VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
                            VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL);
@@ -153,7 +167,7 @@ BaseColorTextures::BaseColorTextures(gpu::Context& context, const std::vector<Ca
                 region.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
                 region.imageExtent = {uint32_t(w), uint32_t(h), 1};
                 vkCmdCopyBufferToImage(cmd, staging.handle(), e.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-                at += all[i].image.rgba.size();
+                at += all[i]->rgba.size();
                 // Level l - 1 (transfer destination until now) becomes the source of level l.
                 for (uint32_t l = 1; l < e.levels; ++l) {
                     mipBarrier(cmd, e.image, l - 1, 1, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
@@ -188,13 +202,15 @@ BaseColorTextures::~BaseColorTextures() {
 }
 
 void BaseColorTextures::destroy() {
-    for (const Entry& e : entries_) {
+    for (const Sampled& e : sets_)
         if (e.sampler) vkDestroySampler(context_.device, e.sampler, nullptr);
+    sets_.clear();
+    for (const GpuImage& e : images_) {
         if (e.view) vkDestroyImageView(context_.device, e.view, nullptr);
         if (e.image) vkDestroyImage(context_.device, e.image, nullptr);
         if (e.memory) vkFreeMemory(context_.device, e.memory, nullptr);
     }
-    entries_.clear();
+    images_.clear();
     if (pool_) vkDestroyDescriptorPool(context_.device, pool_, nullptr);  // frees the sets
     if (setLayout_) vkDestroyDescriptorSetLayout(context_.device, setLayout_, nullptr);
     pool_ = VK_NULL_HANDLE;
@@ -203,7 +219,7 @@ void BaseColorTextures::destroy() {
 
 VkDescriptorSet BaseColorTextures::set(int texture) const {
     const size_t i = texture < 0 ? 0 : size_t(texture) + 1;
-    return i < entries_.size() ? entries_[i].set : entries_[0].set;
+    return i < sets_.size() ? sets_[i].set : sets_[0].set;
 }
 
 }  // namespace dao

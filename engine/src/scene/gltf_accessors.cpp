@@ -420,7 +420,7 @@ void computeNormals(Primitive& p, const std::vector<bool>& needed) {
     }
 }
 
-bool repairWeights(std::vector<glm::uvec4*> joints, std::vector<glm::vec4*> weights) {
+bool repairWeights(const std::vector<glm::uvec4*>& joints, const std::vector<glm::vec4*>& weights) {
     constexpr float kTolerance = 1e-4f;
     float sum = 0.0f;
     for (glm::vec4* w : weights)

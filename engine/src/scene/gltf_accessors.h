@@ -136,6 +136,6 @@ void computeNormals(Primitive& p, const std::vector<bool>& needed);
 /// above -1e-4 but below 0 (exporter rounding) become 0; unless they already sum to 1 (within
 /// 1e-5) they are divided by their sum; joints under a zero weight become 0; all-zero weights
 /// become joint 0 with weight 1. Returns false for a clearly negative weight.
-bool repairWeights(std::vector<glm::uvec4*> joints, std::vector<glm::vec4*> weights);
+bool repairWeights(const std::vector<glm::uvec4*>& joints, const std::vector<glm::vec4*>& weights);
 
 }  // namespace dao::gltf

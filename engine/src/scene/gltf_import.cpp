@@ -69,6 +69,7 @@ constexpr size_t kMaxMorphTargets = 256;
 constexpr size_t kMaxMorphElements = size_t(1) << 26;
 // Sets of four joints and weights per vertex (JOINTS_n/WEIGHTS_n): 64 influences.
 constexpr int kMaxInfluenceSets = 16;
+constexpr size_t kMaxInfluenceElements = size_t(1) << 26;
 
 std::string str(size_t v) { return std::to_string(v); }
 
@@ -274,6 +275,8 @@ private:
     void importMorphWeights(const tinygltf::Mesh& src, const std::string& who, Mesh& mesh) {
         size_t targets = 0;
         for (const tinygltf::Primitive& p : src.primitives) targets = std::max(targets, p.targets.size());
+        if (targets > kMaxMorphTargets)
+            error(who + " has " + str(targets) + " morph targets; dao reads at most " + str(kMaxMorphTargets));
         for (const Primitive& p : mesh.primitives)
             if (p.morphTargets.size() != targets)
                 error(who + ": its primitives have different numbers of morph targets");
@@ -350,6 +353,10 @@ private:
             if (joints < 0) break;
             if (set >= kMaxInfluenceSets)
                 error(who + " has more than " + str(kMaxInfluenceSets) + " sets of joints and weights");
+            influenceElements_ += n;
+            if (influenceElements_ > kMaxInfluenceElements)
+                error(who + ": the model's joints and weights hold more than " + str(kMaxInfluenceElements) +
+                      " sets of four");
             AccessorRule jointRule = kJointsRule, weightRule = kWeightsRule;
             jointRule.usage = jn.c_str();
             weightRule.usage = wn.c_str();
@@ -575,7 +582,8 @@ private:
     const tinygltf::Model& m_;
     const std::string& file_;
     bool quantized_ = false;
-    size_t morphElements_ = 0;  // morph displacements read so far (kMaxMorphElements)
+    size_t morphElements_ = 0;      // morph displacements read so far (kMaxMorphElements)
+    size_t influenceElements_ = 0;  // sets of four joints and weights read so far (kMaxInfluenceElements)
     std::vector<std::vector<std::string>> skipped_;  // per mesh: why each skipped primitive was skipped
     Scene s_;
 };

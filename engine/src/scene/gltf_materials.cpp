@@ -93,6 +93,12 @@ Image decodeImage(const tinygltf::Model& m, size_t index, uint64_t& pixels, cons
     const std::vector<unsigned char> bytes = encodedBytes(m, index, file);
     if (bytes.empty()) fail(file, who + " has no data (a missing file, or an empty buffer view)");
     if (bytes.size() > size_t(std::numeric_limits<int>::max())) fail(file, who + " is larger than 2 GiB");
+    // glTF images are PNG or JPEG; stb_image's other decoders (GIF, PSD, HDR, ...) are not offered
+    // a model's bytes.
+    static const unsigned char png[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+    const bool isPng = bytes.size() >= 8 && std::equal(png, png + 8, bytes.begin());
+    const bool isJpeg = bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
+    if (!isPng && !isJpeg) fail(file, who + " cannot be decoded (neither PNG nor JPEG, the formats of glTF)");
     int w = 0, h = 0, channels = 0;
     if (!stbi_info_from_memory(bytes.data(), int(bytes.size()), &w, &h, &channels))
         fail(file, who + " cannot be decoded (" + std::string(stbi_failure_reason()) + ")");
