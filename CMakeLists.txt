@@ -34,6 +34,8 @@ find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(embree 3 REQUIRED)
+find_package(draco REQUIRED)
+find_package(meshoptimizer REQUIRED)
 find_package(CLI11 QUIET)
 find_package(glfw3 QUIET)
 # Debian 12's OpenSubdiv CMake config names static libraries the package does not ship.

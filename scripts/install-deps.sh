@@ -6,7 +6,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools glslang-tools
   libglm-dev libglfw3-dev libosd-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
-  libembree-dev libgtest-dev libcli11-dev libimgui-dev
+  libembree-dev libgtest-dev libcli11-dev libimgui-dev libdraco-dev libmeshoptimizer-dev gltfpack
   xvfb xauth assimp-testmodels clang libclang-rt-14-dev
 )
 

@@ -9,7 +9,7 @@ if(NOT TARGET dao-viewer)
 endif()
 add_executable(dao_tests ${DAO_TEST_SOURCES})
 target_link_libraries(dao_tests PRIVATE dao_tool dao_engine TinyGLTF::TinyGLTF ${OSD_CPU_LIBRARY} GTest::gtest GTest::gtest_main
-                                        nlohmann_json::nlohmann_json ${STB_LIBRARY})
+                                        nlohmann_json::nlohmann_json ${STB_LIBRARY} draco::draco meshoptimizer::meshoptimizer)
 target_include_directories(dao_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${OSD_INCLUDE_DIR})
 target_compile_definitions(dao_tests PRIVATE
   DAO_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

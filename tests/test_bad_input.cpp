@@ -46,8 +46,6 @@ const std::map<std::string, std::string> kRefused = {
          "the default scene refers to scene 0, but there are 0"},
         {"TestNoRootNode/SceneWithoutNodes.gltf",
          "the scene contains no triangles: none of its nodes has a mesh"},
-        {"draco/2CylinderEngine.gltf",
-         "mesh 0 primitive 0 is Draco-compressed (KHR_draco_mesh_compression), which dao does not support"},
         {"glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_00.gltf",
          "the scene contains no triangles: mesh 0 primitive 0 draws points (mode 0), which dao skips"},
         {"glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_01.gltf",

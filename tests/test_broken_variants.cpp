@@ -31,6 +31,7 @@
 #include "dao/scene.h"
 #include "dao/prepared_scene.h"
 #include "arm_model.h"
+#include "compressed_arm.h"
 #include "gltf_builder.h"
 #include "test_support.h"
 
@@ -667,6 +668,100 @@ std::vector<Variant> materialVariants() {
                              [](Gltf& g) { g.primitive()["attributes"]["COLOR_0"] = int(kWeights); }));
     return v;
 }
+
+// Compressed forms of the arm (compressed_arm.h) and their defects: streams cut short, overwritten
+// or out of their buffer, counts that do not match, modes, strides and filters the extensions do not
+// allow, and a forged count that would decode to gigabytes.
+Variant fromMeshopt(std::string name, Expect expect, std::string message, const std::function<void(Gltf&)>& edit,
+                    bool filters = false) {
+    Gltf g = filters ? meshoptCompress(armWithNormals(), true) : meshoptCompress(serialise(baseArm()), false);
+    edit(g);
+    return {std::move(name), expect, std::move(message), g.glb()};
+}
+
+Variant fromDraco(std::string name, Expect expect, std::string message, const std::function<void(Gltf&)>& edit) {
+    Gltf g = dracoArm();
+    edit(g);
+    return {std::move(name), expect, std::move(message), g.glb()};
+}
+
+std::vector<Variant> compressionVariants() {
+    using E = Expect;
+    std::vector<Variant> v;
+    const auto meshopt = [](Gltf& g, int view) -> Json& { return g.view(view)["extensions"]["EXT_meshopt_compression"]; };
+    v.push_back(fromMeshopt("meshopt", E::Render, "", [](Gltf&) {}));
+    v.push_back(fromMeshopt("meshopt with filters", E::Render, "", [](Gltf&) {}, true));
+    v.push_back(fromMeshopt("meshopt POSITION stream cut short", E::Reject, "meshoptimizer cannot decode its",
+                            [&](Gltf& g) { meshopt(g, kPosition)["byteLength"] = meshopt(g, kPosition)["byteLength"].get<int>() - 8; }));
+    v.push_back(fromMeshopt("meshopt index stream cut short", E::Reject, "meshoptimizer cannot decode its",
+                            [&](Gltf& g) { meshopt(g, kIndices)["byteLength"] = meshopt(g, kIndices)["byteLength"].get<int>() / 2; }));
+    v.push_back(fromMeshopt("meshopt POSITION stream header overwritten", E::Reject, "meshoptimizer cannot decode its",
+                            [&](Gltf& g) { g.bin[meshopt(g, kPosition)["byteOffset"].get<size_t>()] = 0x17; }));
+    // The vertex codec cannot tell: it decodes 63 elements from a stream of 62 (garbage, but finite).
+    v.push_back(fromMeshopt("meshopt POSITION count one more", E::Either, "", [&](Gltf& g) {
+        meshopt(g, kPosition)["count"] = 63;
+        g.view(kPosition)["byteLength"] = 63 * 12;
+    }));
+    v.push_back(fromMeshopt("meshopt count larger than its view", E::Reject, "more than the view's 744 bytes",
+                            [&](Gltf& g) { meshopt(g, kPosition)["count"] = 100; }));
+    v.push_back(fromMeshopt("meshopt stream outside its buffer", E::Reject, "reads bytes 1000000 to",
+                            [&](Gltf& g) { meshopt(g, kPosition)["byteOffset"] = 1000000; }));
+    v.push_back(fromMeshopt("meshopt buffer 9", E::Reject, "refers to buffer 9, but there are 2",
+                            [&](Gltf& g) { meshopt(g, kPosition)["buffer"] = 9; }));
+    v.push_back(fromMeshopt("meshopt mode POINTS", E::Reject, "has unknown mode 'POINTS'",
+                            [&](Gltf& g) { meshopt(g, kPosition)["mode"] = "POINTS"; }));
+    v.push_back(fromMeshopt("meshopt without byteStride", E::Reject, "has no byteStride",
+                            [&](Gltf& g) { meshopt(g, kPosition).erase("byteStride"); }));
+    v.push_back(fromMeshopt("meshopt ATTRIBUTES byteStride 6", E::Reject, "ATTRIBUTES needs a multiple of 4 up to 256",
+                            [&](Gltf& g) { meshopt(g, kPosition)["byteStride"] = 6; }));
+    v.push_back(fromMeshopt("meshopt TRIANGLES byteStride 8", E::Reject, "TRIANGLES needs 2 or 4",
+                            [&](Gltf& g) { meshopt(g, kIndices)["byteStride"] = 8; }));
+    v.push_back(fromMeshopt("meshopt TRIANGLES count 359", E::Reject, "not a multiple of 3",
+                            [&](Gltf& g) { meshopt(g, kIndices)["count"] = 359; }));
+    v.push_back(fromMeshopt("meshopt filter on indices", E::Reject, "only ATTRIBUTES may be filtered",
+                            [&](Gltf& g) { meshopt(g, kIndices)["filter"] = "OCTAHEDRAL"; }));
+    v.push_back(fromMeshopt("meshopt QUATERNION at byteStride 16", E::Reject, "filter QUATERNION with byteStride 16",
+                            [&](Gltf& g) { meshopt(g, kWeights)["filter"] = "QUATERNION"; }));
+    v.push_back(fromMeshopt("meshopt filter unknown", E::Reject, "has unknown filter 'ZIGZAG'",
+                            [&](Gltf& g) { meshopt(g, kWeights)["filter"] = "ZIGZAG"; }));
+    v.push_back(fromMeshopt("meshopt extension is a number", E::Reject, "an EXT_meshopt_compression fallback without data, but has no valid",
+                            [&](Gltf& g) { g.view(kPosition)["extensions"]["EXT_meshopt_compression"] = 5; }));
+    v.push_back(fromMeshopt("meshopt count 2^23 of 256 bytes", E::Reject, "beyond dao's limit of 536870912 decoded bytes",
+                            [&](Gltf& g) {
+                                meshopt(g, kPosition)["count"] = 1 << 23;
+                                meshopt(g, kPosition)["byteStride"] = 256;
+                                g.view(kPosition)["byteLength"] = uint64_t(1) << 31;
+                            }));
+    v.push_back(fromMeshopt("meshopt count 2^40", E::Reject, "(EXT_meshopt_compression) has an invalid count 1099511627776",
+                            [&](Gltf& g) { meshopt(g, kPosition)["count"] = uint64_t(1) << 40; }));
+
+    const auto draco = [](Gltf& g) -> Json& { return g.primitive()["extensions"]["KHR_draco_mesh_compression"]; };
+    const auto dracoView = [&](Gltf& g) -> Json& { return g.view(draco(g)["bufferView"].get<int>()); };
+    v.push_back(fromDraco("draco", E::Render, "", [](Gltf&) {}));
+    v.push_back(fromDraco("draco stream cut in half", E::Reject, "Draco cannot decode it",
+                          [&](Gltf& g) { dracoView(g)["byteLength"] = dracoView(g)["byteLength"].get<int>() / 2; }));
+    v.push_back(fromDraco("draco magic overwritten", E::Reject, "Draco cannot decode it",
+                          [&](Gltf& g) { g.bin[dracoView(g)["byteOffset"].get<size_t>()] = 'X'; }));
+    v.push_back(fromDraco("draco indices count 357", E::Reject, "has count 357, but the Draco mesh has 120 triangles",
+                          [&](Gltf& g) { g.accessor(kIndices)["count"] = 357; }));
+    v.push_back(fromDraco("draco POSITION count 61", E::Reject, "has count 61, but the Draco mesh has",
+                          [&](Gltf& g) { g.accessor(kPosition)["count"] = 61; }));
+    v.push_back(fromDraco("draco POSITION as VEC2", E::Reject, "POSITION has 3 components in Draco, but its accessor 0 has 2",
+                          [&](Gltf& g) { g.accessor(kPosition)["type"] = "VEC2"; }));
+    v.push_back(fromDraco("draco JOINTS_0 as FLOAT", E::Reject, "JOINTS_0", [&](Gltf& g) { g.accessor(kJoints)["componentType"] = 5126; }));
+    v.push_back(fromDraco("draco attribute 9", E::Reject, "the Draco mesh has no attribute 9",
+                          [&](Gltf& g) { draco(g)["attributes"]["POSITION"] = 9; }));
+    v.push_back(fromDraco("draco attribute the primitive lacks", E::Reject, "compresses TEXCOORD_0, which the primitive does not have",
+                          [&](Gltf& g) { draco(g)["attributes"]["TEXCOORD_0"] = 0; }));
+    v.push_back(fromDraco("draco triangle strip", E::Reject, "dao decodes Draco triangle meshes only",
+                          [](Gltf& g) { g.primitive()["mode"] = 5; }));
+    v.push_back(fromDraco("draco bufferView 99", E::Reject, "(KHR_draco_mesh_compression) has no valid bufferView (there are 8)",
+                          [&](Gltf& g) { draco(g)["bufferView"] = 99; }));
+    v.push_back(fromDraco("draco without indices", E::Reject, "(KHR_draco_mesh_compression) has no indices accessor",
+                          [](Gltf& g) { g.primitive().erase("indices"); }));
+    v.push_back(fromDraco("draco 8-bit indices", E::Render, "", [](Gltf& g) { g.accessor(kIndices)["componentType"] = 5121; }));
+    return v;
+}
 }  // namespace
 
 TEST(BrokenVariants, BaseLoadsAndRenders) {
@@ -740,7 +835,8 @@ TEST(BrokenVariants, StructuralDefectsAreRefusedOrRepaired) {
     Runner runner("structural");
     for (const auto& family :
          {bufferVariants, containerVariants, jsonVariants, indexVariants, skinVariants, weightVariants, nodeVariants,
-          geometryVariants, topologyVariants, primitiveVariants, animationVariants, materialVariants})
+          geometryVariants, topologyVariants, primitiveVariants, animationVariants, materialVariants,
+          compressionVariants})
         for (const Variant& v : family()) runner.check(v);
 }
 
@@ -750,7 +846,8 @@ TEST(BrokenVariants, CpuPipelineRefusesOrRepairsEveryVariantInProcess) {
     std::vector<Variant> all;
     for (const auto& family :
          {bufferVariants, containerVariants, jsonVariants, indexVariants, skinVariants, weightVariants, nodeVariants,
-          geometryVariants, topologyVariants, primitiveVariants, animationVariants, materialVariants})
+          geometryVariants, topologyVariants, primitiveVariants, animationVariants, materialVariants,
+          compressionVariants})
         for (Variant& v : family()) all.push_back(std::move(v));
     const std::vector<char> glb = baseGlb();
     for (size_t n = 24; n < glb.size(); n += 97)  // past the magic: recognisably a GLB

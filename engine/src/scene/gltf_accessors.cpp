@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "dao/error.h"
+#include "gltf_compression.h"
 #include "gltf_materials.h"
 
 // glTF stores little-endian data and the decoders below memcpy it straight into host integers.
@@ -316,6 +317,10 @@ void parseBytes(const unsigned char* data, size_t size, bool binary, FileAccess 
     } catch (const std::bad_alloc&) {
         fail(name, "too large to check its URIs");
     }
+    // What tinygltf reads: the file itself, or the copy that lets it accept compressed geometry.
+    const std::vector<unsigned char> accepted = acceptCompressed(data, size, binary, glb, name);
+    const unsigned char* parsed = accepted.empty() ? data : accepted.data();
+    const size_t parsedSize = accepted.empty() ? size : accepted.size();
     const std::string baseDir = access.folder.string();
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(keepEncodedImage, nullptr);  // decoded later, if used
@@ -323,13 +328,17 @@ void parseBytes(const unsigned char* data, size_t size, bool binary, FileAccess 
     std::string err, warn;
     bool ok = false;
     try {
-        ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, static_cast<unsigned int>(size), baseDir)
-                    : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data),
-                                                 static_cast<unsigned int>(size), baseDir);
+        ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, parsed, static_cast<unsigned int>(parsedSize),
+                                                  baseDir)
+                    : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(parsed),
+                                                 static_cast<unsigned int>(parsedSize), baseDir);
     } catch (const std::exception& e) {
         fail(name, std::string("the glTF parser failed: ") + e.what());
     }
-    if (ok) return;
+    if (ok) {
+        decompress(model, name);
+        return;
+    }
     std::string why = diagnoseRefusal(std::string(json, jsonLength), binary, glb.binLength);
     if (why.empty()) why = lastLine(err);
     fail(name, why.empty() ? std::string("not a valid glTF file") : why);

@@ -246,9 +246,6 @@ std::string diagnoseRefusal(const std::string& text, bool binary, size_t binLeng
                 const Json& prim = o["primitives"][p];
                 const std::string pwho = who + " primitive " + str(p);
                 w = missing(prim, pwho, {{"attributes", Kind::Object}});
-                // Draco data has no buffer view of its own; tinygltf then reports the indices.
-                if (w.empty() && !member(member(prim, "extensions"), "KHR_draco_mesh_compression").is_null())
-                    w = pwho + " is Draco-compressed (KHR_draco_mesh_compression), which dao does not support";
                 const Json& indices = member(prim, "indices");
                 if (!w.empty() || !indices.is_number_integer()) continue;
                 const int64_t i = indices.get<int64_t>();

@@ -124,11 +124,13 @@ private:
 
     void checkExtensions() {
         for (const std::string& ext : m_.extensionsRequired) {
-            // Appearance-only extensions can be ignored; anything that changes geometry cannot.
+            // Appearance-only extensions can be ignored; anything else that changes geometry cannot.
             const bool ignorable = ext.rfind("KHR_materials_", 0) == 0 || ext == "KHR_texture_transform" ||
                                    ext == "KHR_texture_basisu" || ext == "EXT_texture_webp" ||
                                    ext == "KHR_mesh_quantization" || ext == "KHR_techniques_webgl" ||
-                                   ext == "KHR_technique_webgl";
+                                   ext == "KHR_technique_webgl" ||
+                                   // decoded by the parser (gltf_compression.h)
+                                   ext == "EXT_meshopt_compression" || ext == "KHR_draco_mesh_compression";
             if (!ignorable) error("requires the extension " + ext + ", which dao does not support");
         }
         quantized_ = std::find(m_.extensionsUsed.begin(), m_.extensionsUsed.end(), "KHR_mesh_quantization") !=
@@ -296,8 +298,6 @@ private:
         };
         const int position = attribute("POSITION");
         if (position < 0) error(who + " has no POSITION");
-        if (src.extensions.count("KHR_draco_mesh_compression"))
-            error(who + " is Draco-compressed (KHR_draco_mesh_compression), which dao does not support");
         if (src.mode < TINYGLTF_MODE_POINTS || src.mode > TINYGLTF_MODE_TRIANGLE_FAN)
             error(who + " has unknown mode " + std::to_string(src.mode));
         if (src.mode < TINYGLTF_MODE_TRIANGLES) {
