@@ -197,9 +197,9 @@ TEST(DracoCompression, TheAssimpEngineMatchesItsUncompressedCopy) {
     const std::string draco = corpus + "draco/2CylinderEngine.gltf", plain = corpus + "2CylinderEngine-glTF-Binary/2CylinderEngine.glb";
     if (!fs::exists(draco) || !fs::exists(plain)) GTEST_SKIP() << "assimp-testmodels is not installed";
     const Scene a = loadGltf(plain), b = loadGltf(draco);
-    // The file's Draco data is quantized (about 12 bits of a part's extent): it moves vertices by
-    // up to 1.3e-4 of the diagonal, and 6 of the 110,342 triangles collapse to a line, which the
-    // importer drops. The decoder itself is checked losslessly on the arm above.
+    // The file's Draco positions are quantized to 11 bits (mesh 0: a range of 106.5, so half a step
+    // is 0.026): vertices move by up to 1.3e-4 of the diagonal. 6 of the 110,342 triangles are missing
+    // after the import (degenerate ones are dropped). The decoder itself is checked losslessly above.
     expectSamePosedGeometry(a, b, 2e-4f, "2CylinderEngine", 6);
 }
 
