@@ -113,6 +113,15 @@ using glm::normalize;
 #define DAO_ROOFLINE_DISKS 0
 #define DAO_ROOFLINE_SUMS 1
 #define DAO_ROOFLINE_BINDINGS 2
+#define DAO_DEPTH_MAP_POSITIONS 0
+#define DAO_DEPTH_MAP_VIEWS 1
+#define DAO_DEPTH_MAP_BINDINGS 2
+#define DAO_DEPTH_VISIBILITY_DISKS 0
+#define DAO_DEPTH_VISIBILITY_DEPTHS 1
+#define DAO_DEPTH_VISIBILITY_VIEWS 2
+#define DAO_DEPTH_VISIBILITY_SUMS 3
+#define DAO_DEPTH_VISIBILITY_FINAL 4
+#define DAO_DEPTH_VISIBILITY_BINDINGS 5
 
 // Emitter kernels (docs/ARCHITECTURE.md) and which face of an emitter casts shadow.
 #define DAO_KERNEL_FORMFACTOR 0u
@@ -561,6 +570,36 @@ DAO_FN vec4 mixRefined(vec4 carried, vec4 direct, float w) {
 // Nested partial blends a walk remembers (the subtree weight to restore at each blended cluster's
 // next node). A blend deeper than this becomes the hard switch at its middle (weight >= 0.5).
 #define DAO_BLEND_DEPTH 4u
+
+// The depth-map baseline (depth_map.vert, depth_visibility.comp): one orthographic view of the
+// scene's bounding sphere per direction d, looking along -d from outside. viewProjection maps a
+// world point to x, y in [-1, 1] across the map and z in [0, 1], 0 nearest to the viewer.
+struct DepthMapView {
+    mat4 viewProjection;
+    vec4 direction;  // xyz: d, unit, towards the viewer; w: the world size of one texel
+};
+
+struct DepthMapPush {
+    uint view;  // index into the views
+};
+
+// Per vertex over the maps so far: xyz the sum of V max(0, n.d) d (the bent normal's direction),
+// w the sum of V max(0, n.d); total.x the sum of max(0, n.d).
+struct DepthSum {
+    vec4 visible;
+    vec4 total;
+};
+
+struct DepthVisibilityPush {
+    uint vertexCount;
+    uint firstView;   // the batch: views firstView .. firstView + viewCount - 1, in depth layers 0 ..
+    uint viewCount;
+    uint resolution;  // texels along a side of each map
+    uint first;       // 1: the first batch (start the sums)
+    uint last;        // 1: the last batch (write accessibility and bent normal)
+    float normalOffset;  // the test point moves this many texels along its normal
+    float slopeBias;     // and may lie this many texels behind the map, times (1 + tan of its angle to d)
+};
 
 struct ShadePush {
     mat4 viewProjection;

@@ -42,7 +42,22 @@ FrameInputs PreparedScene::frameAt(float t, float aspect) const {
     in.palette = paletteAt(t);
     in.morphWeights = morphWeightsAt(t);
     in.camera = frameBounds(lo, hi, aspect);
+    in.boundingSphere = boundingSphereAt(t);
     return in;
+}
+
+glm::vec4 PreparedScene::boundingSphereAt(float t) const {
+    // The refined surface lies in the convex hull of the posed cage, so in any sphere around it.
+    const std::vector<glm::vec3> posed = cageAt(t);
+    glm::vec3 low(INFINITY), high(-INFINITY);
+    for (const glm::vec3& p : posed) {
+        low = glm::min(low, p);
+        high = glm::max(high, p);
+    }
+    const glm::vec3 centre = 0.5f * (low + high);
+    float radius = 0.0f;
+    for (const glm::vec3& p : posed) radius = std::max(radius, glm::length(p - centre));
+    return glm::vec4(centre, std::max(radius * 1.001f, 1e-6f));
 }
 
 std::vector<glm::vec3> posedCage(const Scene& scene, const Cage& cage, int animation, float t) {

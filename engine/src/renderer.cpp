@@ -1,5 +1,5 @@
-// The frame: skin -> refine -> disks -> refit -> occlusion 1 -> occlusion 2 -> shade, recorded top
-// to bottom in recordFrame().
+// The frame: skin -> refine -> disks -> refit -> occlusion 1 -> occlusion 2 -> shade (or depth maps
+// instead of refit and occlusion), recorded top to bottom in recordFrame().
 #include "dao/renderer.h"
 
 #include <algorithm>
@@ -192,6 +192,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
     textures_ = std::make_unique<BaseColorTextures>(context, cage.images, cage.textures);
     shade_ = std::make_unique<ShadePass>(context, surfacePoints_, refined_, disks_, final_, clusters_, surfaceTriangles_,
                                          refinement.draws, *textures_);
+    triangles_ = refinement.triangles;
 } catch (const DeviceLimitError& e) {
     // The members built so far are already destroyed; say what was too large and what helps.
     throw DeviceLimitError("the scene (" + std::to_string(refinement.vertexCount()) + " refined vertices, " +
@@ -223,7 +224,35 @@ void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
     recorder.end();
 
-    cmd = recorder.begin("refit");
+    if (in.occlusion.method == Method::DepthMaps) {
+        cmd = recorder.begin("depthmaps");
+        depthMaps_->record(cmd);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+        recorder.end();
+    } else {
+        recordDiskOcclusion(recorder, in);
+    }
+
+    cmd = recorder.begin("shade");
+    target_.beginRendering(cmd, glm::vec4(0.92f, 0.93f, 0.95f, 1.0f));
+    shader::ShadePush push{};
+    push.viewProjection = in.camera.viewProjection();
+    push.cameraPosition = glm::vec4(in.camera.position, 1.0f);
+    push.lightDirection = glm::vec4(glm::normalize(glm::vec3(0.4f, 1.0f, 0.6f)), 0.0f);
+    push.mode = in.mode;
+    push.clusterLevel = std::min(in.clusterLevel, levelCount_ - 1);
+    push.vertexCount = refinedCount_;
+    shade_->record(cmd, push, in.textures);
+    target_.endRenderingAndCopy(cmd);
+    // Later readbacks of the compute results copy these buffers or, when they are mapped, read them
+    // directly: make the writes visible to transfers and to the host.
+    gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_HOST_BIT,
+                       VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_HOST_READ_BIT);
+    recorder.end();
+}
+
+void Renderer::recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& in) {
+    VkCommandBuffer cmd = recorder.begin("refit");
     refit_->record(cmd, 0);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
     recorder.end();
@@ -264,23 +293,6 @@ void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
         }
         recorder.end();
     }
-
-    cmd = recorder.begin("shade");
-    target_.beginRendering(cmd, glm::vec4(0.92f, 0.93f, 0.95f, 1.0f));
-    shader::ShadePush push{};
-    push.viewProjection = in.camera.viewProjection();
-    push.cameraPosition = glm::vec4(in.camera.position, 1.0f);
-    push.lightDirection = glm::vec4(glm::normalize(glm::vec3(0.4f, 1.0f, 0.6f)), 0.0f);
-    push.mode = in.mode;
-    push.clusterLevel = std::min(in.clusterLevel, levelCount_ - 1);
-    push.vertexCount = refinedCount_;
-    shade_->record(cmd, push, in.textures);
-    target_.endRenderingAndCopy(cmd);
-    // Later readbacks of the compute results copy these buffers or, when they are mapped, read them
-    // directly: make the writes visible to transfers and to the host.
-    gpu::memoryBarrier(cmd, kCompute, kWrite, VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_HOST_BIT,
-                       VK_ACCESS_2_TRANSFER_READ_BIT | VK_ACCESS_2_HOST_READ_BIT);
-    recorder.end();
 }
 
 void Renderer::render(const FrameInputs& in, Timing timing) {
@@ -294,7 +306,15 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
         throw InputError("the morph weights do not match the scene (" + std::to_string(in.morphWeights.size()) + " for " +
                          std::to_string(morphTargetCount_) + " targets)");
     if (morphTargetCount_ > 0) morphWeights_.upload(in.morphWeights.data(), in.morphWeights.size() * sizeof(float));
-    lastCoarse_ = in.occlusion.coarseReceivers;
+    lastCoarse_ = in.occlusion.coarseReceivers && in.occlusion.method == Method::Disks;
+    if (in.occlusion.method == Method::DepthMaps) {
+        if (!depthMaps_ || depthMaps_->resolution() != in.occlusion.depthMapResolution) {
+            depthMaps_.reset();
+            depthMaps_ = std::make_unique<DepthMapPass>(context_, refined_, triangles_, disks_, final_, refinedCount_,
+                                                        in.occlusion.depthMapResolution);
+        }
+        depthMaps_->prepare(in.occlusion.directions, in.boundingSphere);
+    }
     if (timing == Timing::Isolated) {
         IsolatedRecorder recorder(context_);
         recordFrame(recorder, in);

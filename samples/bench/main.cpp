@@ -19,6 +19,7 @@
 #include "dao/prepared_scene.h"
 #include "command_line.h"
 #include "roofline.h"
+#include "depth_maps.h"
 #include "versus.h"
 
 using namespace dao;
@@ -29,6 +30,9 @@ const char* const kPasses[] = {"skin", "refine", "disks", "refit", "occlusion1",
 
 struct Options {
     std::string model, scene, device, json, plot, timing = "auto", kernel = "formfactor", facing = "auto", receivers = "auto";
+    std::string method = "disks";
+    std::vector<uint32_t> directions = {32, 128, 512, 2048};
+    uint32_t depthResolution = OcclusionSettings{}.depthMapResolution;
     int subdiv = 2, frames = 10, warmup = 3, passes = 1, popping = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, coarseTolerance = OcclusionSettings{}.coarseTolerance;
@@ -208,6 +212,9 @@ int run(const Options& o) {
     tool::parseReceivers(o.receivers);  // a bad name is refused before any work
     if (o.popping < 0 || !(o.dt > 0.0f && o.dt < 1e3f)) throw InputError("--popping must be >= 0 and --dt > 0");
     if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
+    const bool depthMaps = tool::parseMethod(o.method) == Method::DepthMaps;
+    if (depthMaps && o.directions.empty()) throw InputError("--directions needs at least one count");
+    for (uint32_t n : o.directions) tool::checkDepthMaps(n, o.depthResolution);
     gpu::ContextOptions co;
     co.device = o.device;
     co.validate = o.validate;
@@ -260,8 +267,8 @@ int run(const Options& o) {
             }
         }
     }
-    nlohmann::json versus, popping, roof;
-    if (o.versusRays || o.popping > 0 || o.roofline) {
+    nlohmann::json versus, popping, roof, maps;
+    if (o.versusRays || o.popping > 0 || o.roofline || depthMaps) {
         const PreparedScene prepared = prepare(o.subdiv);
         OcclusionSettings settings;
         settings.passes = o.passes;
@@ -277,6 +284,9 @@ int run(const Options& o) {
         if (o.versusRays) versus = bench::versusRays(context, prepared, settings, timing, time, o.frames, o.warmup);
         if (o.popping > 0) popping = bench::popping(context, prepared, settings, time, o.popping, o.dt);
         if (o.roofline) roof = bench::roofline(context, prepared, settings, time, std::max(1, o.frames));
+        if (depthMaps)
+            maps = bench::depthMaps(context, prepared, settings, timing, time, o.directions, o.depthResolution, o.frames,
+                                    o.warmup);
     }
     if (o.validate && context.validationMessageCount() > 0) {
         std::fprintf(stderr, "error: %u Vulkan validation message(s) reported\n", context.validationMessageCount());
@@ -295,6 +305,7 @@ int run(const Options& o) {
         if (!versus.is_null()) out["versus_rays"] = versus;
         if (!popping.is_null()) out["popping"] = popping;
         if (!roof.is_null()) out["roofline"] = roof;
+        if (!maps.is_null()) out["depth_maps"] = maps;
         writeTextFile(o.json, "JSON report", out.dump(2) + "\n");
     }
     if (!o.plot.empty()) writePlot(o.plot, points, context.deviceName());
@@ -337,8 +348,16 @@ int main(int argc, char** argv) {
                    "also render K+1 frames dt apart from --time, with the hierarchy and brute force, and report p99, "
                    "p99.9 and max of the frame-to-frame change of (hierarchy - brute)")
         ->capture_default_str();
+    app.add_option("--method", o.method,
+                   "disks | depthmaps: also time the outside-in depth-map baseline at each of --directions on the frame "
+                   "at --time, with its MAE against a 1024-ray reference, beside dao's disks at equal error")
+        ->capture_default_str();
+    app.add_option("--directions", o.directions, "depth maps per frame for --method depthmaps, comma-separated")
+        ->delimiter(',')
+        ->capture_default_str();
+    app.add_option("--depth-resolution", o.depthResolution, "texels along a side of each depth map")->capture_default_str();
     app.add_option("--dt", o.dt, "seconds between the --popping frames")->capture_default_str();
-    app.add_option("--time", o.time, "seconds into the clip for --versus-rays and --popping (clamped to the clip)")
+    app.add_option("--time", o.time, "seconds into the clip for --versus-rays, --popping and --method depthmaps (clamped to the clip)")
         ->capture_default_str();
     app.add_flag("--sweep", o.sweep, "time every subdivision level up to --sweep-max disks (brute force up to --brute-max)");
     app.add_option("--sweep-max", o.sweepMax, "largest disk count of the sweep")->capture_default_str();

@@ -39,8 +39,8 @@ double quantile(std::vector<float>& v, double q) {
 
 }  // namespace
 
-nlohmann::json versusRays(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, Timing timing,
-                          float time, int frames, int warmup) {
+DaoFrame measureDao(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, Timing timing,
+                    float time, int frames, int warmup) {
     Renderer renderer(context, s, 64, 64);
     const FrameInputs in = frameAt(s, time, settings);
     std::vector<double> aoMs;
@@ -54,21 +54,30 @@ nlohmann::json versusRays(gpu::Context& context, const PreparedScene& s, const O
                 ms += p.milliseconds;
         aoMs.push_back(ms);
     }
-    const double daoMs = median(aoMs);
-    std::vector<glm::vec3> positions, normals;
-    for (const glm::vec4& p : renderer.refinedPositions()) positions.emplace_back(p);
-    for (const shader::Disk& d : renderer.disks()) normals.emplace_back(d.normal);
+    DaoFrame d;
+    d.ms = median(aoMs);
+    for (const glm::vec4& p : renderer.refinedPositions()) d.positions.emplace_back(p);
+    for (const shader::Disk& disk : renderer.disks()) d.normals.emplace_back(disk.normal);
     const std::vector<float> dao = accessibilityOf(renderer);
 
     ReferenceOptions reference;
     reference.rays = 1024;
     reference.seed = 1;
     reference.progress = [](float f) { tool::progress("reference " + std::to_string(int(100.0f * f)) + "%"); };
-    const std::vector<float> truth = rayTracedAccessibility(positions, normals, s.refinement.triangles, reference);
+    d.truth = rayTracedAccessibility(d.positions, d.normals, s.refinement.triangles, reference);
     tool::endProgress();
-    const double daoMae = compareAccessibility(dao, truth).mae;
-    std::printf("dao: %.2f ms of AO work per frame (disks + refit + occlusion), MAE %.4f against 1024 rays\n", daoMs,
-                daoMae);
+    d.mae = compareAccessibility(dao, d.truth).mae;
+    std::printf("dao: %.2f ms of AO work per frame (disks + refit + occlusion), MAE %.4f against 1024 rays\n", d.ms,
+                d.mae);
+    return d;
+}
+
+nlohmann::json versusRays(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, Timing timing,
+                          float time, int frames, int warmup) {
+    const DaoFrame d = measureDao(context, s, settings, timing, time, frames, warmup);
+    const double daoMs = d.ms, daoMae = d.mae;
+    const std::vector<glm::vec3>&positions = d.positions, &normals = d.normals;
+    const std::vector<float>& truth = d.truth;
     std::printf("%8s %12s %8s\n", "rays", "embree ms", "MAE");
 
     nlohmann::json rows = nlohmann::json::array();
@@ -91,19 +100,14 @@ nlohmann::json versusRays(gpu::Context& context, const PreparedScene& s, const O
         rows.push_back({{"rays", rays}, {"ms", ms.back()}, {"mae", mae.back()}});
         std::printf("%8u %12.2f %8.4f\n", rays, ms.back(), mae.back());
     }
+    std::vector<double> rayCounts;
+    for (const auto& row : rows) rayCounts.push_back(row["rays"].get<double>());
+    const EqualError at = equalError(rayCounts, ms, mae, daoMae);
     nlohmann::json equal = nullptr, ratio = nullptr;
-    bool atFewest = false;  // Embree's cheapest setting already reaches dao's MAE: its time is an upper bound
-    for (size_t i = 0; i < mae.size(); ++i) {
-        if (mae[i] > daoMae) continue;
-        double at = ms[i];
-        atFewest = i == 0;
-        if (i > 0 && mae[i] < mae[i - 1] && mae[i] > 0.0 && daoMae > 0.0) {  // log-log between the two ray counts around dao's MAE
-            const double t = (std::log(daoMae) - std::log(mae[i - 1])) / (std::log(mae[i]) - std::log(mae[i - 1]));
-            at = std::exp(std::log(ms[i - 1]) + t * (std::log(ms[i]) - std::log(ms[i - 1])));
-        }
-        equal = at;
-        ratio = at / std::max(daoMs, 1e-6);
-        break;
+    const bool atFewest = at.atFirst;  // Embree's cheapest setting already reaches dao's MAE: its time is an upper bound
+    if (at.cost) {
+        equal = *at.cost;
+        ratio = *at.cost / std::max(daoMs, 1e-6);
     }
     if (equal.is_null())
         std::printf("Embree does not reach dao's MAE with 1024 rays\n");

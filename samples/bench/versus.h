@@ -7,11 +7,22 @@
 #include "dao/prepared_scene.h"
 #include "dao/renderer.h"
 
+#include <vector>
+
 namespace dao::bench {
 
-/// Renders the frame at `time` (`frames` times after `warmup`), takes dao_ms = the median of
-/// disks + refit + occlusion passes, and dao's MAE against a 1024-ray reference (seed 1) on the same
-/// posed, refined mesh. Then ray traces that mesh with Embree at 4, 8, ..., 1024 cosine rays per
+/// dao's per-frame AO work on the frame at `time` (the median over `frames` after `warmup` of
+/// disks + refit + occlusion passes) and its MAE against a 1024-ray reference (seed 1), with that
+/// reference and the posed, refined mesh it was traced on, for the comparisons of the same run.
+struct DaoFrame {
+    double ms = 0.0, mae = 0.0;
+    std::vector<glm::vec3> positions, normals;
+    std::vector<float> truth;
+};
+DaoFrame measureDao(gpu::Context& context, const PreparedScene& scene, const OcclusionSettings& settings, Timing timing,
+                    float time, int frames, int warmup);
+
+/// measureDao, then ray traces that mesh with Embree at 4, 8, ..., 1024 cosine rays per
 /// vertex (another seed; BVH built in every call, as an animated mesh needs), timing each whole call
 /// and measuring its MAE against the same reference. equal_error_ms interpolates Embree's time at
 /// dao's MAE (log-log between the two ray counts around it; null when even 1024 rays are worse);

@@ -5,6 +5,7 @@
 #include <exception>
 
 #include "dao/error.h"
+#include "dao/passes.h"
 
 namespace dao::tool {
 
@@ -80,6 +81,19 @@ Facing parseFacing(const std::string& name) {
     if (name == "both") return Facing::Both;
     if (name == "auto") return Facing::Auto;
     throw InputError("--facing " + name + ": expected auto, back, front or both");
+}
+
+Method parseMethod(const std::string& name) {
+    if (name == "disks") return Method::Disks;
+    if (name == "depthmaps") return Method::DepthMaps;
+    throw InputError("--method " + name + ": expected disks or depthmaps");
+}
+
+void checkDepthMaps(uint32_t directions, uint32_t resolution) {
+    if (directions < 1 || directions > kMaxDepthMapDirections)
+        throw InputError("--directions must be in [1, " + std::to_string(kMaxDepthMapDirections) + "]");
+    if (resolution < 16 || resolution > DepthMapPass::kMaxResolution)
+        throw InputError("--depth-resolution must be in [16, " + std::to_string(DepthMapPass::kMaxResolution) + "]");
 }
 
 Receivers parseReceivers(const std::string& name) {

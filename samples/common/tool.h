@@ -36,5 +36,8 @@ void parseSize(const std::string& text, uint32_t& width, uint32_t& height);
 Kernel parseKernel(const std::string& name);        ///< --kernel: "formfactor" | "bunnell"
 Facing parseFacing(const std::string& name);        ///< --facing: "auto" | "back" | "front" | "both"
 Receivers parseReceivers(const std::string& name);  ///< --receivers: "auto" | "fine" | "coarse"
+Method parseMethod(const std::string& name);        ///< --method: "disks" | "depthmaps"
+/// Checks --directions and --depth-resolution for Method::DepthMaps (InputError naming the flag).
+void checkDepthMaps(uint32_t directions, uint32_t resolution);
 
 }  // namespace dao::tool

@@ -29,7 +29,7 @@ namespace {
 
 struct Options {
     std::string model, scene, anim, out, ply, json, device, size = "640x480", mode = "shaded";
-    std::string kernel = "formfactor", facing = "auto", receivers = "auto";
+    std::string kernel = "formfactor", facing = "auto", receivers = "auto", method = "disks";
     float time = -1.0f, fps = 24.0f;
     int frames = 0, subdiv = 1;
     OcclusionSettings occlusion;
@@ -77,6 +77,8 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     const uint32_t mode = modeOf(o.mode);
     o.occlusion.kernel = tool::parseKernel(o.kernel);
     o.occlusion.facing = tool::parseFacing(o.facing);
+    o.occlusion.method = tool::parseMethod(o.method);
+    tool::checkDepthMaps(o.occlusion.directions, o.occlusion.depthMapResolution);
     const Receivers receivers = tool::parseReceivers(o.receivers);
     if (o.frames < 0) throw InputError("--frames must be >= 0");
     if (o.frames > 0 && !(o.fps >= 1e-3f && o.fps <= 1e4f)) throw InputError("--fps must be in [0.001, 10000]");
@@ -168,7 +170,8 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
         const std::vector<uint32_t> evaluations = renderer.evaluations();
         double evaluationSum = 0.0;
         for (uint32_t c : evaluations) evaluationSum += c;
-        report["evaluations_per_receiver"] = evaluations.empty() ? 0.0 : evaluationSum / double(evaluations.size());
+        report["evaluations_per_receiver"] =
+            evaluations.empty() || o.occlusion.method != Method::Disks ? 0.0 : evaluationSum / double(evaluations.size());
         if (o.ply.empty() && o.referenceRays == 0) continue;
 
         // The first frame's mesh: PLY export and the ray-traced accuracy check.
@@ -224,6 +227,9 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     report["hierarchy"] = {{"levels", hierarchy.levels.size()}, {"build_ms", prepared.hierarchyMs},
                            {"k", o.hierarchy.childrenPerCluster}, {"normal_threshold", o.hierarchy.normalThreshold},
                            {"drop_buried", o.hierarchy.dropBuriedEmitters}};
+    report["method"] = o.method;
+    if (o.occlusion.method == Method::DepthMaps)
+        report["depth_maps"] = {{"directions", o.occlusion.directions}, {"resolution", o.occlusion.depthMapResolution}};
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
@@ -243,7 +249,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                 report["model"].get<std::string>().c_str(), times.size(), unsigned(cage.vertices.size()),
                 refinement.vertexCount(), o.subdiv, hierarchy.nodes.size(), hierarchy.levels.size(),
                 context.deviceName().c_str());
-    for (const char* name : {"skin", "refine", "disks", "refit", "occlusion1", "occlusion2", "shade", "frame", "wall"})
+    for (const char* name : {"skin", "refine", "disks", "refit", "occlusion1", "occlusion2", "depthmaps", "shade", "frame", "wall"})
         if (passMs.count(name)) std::printf("  %-10s %9.3f ms (median)\n", name, median(passMs[name]));
     std::printf("wrote %s%s\n", sequence ? (out + "/").c_str() : out.c_str(),
                 sequence ? " (frames and contact_sheet.png)" : "");
@@ -268,6 +274,13 @@ int main(int argc, char** argv) {
     app.add_option("--textures", o.textures, "draw the base colour textures (0: factor and vertex colours only)")
         ->capture_default_str()->check(CLI::Range(0, 1));
     app.add_option("--cluster-level", o.clusterLevel, "hierarchy level coloured by --mode clusters")->capture_default_str();
+    app.add_option("--method", o.method,
+                   "disks (dao) | depthmaps (the outside-in baseline: depth maps from --directions directions, "
+                   "each vertex looked up in every map; the disk settings below do not apply)")
+        ->capture_default_str();
+    app.add_option("--directions", o.occlusion.directions, "depth maps per frame (--method depthmaps)")->capture_default_str();
+    app.add_option("--depth-resolution", o.occlusion.depthMapResolution, "texels along a side of each depth map")
+        ->capture_default_str();
     app.add_option("--passes", o.occlusion.passes, "occlusion passes, 1 or 2")->capture_default_str()->check(CLI::Range(1, 2));
     app.add_option("--kernel", o.kernel, "emitter kernel: formfactor | bunnell")->capture_default_str();
     app.add_option("--facing", o.facing, "which emitter face casts shadow: auto (back on closed surfaces, both on open sheets) | back | front | both")

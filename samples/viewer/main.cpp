@@ -30,8 +30,9 @@ using namespace dao;
 namespace {
 
 struct Options {
-    std::string model, scene, screenshot, device, size = "1280x720", anim;
+    std::string model, scene, screenshot, device, size = "1280x720", anim, method = "disks";
     int subdiv = 1, frames = 0;
+    uint32_t directions = OcclusionSettings{}.directions;
     bool validate = false, noVsync = false, exerciseWindow = false, exerciseFailures = false, allowExternalFiles = false;
 };
 
@@ -168,7 +169,14 @@ int run(const Options& o) {
     } imguiGuard;
 
     OcclusionSettings occlusion;
+    occlusion.method = tool::parseMethod(o.method);
+    tool::checkDepthMaps(o.directions, occlusion.depthMapResolution);
+    occlusion.directions = o.directions;
     int mode = 0, clusterLevel = 2, kernel = 0, facing = 3;  // indices into the tables below
+    const char* methodNames[] = {"disks", "depth maps"};
+    const Method methods[] = {Method::Disks, Method::DepthMaps};
+    int method = occlusion.method == Method::DepthMaps ? 1 : 0;
+    int directions = int(o.directions);
     const char* modeNames[] = {"shaded", "normals", "ao", "bent", "clusters", "albedo"};
     const uint32_t modes[] = {DAO_MODE_SHADED, DAO_MODE_NORMALS, DAO_MODE_AO, DAO_MODE_BENT, DAO_MODE_CLUSTERS, DAO_MODE_ALBEDO};
     bool textures = true;
@@ -181,8 +189,8 @@ int run(const Options& o) {
     int receivers = 0;
     struct LastGood {
         OcclusionSettings occlusion;
-        int kernel, facing, receivers;
-    } lastGood{occlusion, kernel, facing, 0};  // the settings of the last frame that rendered
+        int kernel, facing, receivers, method, directions;
+    } lastGood{occlusion, kernel, facing, 0, method, directions};  // the settings of the last frame that rendered
     bool playing = true;
     float time = l.p().start(), speed = 1.0f;
     std::deque<float> history;
@@ -308,6 +316,9 @@ int run(const Options& o) {
             in.camera = orbit.camera(float(width) / float(height));
             in.mode = modes[mode];
             in.occlusion = occlusion;
+            in.occlusion.method = methods[method];
+            in.occlusion.directions = uint32_t(directions);
+            if (in.occlusion.method == Method::DepthMaps) in.boundingSphere = l.p().boundingSphereAt(time);
             in.occlusion.kernel = kernels[kernel];
             in.occlusion.facing = facings[facing];
             in.occlusion.coarseReceivers = coarseReceiversFor(receiverModes[receivers], l.p().refinement);
@@ -330,10 +341,11 @@ int run(const Options& o) {
             return false;
         };
         if (tryRender()) {
-            lastGood = {occlusion, kernel, facing, receivers};
+            lastGood = {occlusion, kernel, facing, receivers, method, directions};
         } else {  // back to what worked; should even that fail at this pose, the message stays up
-            std::tie(occlusion, kernel, facing, receivers) =
-                std::tie(lastGood.occlusion, lastGood.kernel, lastGood.facing, lastGood.receivers);
+            std::tie(occlusion, kernel, facing, receivers, method, directions) =
+                std::tie(lastGood.occlusion, lastGood.kernel, lastGood.facing, lastGood.receivers, lastGood.method,
+                         lastGood.directions);
             tryRender();
         }
         double frameMs = 0.0;
@@ -388,16 +400,22 @@ int run(const Options& o) {
             }
         }
         if (modes[mode] == DAO_MODE_CLUSTERS) ImGui::SliderInt("cluster level", &clusterLevel, 0, int(l.p().hierarchy.levels.size()) - 1);
-        ImGui::SliderInt("passes", &occlusion.passes, 1, 2);
-        if (occlusion.passes == 2) ImGui::SliderFloat("blend", &occlusion.blend, 0.0f, 1.0f);
-        ImGui::Combo("kernel", &kernel, kernelNames, 2);
-        ImGui::Combo("facing", &facing, facingNames, 4);
-        ImGui::SliderFloat("tau", &occlusion.threshold, 1.0f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
-        ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
-        ImGui::Checkbox("direction bins", &occlusion.directional);
-        ImGui::SliderFloat("LOD band", &occlusion.lodBand, 0.0f, 0.5f);
-        ImGui::Combo("receivers", &receivers, receiverNames, 3);
-        ImGui::Checkbox("brute force", &occlusion.brute);
+        ImGui::Combo("method", &method, methodNames, 2);
+        if (methods[method] == Method::DepthMaps) {  // the outside-in baseline: none of the disks' settings apply
+            ImGui::SliderInt("directions", &directions, 1, 2048, "%d", ImGuiSliderFlags_Logarithmic);
+            ImGui::Text("depth maps of %u x %u texels", occlusion.depthMapResolution, occlusion.depthMapResolution);
+        } else {
+            ImGui::SliderInt("passes", &occlusion.passes, 1, 2);
+            if (occlusion.passes == 2) ImGui::SliderFloat("blend", &occlusion.blend, 0.0f, 1.0f);
+            ImGui::Combo("kernel", &kernel, kernelNames, 2);
+            ImGui::Combo("facing", &facing, facingNames, 4);
+            ImGui::SliderFloat("tau", &occlusion.threshold, 1.0f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
+            ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
+            ImGui::Checkbox("direction bins", &occlusion.directional);
+            ImGui::SliderFloat("LOD band", &occlusion.lodBand, 0.0f, 0.5f);
+            ImGui::Combo("receivers", &receivers, receiverNames, 3);
+            ImGui::Checkbox("brute force", &occlusion.brute);
+        }
         ImGui::Separator();
         ImGui::Text("%s timing", timing == Timing::Isolated ? "isolated (CPU device)" : "GPU timestamps");
         for (const auto& s : l.renderer->passTimes()) ImGui::Text("%-11s %8.2f ms", s.name.c_str(), s.milliseconds);
@@ -441,6 +459,9 @@ int main(int argc, char** argv) {
     app.add_flag("--exercise-failures", o.exerciseFailures,
                  "test hook: from frame 2, ask for a subdivision too large, walks cut short, 3 passes and a missing dropped "
                  "file, one per frame, and print each message the panel shows");
+    app.add_option("--method", o.method, "disks | depthmaps (the outside-in baseline; also a choice in the panel)")
+        ->capture_default_str();
+    app.add_option("--directions", o.directions, "depth maps per frame with --method depthmaps")->capture_default_str();
     app.add_option("--device", o.device, "Vulkan device: index or name substring");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
     tool::addAllowExternalFiles(app, o.allowExternalFiles);

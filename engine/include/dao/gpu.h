@@ -181,6 +181,21 @@ struct GroupGrid {
 GroupGrid groupGrid(const VkPhysicalDeviceLimits& limits, uint32_t count);
 
 VkShaderModule createShaderModule(Context& context, const uint32_t* spirv, size_t bytes);
+
+/// What differs between dao's raster pipelines. All of them draw triangle lists without vertex
+/// inputs (vertex pulling), both faces, filled, with a LESS depth test that writes depth, and a
+/// dynamic viewport and scissor, through dynamic rendering.
+struct GraphicsPipelineDesc {
+    const uint32_t* vertex = nullptr;
+    size_t vertexBytes = 0;
+    const uint32_t* fragment = nullptr;  ///< none: a depth-only pipeline
+    size_t fragmentBytes = 0;
+    VkPipelineLayout layout = VK_NULL_HANDLE;
+    VkFormat colorFormat = VK_FORMAT_UNDEFINED;  ///< the one colour attachment's; UNDEFINED: none
+    VkFormat depthFormat = VK_FORMAT_UNDEFINED;
+};
+VkPipeline createGraphicsPipeline(Context& context, const GraphicsPipelineDesc& desc);
+
 VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings, VkShaderStageFlags stages);
 /// Writes each buffer at its binding; the set's `bindings` bindings must each be given once
 /// (std::logic_error otherwise: a programming error).

@@ -55,7 +55,17 @@ enum class Kernel : uint32_t { FormFactor = DAO_KERNEL_FORMFACTOR, Bunnell = DAO
 /// on open sheets (a ground plane or a cape is a single layer that occludes from either side).
 enum class Facing : uint32_t { Front = DAO_FACING_FRONT, Back = DAO_FACING_BACK, Both = DAO_FACING_BOTH, Auto = DAO_FACING_AUTO };
 
+/// How accessibility is computed: dao's disks, or the outside-in depth-map baseline that the seed
+/// thesis compares with (depth maps of the scene from many directions, and per vertex whether it
+/// is visible in each; DepthMapPass in passes.h).
+enum class Method { Disks, DepthMaps };
+
 struct OcclusionSettings {
+    Method method = Method::Disks;
+    /// Method::DepthMaps: maps per frame, along depthMapDirections(directions), each
+    /// depthMapResolution texels square. Every setting below is for the disks only.
+    uint32_t directions = 128;
+    uint32_t depthMapResolution = 512;
     Kernel kernel = Kernel::FormFactor;
     Facing facing = Facing::Auto;
     float threshold = 8.0f;  ///< tau: a cluster with d^2 > tau * A stands in for its subtree
@@ -86,6 +96,17 @@ struct OcclusionSettings {
     /// ends an invocation after 65,535 iterations): a walk they end is flagged the same way.
     uint32_t iterationLimit = 0xFFFFFFFFu;
 };
+
+/// The most depth maps a frame may render (OcclusionSettings::directions).
+constexpr uint32_t kMaxDepthMapDirections = 16384;
+
+/// `count` unit directions spread evenly over the sphere: the spherical Fibonacci set,
+/// z_k = 1 - (2k + 1) / count and azimuth k times the golden angle.
+std::vector<glm::vec3> depthMapDirections(uint32_t count);
+
+/// The orthographic view along -direction of the sphere `sphere` (xyz centre, w radius > 0),
+/// `resolution` texels square, as depth_map.vert and depth_visibility.comp use it (shared.h).
+shader::DepthMapView depthMapView(glm::vec3 direction, glm::vec4 sphere, uint32_t resolution);
 
 /// Which vertices receive: Auto picks per refinement (coarseReceiversFor).
 enum class Receivers { Auto, Fine, Coarse };

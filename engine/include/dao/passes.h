@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "dao/gpu.h"
@@ -105,6 +106,44 @@ private:
     gpu::ComputePipeline pipeline_;
     VkDescriptorSet pass1Set_, finalSet_;
     shader::CarryPush push_{};
+};
+
+/// Depth maps (raster + compute), the outside-in baseline: per direction a depth-only orthographic
+/// view of the refined surface (depth_map.vert), copied to a buffer; per batch of batchFor(resolution)
+/// maps one lookup of every vertex (depth_visibility.comp), the last of which writes the final
+/// results (accessibility, bent normal) as the occlusion passes do.
+class DepthMapPass {
+public:
+    /// Maps per lookup: up to 16, at most 2^24 texels together (64 MiB of depths).
+    static uint32_t batchFor(uint32_t resolution);
+    static constexpr uint32_t kMaxResolution = 2048;
+    /// positions: the refined vertices; triangles: their triangles (Refinement::triangles).
+    DepthMapPass(gpu::Context& context, const gpu::Buffer& positions, const std::vector<uint32_t>& triangles,
+                 const gpu::Buffer& disks, const gpu::Buffer& final, uint32_t vertexCount, uint32_t resolution);
+    ~DepthMapPass();
+    DepthMapPass(const DepthMapPass&) = delete;
+    DepthMapPass& operator=(const DepthMapPass&) = delete;
+
+    uint32_t resolution() const { return resolution_; }
+    /// Writes the views of `directions` maps around `sphere` (before the frame is submitted).
+    void prepare(uint32_t directions, glm::vec4 sphere);
+    /// Every map and lookup of the prepared views; reads the refined positions and the disks.
+    void record(VkCommandBuffer cmd);
+
+private:
+    void destroy();
+    gpu::Context& context_;
+    uint32_t resolution_, batch_, vertexCount_, indexCount_, directions_ = 0;
+    gpu::Buffer triangles_, views_, depths_, sums_;
+    VkImage image_ = VK_NULL_HANDLE;
+    VkDeviceMemory memory_ = VK_NULL_HANDLE;
+    VkImageView view_ = VK_NULL_HANDLE;
+    VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
+    VkPipelineLayout layout_ = VK_NULL_HANDLE;
+    VkPipeline raster_ = VK_NULL_HANDLE;
+    VkDescriptorSet rasterSet_ = VK_NULL_HANDLE;
+    std::unique_ptr<gpu::ComputePipeline> lookup_;
+    VkDescriptorSet lookupSet_ = VK_NULL_HANDLE;
 };
 
 }  // namespace dao

@@ -54,6 +54,8 @@ struct PreparedScene {
     /// The inputs of the frame at time t: its palette, morph weights and a camera framing the clip's bounds at
     /// `aspect`; every other setting at its default.
     FrameInputs frameAt(float t, float aspect = 1.0f) const;
+    /// A sphere (xyz centre, w radius) around the surface at time t (FrameInputs::boundingSphere).
+    glm::vec4 boundingSphereAt(float t) const;
 };
 
 /// The cage at time t of the animation (-1: rest pose): morphed, then skinned, on the CPU.

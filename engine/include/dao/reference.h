@@ -20,6 +20,11 @@ struct ReferenceOptions {
     uint32_t rays = 1024;  // cosine-weighted rays per vertex
     float offset = 1e-4f;  // ray origin offset along the normal, as a fraction of the bounding-box diagonal
     uint32_t seed = 1;     // same seed + same input -> identical result (deterministic, whatever the thread count)
+    /// When not empty: instead of cosine rays, one ray along each of these world-space unit
+    /// directions, and accessibility = sum of V(p,d) max(0, n.d) / sum of max(0, n.d) (directions
+    /// below the hemisphere do not count). The ray-traced twin of the depth-map method, whose maps
+    /// look along the same directions (depthMapDirections in occlusion.h); `rays` is then unused.
+    std::vector<glm::vec3> directions;
     std::function<void(float)> progress;  // optional, called with 0..1 now and then
 };
 

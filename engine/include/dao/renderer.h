@@ -1,5 +1,6 @@
 // dao: the per-frame pipeline. Owns the scene's GPU buffers and every pass; render() records one
-// frame top to bottom (skin, refine, disks, refit, occlusion 1 and 2, shade), submits it and waits.
+// frame top to bottom (skin, refine, disks, refit, occlusion 1 and 2, shade; or depth maps instead of
+// refit and occlusion), submits it and waits.
 #pragma once
 
 #include <memory>
@@ -36,6 +37,9 @@ struct FrameInputs {
     OcclusionSettings occlusion;
     uint32_t clusterLevel = 2;  ///< DAO_MODE_CLUSTERS: colour by the ancestor at this level
     bool textures = true;       ///< draw the base colour textures (else factor x COLOR_0 only)
+    /// A sphere around the posed surface (xyz centre, w radius): what Method::DepthMaps frames in
+    /// its maps. PreparedScene::frameAt sets it; it must be valid with depth maps.
+    glm::vec4 boundingSphere{0.0f};
 };
 
 struct PreparedScene;
@@ -80,6 +84,8 @@ public:
 
 private:
     void recordFrame(PassRecorder& recorder, const FrameInputs& inputs);
+    /// The disks' part of the frame: refit, occlusion 1 (and 2), with the carry for coarse receivers.
+    void recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& inputs);
     /// The last frame's receivers' evaluation words (with coarse receivers: and, withRefined, those
     /// of the carried vertices it computed directly).
     std::vector<uint32_t> receiverCounts(bool withRefined);
@@ -106,6 +112,8 @@ private:
     std::unique_ptr<CarryPass> carry_;
     std::unique_ptr<BaseColorTextures> textures_;
     std::unique_ptr<ShadePass> shade_;
+    std::vector<uint32_t> triangles_;           ///< Refinement::triangles, for the depth maps
+    std::unique_ptr<DepthMapPass> depthMaps_;   ///< made by the first frame with Method::DepthMaps
 };
 
 }  // namespace dao

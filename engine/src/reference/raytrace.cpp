@@ -214,6 +214,7 @@ struct Tracer {
     const std::vector<glm::vec2>& points;  // the unrotated point set
     float offset;                          // absolute origin offset along the normal
     uint64_t seedHash;
+    const std::vector<glm::vec3>& directions;  // fixed directions instead of the point set, if any
 
     // Accessibility of vertex i: the fraction of its rays that escape.
     float vertex(size_t i) const {
@@ -252,6 +253,7 @@ struct Tracer {
             ray.flags[j] = 0;
         }
 
+        if (!directions.empty()) return weightedByDirections(n, ray, context, valid);
         const size_t rays = points.size();
         uint32_t escaped = 0;
         for (size_t first = 0; first < rays; first += kPacket) {
@@ -275,6 +277,31 @@ struct Tracer {
         }
         return static_cast<float>(static_cast<double>(escaped) / static_cast<double>(points.size()));
     }
+
+    // The fixed-direction estimate: sum of V max(0, n.d) / sum of max(0, n.d); 1 when no
+    // direction lies above the surface. `ray` holds the origin in every lane.
+    float weightedByDirections(const glm::vec3& n, RTCRay16& ray, RTCIntersectContext& context, int* valid) const {
+        double visible = 0.0, total = 0.0;
+        float weight[kPacket];
+        for (size_t first = 0; first < directions.size(); first += kPacket) {
+            const size_t lanes = std::min(kPacket, directions.size() - first);
+            for (size_t j = 0; j < kPacket; ++j) {
+                const glm::vec3 d = j < lanes ? directions[first + j] : n;
+                weight[j] = j < lanes ? std::max(0.0f, glm::dot(n, d)) : 0.0f;
+                valid[j] = weight[j] > 0.0f ? -1 : 0;
+                ray.dir_x[j] = d.x;
+                ray.dir_y[j] = d.y;
+                ray.dir_z[j] = d.z;
+                ray.tfar[j] = std::numeric_limits<float>::infinity();
+            }
+            rtcOccluded16(valid, scene, &context, &ray);
+            for (size_t j = 0; j < lanes; ++j) {
+                total += weight[j];
+                if (valid[j] && ray.tfar[j] >= 0.0f) visible += weight[j];
+            }
+        }
+        return total > 0.0 ? static_cast<float>(visible / total) : 1.0f;
+    }
 };
 
 }  // namespace
@@ -293,7 +320,7 @@ std::vector<float> rayTracedAccessibility(const std::vector<glm::vec3>& position
         if (triangles[k] >= positions.size())
             throw InputError("ray-traced reference: triangle " + std::to_string(k / 3) + " uses vertex " +
                              std::to_string(triangles[k]) + " of " + std::to_string(positions.size()));
-    if (options.rays == 0) throw InputError("ray-traced reference: the ray count must be at least 1");
+    if (options.rays == 0 && options.directions.empty()) throw InputError("ray-traced reference: the ray count must be at least 1");
     if (!std::isfinite(options.offset) || options.offset < 0.0f)
         throw InputError("ray-traced reference: the ray offset must be finite and not negative, not " +
                          std::to_string(options.offset));
@@ -318,7 +345,7 @@ std::vector<float> rayTracedAccessibility(const std::vector<glm::vec3>& position
     const ScenePtr scene = buildScene(device, positions, triangles);
     const std::vector<glm::vec2> points = hammersley(options.rays);
     const Tracer tracer{scene.get(), positions, normals, points, static_cast<float>(options.offset * diagonal),
-                        mix64(options.seed)};
+                        mix64(options.seed), options.directions};
 
     const size_t chunks = (count + kChunk - 1) / kChunk;
     const size_t threadCount = std::max<size_t>(1, std::min<size_t>(std::thread::hardware_concurrency(), chunks));
