@@ -1,5 +1,7 @@
 #version 450
-// Occlusion pass (1 or 2): for every receiver, the shadow of the emitters of the disk hierarchy
+// Occlusion pass (1 or 2), or the indirect light's gather (DAO_PASS_GATHER in shared.h, the walk of
+// pass 1 that also sums each emitter's shadow times the light it reflects, into `indirect`): for
+// every receiver, the shadow of the emitters of the disk hierarchy
 // (emitterShadow in shared.h). A cluster with d^2 > tau * area stands in for its subtree; leaves
 // always count. Both switches (cluster or children, disk or faces) blend across a band of d^2
 // (lodWeight in shared.h, push.lodBand), so the result is a continuous function of the pose. Pass 2 scales each emitter's shadow by that emitter's own pass-1 accessibility
@@ -36,6 +38,8 @@ layout(std430, binding = DAO_OCCLUSION_OWNED_FACES) readonly buffer OwnedFaces {
 layout(std430, binding = DAO_OCCLUSION_BRUTE_STATES) buffer BruteStates { BruteState states[]; };
 layout(std430, binding = DAO_OCCLUSION_RECEIVER_LEAVES) readonly buffer ReceiverLeaves { uint receiverLeaves[]; };
 layout(std430, binding = DAO_OCCLUSION_REFINE_LIST) readonly buffer RefineList { uint refineCount; uint refineWords[]; };
+layout(std430, binding = DAO_OCCLUSION_RADIANCE) readonly buffer Radiance { vec4 radiance[]; };
+layout(std430, binding = DAO_OCCLUSION_INDIRECT) writeonly buffer Indirect { vec4 indirect[]; };
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
@@ -52,9 +56,19 @@ uint iterations = 0u;
 vec3 frameT, frameB;
 vec4 far0 = vec4(0.0), far1 = vec4(0.0), far2 = vec4(0.0), far3 = vec4(0.0);
 vec4 near0 = vec4(0.0), near1 = vec4(0.0), near2 = vec4(0.0), near3 = vec4(0.0);
+// The gather pass (DAO_PASS_GATHER): the light of the emitter being evaluated, the shadow-weighted
+// sum of the emitters' light, and the plain sum of their shadows.
+#define gather (push.pass == DAO_PASS_GATHER)
+vec3 emitterLight = vec3(0.0);
+vec3 gathered = vec3(0.0);
+float rawShadow = 0.0;
 
 void addShadow(vec3 n, vec3 v, float s, bool near) {
     bent -= s * v;
+    if (gather) {
+        gathered += s * emitterLight;
+        rawShadow += s;
+    }
     if (push.directional == 0u) {
         shadow += s;
         return;
@@ -127,6 +141,7 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
             vec3 d = leafPositionArea.xyz - p;
             float faceShare = 1.0 - diskShare(dot(d, d), leafPositionArea.w, push.nearField, push.lodBand);
             weight = blockScale * faceShare * (push.pass == 2u ? nodes[leaf].normalAccessibility.w : 1.0);
+            if (gather) emitterLight = radiance[leaf].rgb;
             facing = emitterFacing(push.facing, leafLinks);
             AdjacencyRange r = ownedRanges[nodeVertex(leafLinks)];
             k = r.begin;
@@ -225,6 +240,7 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         vec4 runPositionArea = nodes[mine].positionArea;
         vec4 runNormalAccessibility = nodes[mine].normalAccessibility;
         uvec4 runLinks = nodes[mine].links;
+        vec4 runRadiance = gather ? radiance[mine] : vec4(0.0);
         uint previousNext = subgroupShuffleUp(runLinks.y, 1u);
         bool inRun = lane == 0u || (node + lane < nodeCount && previousNext == node + lane);
         uvec4 breaks = subgroupBallot(!inRun);
@@ -238,6 +254,7 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             e.positionArea = subgroupShuffle(runPositionArea, c);
             e.normalAccessibility = subgroupShuffle(runNormalAccessibility, c);
             e.links = subgroupShuffle(runLinks, c);
+            vec3 light = gather ? subgroupShuffle(runRadiance, c).rgb : vec3(0.0);
             uint index = node + c;
             if (waiting && index == resume) waiting = false;
             leaveBlend(index);
@@ -270,6 +287,7 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
                         }
                     }
                 }
+                emitterLight = light;
                 if (share > 0.0) diskShadow(p, n, e, scale * share);
             }
             bool open = !waiting && w < 1.0;
@@ -346,6 +364,14 @@ void main() {
         addResolvedBins(shadow, near1, far1);
         addResolvedBins(shadow, near2, far2);
         addResolvedBins(shadow, near3, far3);
+    }
+    if (gather) {
+        // The bins' resolved shadow (or the plain sum, clamped) over the plain sum of the shadows.
+        float resolved = clamp(shadow, 0.0, 1.0);
+        indirect[v] = vec4(rawShadow > 0.0 ? gathered * (resolved / rawShadow) : vec3(0.0), 0.0);
+        // The occlusion pass's counts stay; a gather cut short is flagged the same way.
+        if (!complete) evaluations[v] = count | DAO_WALK_CUT_SHORT;
+        return;
     }
     float len = length(bent);
     Occlusion o;

@@ -1,7 +1,8 @@
 #version 450
 // Refit pass: one dispatch per level of the disk hierarchy, leaves upward. Mode 0 rebuilds the
 // geometry (level 0 copies each leaf's disk, buried ones with no area; clusters take the area sum and area-weighted means);
-// mode 1 refits pass-1 accessibility (level 0 copies the receiver's value; clusters average).
+// mode 1 refits pass-1 accessibility (level 0 copies the receiver's value; clusters average);
+// mode 2 the light each disk reflects, for the indirect light's gather (RefitPush in shared.h).
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 
@@ -10,6 +11,10 @@ layout(local_size_x = DAO_GROUP_SIZE) in;
 layout(std430, binding = DAO_REFIT_DISKS) readonly buffer Disks { Disk disks[]; };
 layout(std430, binding = DAO_REFIT_PASS1) readonly buffer Pass1 { Occlusion pass1[]; };
 layout(std430, binding = DAO_REFIT_NODES) buffer Nodes { DiskNode nodes[]; };
+layout(std430, binding = DAO_REFIT_ALBEDO) readonly buffer Albedo { vec4 albedo[]; };
+layout(std430, binding = DAO_REFIT_FINAL) readonly buffer Final { Occlusion final[]; };
+layout(std430, binding = DAO_REFIT_INDIRECT) readonly buffer Indirect { vec4 indirect[]; };
+layout(std430, binding = DAO_REFIT_RADIANCE) buffer Radiance { vec4 radiance[]; };
 
 layout(push_constant) uniform Push { RefitPush push; };
 
@@ -18,6 +23,24 @@ void main() {
     if (i >= push.count) return;
     uint index = push.first + i;
     uvec4 links = nodes[index].links;
+    if (push.mode == DAO_REFIT_RADIANCE_MODE) {
+        vec3 light = vec3(0.0);
+        if (push.level == 0u) {
+            uint v = nodeVertex(links);
+            vec4 o = final[v].bentAccessibility;
+            light = reflectedLight(albedo[v].rgb, o.w, o.y, dot(disks[v].normal.xyz, keyLightDirection()),
+                                   push.bounce > 1u ? indirect[v].rgb : vec3(0.0));
+        } else {
+            float area = 0.0;
+            for (uint c = nodeFirstChild(links); c < nodeFirstChild(links) + nodeChildCount(links); ++c) {
+                area += nodes[c].positionArea.w;
+                light += nodes[c].positionArea.w * radiance[c].rgb;
+            }
+            light = area > 0.0 ? light / area : radiance[nodeFirstChild(links)].rgb;
+        }
+        radiance[index] = vec4(light, 0.0);
+        return;
+    }
     if (push.level == 0u) {
         if (push.mode == 0u) {
             Disk d = disks[nodeVertex(links)];

@@ -1,7 +1,7 @@
 #version 450
 // Shade pass, fragment stage. shaded: the base colour (factor x COLOR_0 x texture) lit by a
 // sky/ground environment looked up with the bent normal and scaled by accessibility, plus a key
-// light on the surface normal; albedo: the base colour unlit; ao: accessibility as grey; bent: the
+// light on the surface normal, plus the indirect light when it is on; albedo: the base colour unlit; ao: accessibility as grey; bent: the
 // bent normal as colour; clusters: a colour per hierarchy cluster; normals: surface normals.
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
@@ -10,6 +10,7 @@ layout(push_constant) uniform Push { ShadePush push; };
 
 layout(location = 0) in vec4 inSurface;  // see shade.vert
 layout(location = 1) in vec4 inColor;
+layout(location = 2) in vec3 inIndirect;
 // The base colour texture of the draw (sRGB, decoded by the sampler); white for none.
 layout(set = DAO_SHADE_TEXTURE_SET, binding = 0) uniform sampler2D baseColorTexture;
 
@@ -34,13 +35,8 @@ void main() {
         float accessibility = inSurface.x;
         float bentY = side * inSurface.y;
         float lightCosine = side * inSurface.z;
-        // Irradiance of a sky/ground hemisphere environment, linear in the bent normal's y.
-        vec3 sky = vec3(0.62, 0.70, 0.85);
-        vec3 ground = vec3(0.32, 0.29, 0.26);
-        vec3 environment = mix(ground, sky, 0.5 * bentY + 0.5);
-        // The key light has no shadow map; accessibility darkens it partly so contact still reads.
-        float key = max(lightCosine, 0.0) * (0.35 + 0.65 * accessibility);
-        vec3 c = albedo * (accessibility * environment + 0.35 * key * vec3(1.0, 0.96, 0.90));
+        // The environment and the key light (directIrradiance in shared.h), and the indirect light.
+        vec3 c = albedo * (directIrradiance(accessibility, bentY, lightCosine) + inIndirect);
         c = c / (1.0 + 0.25 * c);  // gentle roll-off instead of a hard clip
         outColor = vec4(c, 1.0);
     }

@@ -15,6 +15,7 @@ layout(std430, binding = DAO_SHADE_POSITIONS) readonly buffer Refined { vec4 pos
 layout(std430, binding = DAO_SHADE_DISKS) readonly buffer Disks { Disk disks[]; };
 layout(std430, binding = DAO_SHADE_OCCLUSION) readonly buffer Final { Occlusion occlusion[]; };
 layout(std430, binding = DAO_SHADE_CLUSTERS) readonly buffer Clusters { uint clusters[]; };
+layout(std430, binding = DAO_SHADE_INDIRECT) readonly buffer Indirect { vec4 indirect[]; };
 
 layout(push_constant) uniform Push { ShadePush push; };
 
@@ -23,6 +24,8 @@ layout(push_constant) uniform Push { ShadePush push; };
 layout(location = 0) out vec4 outSurface;
 // shaded, albedo: the base colour (factor x COLOR_0) in rgb; w: the texture's v.
 layout(location = 1) out vec4 outColor;
+// shaded: the indirect irradiance (zero without indirect light, ShadePush.indirect).
+layout(location = 2) out vec3 outIndirect;
 
 // A colour per cluster id (the clusters view).
 vec3 clusterColor(uint id) {
@@ -54,5 +57,6 @@ void main() {
         outSurface = vec4(accessibility, bent.y, dot(n, push.lightDirection.xyz), 0.0);
     }
     outSurface.w = point.uv.x;
+    outIndirect = push.indirect != 0u && push.mode == DAO_MODE_SHADED ? indirect[i].rgb : vec3(0.0);
     gl_Position = push.viewProjection * vec4(p, 1.0);
 }

@@ -83,7 +83,11 @@ using glm::normalize;
 #define DAO_REFIT_DISKS 0
 #define DAO_REFIT_PASS1 1
 #define DAO_REFIT_NODES 2
-#define DAO_REFIT_BINDINGS 3
+#define DAO_REFIT_ALBEDO 3
+#define DAO_REFIT_FINAL 4
+#define DAO_REFIT_INDIRECT 5
+#define DAO_REFIT_RADIANCE 6
+#define DAO_REFIT_BINDINGS 7
 #define DAO_OCCLUSION_DISKS 0
 #define DAO_OCCLUSION_NODES 1
 #define DAO_OCCLUSION_PASS1 2
@@ -95,7 +99,9 @@ using glm::normalize;
 #define DAO_OCCLUSION_BRUTE_STATES 8
 #define DAO_OCCLUSION_RECEIVER_LEAVES 9
 #define DAO_OCCLUSION_REFINE_LIST 10
-#define DAO_OCCLUSION_BINDINGS 11
+#define DAO_OCCLUSION_RADIANCE 11
+#define DAO_OCCLUSION_INDIRECT 12
+#define DAO_OCCLUSION_BINDINGS 13
 #define DAO_CARRY_RESULTS 0
 #define DAO_CARRY_CARRIED 1
 #define DAO_CARRY_RANGES 2
@@ -108,7 +114,8 @@ using glm::normalize;
 #define DAO_SHADE_DISKS 2
 #define DAO_SHADE_OCCLUSION 3
 #define DAO_SHADE_CLUSTERS 4
-#define DAO_SHADE_BINDINGS 5
+#define DAO_SHADE_INDIRECT 5
+#define DAO_SHADE_BINDINGS 6
 #define DAO_SHADE_TEXTURE_SET 1  // set 1, binding 0: the draw's base colour texture
 #define DAO_ROOFLINE_DISKS 0
 #define DAO_ROOFLINE_SUMS 1
@@ -248,13 +255,42 @@ struct DisksPush {
 
 // Refit of one level of the hierarchy (nodes first .. first + count). mode 0: geometry (level 0
 // copies the disks into the leaves); mode 1: pass-1 accessibility (level 0 copies it from the
-// receivers).
+// receivers); mode 2 (DAO_REFIT_RADIANCE_MODE): the light each disk reflects (level 0:
+// reflectedLight of its vertex, with the last gather's indirect light when bounce > 1; clusters:
+// the area-weighted mean).
+#define DAO_REFIT_RADIANCE_MODE 2u
 struct RefitPush {
     uint first;
     uint count;
     uint level;
     uint mode;
+    uint bounce;  // mode 2: 1 = direct light only, 2 = also the indirect light gathered before
 };
+
+// The lighting dao shades with (shade.frag) and that the disks reflect (indirect light): a
+// sky/ground environment, linear in the bent normal's y and scaled by accessibility, and a key
+// light without shadow map, which accessibility darkens partly so that contact still reads. Units:
+// irradiance relative to the open sky's (0.62, 0.70, 0.85) at the zenith.
+DAO_FN vec3 keyLightDirection() { return normalize(vec3(0.4f, 1.0f, 0.6f)); }
+DAO_FN vec3 environmentIrradiance(float bentY) {
+    return vec3(0.32f, 0.29f, 0.26f) + (vec3(0.62f, 0.70f, 0.85f) - vec3(0.32f, 0.29f, 0.26f)) * (0.5f * bentY + 0.5f);
+}
+DAO_FN vec3 directIrradiance(float accessibility, float bentY, float lightCosine) {
+    float key = max(lightCosine, 0.0f) * (0.35f + 0.65f * accessibility);
+    return accessibility * environmentIrradiance(bentY) + (0.35f * key) * vec3(1.0f, 0.96f, 0.90f);
+}
+
+// The light a disk reflects (radiant exitance in the same units): its albedo times what reaches it,
+// the direct light and, from the second bounce on, the indirect light gathered before.
+DAO_FN vec3 reflectedLight(vec3 albedo, float accessibility, float bentY, float lightCosine, vec3 indirect) {
+    return albedo * (directIrradiance(accessibility, bentY, lightCosine) + indirect);
+}
+
+// The indirect light's gather pass (OcclusionPush.pass): the walk of pass 1, where each emitter's
+// shadow s (its form factor) brings s times the light it reflects (the radiance buffer, refitted).
+// The sum is scaled by the shadow the direction bins resolve over the plain sum of s, so that
+// stacked emitters, which the bins clamp, do not add their light twice either.
+#define DAO_PASS_GATHER 3u
 
 struct OcclusionPush {
     uint receiverCount;
@@ -262,7 +298,7 @@ struct OcclusionPush {
     uint leafCount;   // for brute force: every leaf is an emitter
     uint kernel;
     uint facing;
-    uint pass;        // 1 or 2
+    uint pass;        // 1 or 2, or DAO_PASS_GATHER
     uint passes;      // 1: pass 1 also writes the final result
     uint brute;       // 1: no hierarchy
     float threshold;  // tau: a cluster with d^2 > tau * area stands in for its subtree
@@ -592,7 +628,8 @@ struct DepthSum {
 
 struct DepthVisibilityPush {
     uint vertexCount;
-    uint firstView;   // the batch: views firstView .. firstView + viewCount - 1, in depth layers 0 ..
+    uint firstView;   // the batch: views firstView .. firstView + viewCount - 1, view firstView + k in map k
+                      // of the depths buffer (resolution^2 floats each)
     uint viewCount;
     uint resolution;  // texels along a side of each map
     uint first;       // 1: the first batch (start the sums)
@@ -608,6 +645,7 @@ struct ShadePush {
     uint mode;
     uint clusterLevel;    // DAO_MODE_CLUSTERS: colour by the ancestor at this level
     uint vertexCount;     // refined vertices (row length of the cluster table)
+    uint indirect;        // 1: add the indirect light (the last gather's result)
 };
 
 #ifdef __cplusplus

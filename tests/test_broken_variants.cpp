@@ -702,8 +702,12 @@ std::vector<Variant> compressionVariants() {
         meshopt(g, kPosition)["count"] = 63;
         g.view(kPosition)["byteLength"] = 63 * 12;
     }));
-    v.push_back(fromMeshopt("meshopt count larger than its view", E::Reject, "more than the view's 744 bytes",
+    v.push_back(fromMeshopt("meshopt count larger than its view", E::Reject, "decodes 100 elements of 12 bytes, but the view has 744 bytes",
                             [&](Gltf& g) { meshopt(g, kPosition)["count"] = 100; }));
+    v.push_back(fromMeshopt("meshopt view byteStride 16 for 12", E::Reject, "has byteStride 12, but the view's is 16",
+                            [&](Gltf& g) { g.view(kPosition)["byteStride"] = 16; }));
+    v.push_back(fromMeshopt("meshopt fallback without its flag", E::Render, "",
+                            [&](Gltf& g) { g.doc["buffers"][1].erase("extensions"); }));
     v.push_back(fromMeshopt("meshopt stream outside its buffer", E::Reject, "reads bytes 1000000 to",
                             [&](Gltf& g) { meshopt(g, kPosition)["byteOffset"] = 1000000; }));
     v.push_back(fromMeshopt("meshopt buffer 9", E::Reject, "refers to buffer 9, but there are 2",
@@ -748,7 +752,7 @@ std::vector<Variant> compressionVariants() {
                           [&](Gltf& g) { g.accessor(kPosition)["count"] = 61; }));
     v.push_back(fromDraco("draco POSITION as VEC2", E::Reject, "POSITION has 3 components in Draco, but its accessor 0 has 2",
                           [&](Gltf& g) { g.accessor(kPosition)["type"] = "VEC2"; }));
-    v.push_back(fromDraco("draco JOINTS_0 as FLOAT", E::Reject, "JOINTS_0", [&](Gltf& g) { g.accessor(kJoints)["componentType"] = 5126; }));
+    v.push_back(fromDraco("draco JOINTS_0 as FLOAT", E::Reject, "has component type FLOAT, which JOINTS_0 does not allow", [&](Gltf& g) { g.accessor(kJoints)["componentType"] = 5126; }));
     v.push_back(fromDraco("draco attribute 9", E::Reject, "the Draco mesh has no attribute 9",
                           [&](Gltf& g) { draco(g)["attributes"]["POSITION"] = 9; }));
     v.push_back(fromDraco("draco attribute the primitive lacks", E::Reject, "compresses TEXCOORD_0, which the primitive does not have",

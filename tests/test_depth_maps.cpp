@@ -71,6 +71,23 @@ protected:
         disks = renderer.disks();
         return renderer.occlusion();
     }
+    // The last run's accessibility, and the same estimator ray traced on its disks: one ray along
+    // each of `directions` (ReferenceOptions::directions), or 1024 cosine rays when 0.
+    static std::vector<float> accessibility(const std::vector<shader::Occlusion>& a) {
+        std::vector<float> out;
+        for (const shader::Occlusion& o : a) out.push_back(o.bentAccessibility.w);
+        return out;
+    }
+    std::vector<float> traced(const PreparedScene& s, uint32_t directions) const {
+        std::vector<glm::vec3> positions, normals;
+        for (const shader::Disk& d : disks) {
+            positions.emplace_back(d.positionArea);
+            normals.emplace_back(d.normal);
+        }
+        ReferenceOptions ro;
+        ro.directions = depthMapDirections(directions);
+        return rayTracedAccessibility(positions, normals, s.refinement.triangles, ro);
+    }
     size_t nearest(glm::vec3 p) const {
         size_t best = 0;
         for (size_t i = 1; i < disks.size(); ++i)
@@ -86,27 +103,19 @@ TEST_F(DepthMaps, SphereOverPlaneIsExactUnderItAndOneInTheOpen) {
     std::vector<float> truth;
     for (uint32_t n : {128u, 512u}) {
         const std::vector<shader::Occlusion> a = run(s, n);
-        std::vector<glm::vec3> positions, normals;
-        std::vector<float> gpu;
-        for (size_t i = 0; i < disks.size(); ++i) {
-            positions.emplace_back(disks[i].positionArea);
-            normals.emplace_back(disks[i].normal);
-            gpu.push_back(a[i].bentAccessibility.w);
-        }
-        if (truth.empty()) truth = rayTracedAccessibility(positions, normals, s.refinement.triangles, ReferenceOptions{});
-        ReferenceOptions same;
-        same.directions = depthMapDirections(n);
-        const std::vector<float> traced = rayTracedAccessibility(positions, normals, s.refinement.triangles, same);
+        const std::vector<float> gpu = accessibility(a);
+        if (truth.empty()) truth = traced(s, 0);
+        const std::vector<float> same = traced(s, n);
         const size_t under = nearest(glm::vec3(0.0f)), top = nearest(glm::vec3(0.0f, 1.5f, 0.0f)),
                      corner = nearest(glm::vec3(12.0f, 0.0f, 12.0f));
         const AccessibilityError e = compareAccessibility(gpu, truth);
         std::printf("[          ] %u maps: under the sphere %.4f (the same %u rays %.4f); MAE %.4f against 1024 rays\n", n,
-                    gpu[under], n, traced[under], e.mae);
+                    gpu[under], n, same[under], e.mae);
         // With few directions only a handful meet the sphere (its cap is 1/15 of the sphere of
         // directions): the estimate itself is coarse, and the maps must reproduce it, up to a
         // direction that grazes the silhouette within half a texel: one direction's weight is at
         // most 1 / sum of max(0, n.d), about 4 / n.
-        EXPECT_NEAR(gpu[under], traced[under], 4.0f / float(n) + 0.005f) << n << " directions";
+        EXPECT_NEAR(gpu[under], same[under], 4.0f / float(n) + 0.005f) << n << " directions";
         EXPECT_NEAR(gpu[under], 0.75f, n >= 512 ? 0.03f : 0.08f) << n << " directions";
         EXPECT_LE(e.mae, n >= 512 ? 0.01 : 0.02) << n << " directions";
         EXPECT_EQ(gpu[top], 1.0f) << n << ": the top of the sphere sees the whole sky";
@@ -121,38 +130,29 @@ TEST_F(DepthMaps, SphereOverPlaneIsExactUnderItAndOneInTheOpen) {
 TEST_F(DepthMaps, MatchRayTracingAlongTheSameDirections) {
     const PreparedScene s(builtinScene(), SceneOptions{1, "", {}, false});
     const uint32_t n = 64;
-    const std::vector<shader::Occlusion> a = run(s, n);
-    std::vector<glm::vec3> positions, normals;
-    std::vector<float> gpu;
-    for (size_t i = 0; i < disks.size(); ++i) {
-        positions.emplace_back(disks[i].positionArea);
-        normals.emplace_back(disks[i].normal);
-        gpu.push_back(a[i].bentAccessibility.w);
-    }
-    ReferenceOptions ro;
-    ro.directions = depthMapDirections(n);
-    const std::vector<float> traced = rayTracedAccessibility(positions, normals, s.refinement.triangles, ro);
-    const AccessibilityError e = compareAccessibility(gpu, traced);
+    const std::vector<float> gpu = accessibility(run(s, n));
+    const AccessibilityError e = compareAccessibility(gpu, traced(s, n));
     std::printf("[          ] %u depth maps against the same %u rays: MAE %.4f, p95 %.4f, bias %+.4f, max %.3f\n", n, n,
                 e.mae, e.p95, e.bias, e.max);
     EXPECT_LE(e.mae, 0.01);
     EXPECT_LE(std::abs(e.bias), 0.01);
     // And against the true accessibility (1024 cosine rays) it is a fair estimate at 64 directions.
-    const AccessibilityError truth =
-        compareAccessibility(gpu, rayTracedAccessibility(positions, normals, s.refinement.triangles, ReferenceOptions{}));
+    const AccessibilityError truth = compareAccessibility(gpu, traced(s, 0));
     std::printf("[          ] against 1024 cosine rays: MAE %.4f\n", truth.mae);
     EXPECT_LE(truth.mae, 0.05);
 }
 
 TEST_F(DepthMaps, BatchesAccumulateWhateverTheirSize) {
-    // 20 maps are one batch of 16 and one of 4 at 512 texels, five batches of 4 at 2048.
+    // 20 maps are one batch of 16 and one of 4 at 512 texels, five batches of 4 at 2048: each run
+    // must match the same 20 rays, which it cannot if a batch lost the sums of those before it.
     const PreparedScene s(builtinScene(), SceneOptions{0, "", {}, false});
-    const std::vector<shader::Occlusion> a = run(s, 20, 512), b = run(s, 20, 2048);
-    double sum = 0.0;
-    for (size_t i = 0; i < a.size(); ++i) sum += std::abs(a[i].bentAccessibility.w - b[i].bentAccessibility.w);
-    EXPECT_LE(sum / double(a.size()), 0.01) << "finer maps change little";
     EXPECT_EQ(DepthMapPass::batchFor(512), 16u);
     EXPECT_EQ(DepthMapPass::batchFor(2048), 4u);
+    for (uint32_t resolution : {512u, 2048u}) {
+        const std::vector<float> gpu = accessibility(run(s, 20, resolution));
+        const AccessibilityError e = compareAccessibility(gpu, traced(s, 20));
+        EXPECT_LE(e.mae, 0.01) << resolution << " texels";
+    }
 }
 
 }  // namespace

@@ -172,6 +172,9 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       surfacePoints_(makeStorage(context, refinement.surfacePoints)),
       surfaceTriangles_(makeStorage(context, refinement.surfaceTriangles)),
       clusters_(makeStorage(context, clusterTable(hierarchy))),
+      albedo_(makeStorage(context, vertexAlbedo(cage, refinement))),
+      radiance_(gpu::storageBuffer(context, hierarchy.nodes.size() * sizeof(glm::vec4))),
+      indirect_(makeStorage(context, std::vector<glm::vec4>(refinedCount_, glm::vec4(0.0f)))),
       target_(context, width, height),
       timestamps_(context, 8) {
     if (hierarchy.leafOfVertex.size() != refinedCount_)
@@ -182,15 +185,18 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                                             refined_, refinedCount_);
     disksPass_ = std::make_unique<DisksPass>(context, refined_, faces_, adjacencyRanges_, adjacentFaces_, disks_,
                                              refinedCount_);
-    refit_ = std::make_unique<RefitPass>(context, disks_, pass1_, nodes_, hierarchy.levels);
+    refit_ = std::make_unique<RefitPass>(context, disks_, pass1_, nodes_, albedo_, final_, indirect_, radiance_,
+                                         hierarchy.levels);
     occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, faces_,
                                                  ownedRanges_, ownedFaces_, bruteStates_, receiverLeaves_,
                                                  static_cast<uint32_t>(coarseReceivers_.size()), refineList_,
-                                                 static_cast<uint32_t>(refinement.carry.carried.size()), hierarchy);
+                                                 static_cast<uint32_t>(refinement.carry.carried.size()), radiance_,
+                                                 indirect_, hierarchy);
     carry_ = std::make_unique<CarryPass>(context, pass1_, final_, carried_, carryRanges_, carrySources_, carryWeights_,
                                          refineList_, static_cast<uint32_t>(refinement.carry.carried.size()));
     textures_ = std::make_unique<BaseColorTextures>(context, cage.images, cage.textures);
-    shade_ = std::make_unique<ShadePass>(context, surfacePoints_, refined_, disks_, final_, clusters_, surfaceTriangles_,
+    shade_ = std::make_unique<ShadePass>(context, surfacePoints_, refined_, disks_, final_, clusters_, indirect_,
+                                         surfaceTriangles_,
                                          refinement.draws, *textures_);
     triangles_ = refinement.triangles;
 } catch (const DeviceLimitError& e) {
@@ -232,13 +238,15 @@ void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
     } else {
         recordDiskOcclusion(recorder, in);
     }
+    if (in.occlusion.indirect > 0) recordIndirect(recorder, in);
 
     cmd = recorder.begin("shade");
     target_.beginRendering(cmd, glm::vec4(0.92f, 0.93f, 0.95f, 1.0f));
     shader::ShadePush push{};
     push.viewProjection = in.camera.viewProjection();
     push.cameraPosition = glm::vec4(in.camera.position, 1.0f);
-    push.lightDirection = glm::vec4(glm::normalize(glm::vec3(0.4f, 1.0f, 0.6f)), 0.0f);
+    push.lightDirection = glm::vec4(shader::keyLightDirection(), 0.0f);
+    push.indirect = in.occlusion.indirect > 0 ? 1u : 0u;
     push.mode = in.mode;
     push.clusterLevel = std::min(in.clusterLevel, levelCount_ - 1);
     push.vertexCount = refinedCount_;
@@ -295,8 +303,27 @@ void Renderer::recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& in
     }
 }
 
+void Renderer::recordIndirect(PassRecorder& recorder, const FrameInputs& in) {
+    for (uint32_t bounce = 1; bounce <= in.occlusion.indirect; ++bounce) {
+        VkCommandBuffer cmd = recorder.begin(bounce == 1 ? "indirect1" : "indirect2");
+        if (bounce == 1 && in.occlusion.method == Method::DepthMaps) {  // the depth maps did not refit the nodes
+            refit_->record(cmd, 0);
+            gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
+        }
+        // What each disk reflects (from the final results and, for bounce 2, the indirect light
+        // gathered by bounce 1), refitted up the hierarchy; then the gather over it.
+        refit_->record(cmd, DAO_REFIT_RADIANCE_MODE, bounce);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
+        occlusion_->record(cmd, in.occlusion, DAO_PASS_GATHER);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+        recorder.end();
+    }
+}
+
 void Renderer::render(const FrameInputs& in, Timing timing) {
     if (in.palette.size() != paletteSize_) throw InputError("the joint palette does not match the scene");
+    if (in.occlusion.indirect > 2)
+        throw InputError("indirect light has 0, 1 or 2 bounces (not " + std::to_string(in.occlusion.indirect) + ")");
     if (in.occlusion.passes != 1 && in.occlusion.passes != 2) throw InputError("occlusion passes must be 1 or 2 (not " + std::to_string(in.occlusion.passes) + ")");
     if (in.occlusion.brute && refinedCount_ > kBruteMaxDisks)
         throw InputError("brute force is limited to " + std::to_string(kBruteMaxDisks) + " disks (this scene has " +
@@ -307,6 +334,7 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
                          std::to_string(morphTargetCount_) + " targets)");
     if (morphTargetCount_ > 0) morphWeights_.upload(in.morphWeights.data(), in.morphWeights.size() * sizeof(float));
     lastCoarse_ = in.occlusion.coarseReceivers && in.occlusion.method == Method::Disks;
+    lastIndirect_ = in.occlusion.indirect > 0;
     if (in.occlusion.method == Method::DepthMaps) {
         if (!depthMaps_ || depthMaps_->resolution() != in.occlusion.depthMapResolution) {
             depthMaps_.reset();
@@ -334,6 +362,10 @@ std::vector<shader::Disk> Renderer::disks() { return download<shader::Disk>(disk
 std::vector<shader::DiskNode> Renderer::nodes() { return download<shader::DiskNode>(nodes_, nodes_.size() / sizeof(shader::DiskNode)); }
 std::vector<shader::Occlusion> Renderer::pass1() { return download<shader::Occlusion>(pass1_, refinedCount_); }
 std::vector<shader::Occlusion> Renderer::occlusion() { return download<shader::Occlusion>(final_, refinedCount_); }
+std::vector<glm::vec4> Renderer::indirect() {
+    if (!lastIndirect_) return std::vector<glm::vec4>(refinedCount_, glm::vec4(0.0f));
+    return download<glm::vec4>(indirect_, refinedCount_);
+}
 std::vector<uint32_t> Renderer::receiverCounts(bool withRefined) {
     std::vector<uint32_t> v = download<uint32_t>(evaluations_, refinedCount_);
     if (!lastCoarse_) return v;

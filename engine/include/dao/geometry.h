@@ -185,6 +185,12 @@ constexpr uint64_t kMaxRefinedFaces = 16u << 20;
 /// more than kMaxRefinedFaces faces.
 Refinement buildRefinement(const Cage& cage, int level);
 
+/// The base colour of every refined vertex, averaged over its disk (the light it reflects for the
+/// indirect light): the mean over its surface points (one per side of a UV seam) of the point's
+/// colour (factor x COLOR_0) times its texture's texel at the point's UV (nearest, repeating,
+/// sRGB decoded). Linear RGB; w = 1.
+std::vector<glm::vec4> vertexAlbedo(const Cage& cage, const Refinement& refinement);
+
 /// Applies the stencils on the CPU (same sum as shaders/stencil.comp).
 std::vector<glm::vec3> applyStencils(const Refinement& refinement, const std::vector<glm::vec3>& cagePositions);
 

@@ -95,6 +95,11 @@ struct OcclusionSettings {
     /// Renderer::checkWalksComplete reports. Devices may impose a lower limit of their own (llvmpipe
     /// ends an invocation after 65,535 iterations): a walk they end is flagged the same way.
     uint32_t iterationLimit = 0xFFFFFFFFu;
+    /// Bounces of indirect light (0, 1 or 2): each disk reflects what reaches it (directIrradiance
+    /// in shared.h, times its albedo, plus the last bounce), and a gather pass over the hierarchy,
+    /// the walk of pass 1 with the same kernel, bins and smooth level of detail, gives every
+    /// refined vertex the light bounced to it. Always every refined vertex, never brute force.
+    uint32_t indirect = 0;
 };
 
 /// The most depth maps a frame may render (OcclusionSettings::directions).
@@ -147,6 +152,16 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const R
 std::vector<shader::Occlusion> computeOcclusion(Hierarchy& hierarchy, const Refinement& refinement,
                                                 const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                                 std::vector<shader::Occlusion>* pass1 = nullptr);
+
+/// The indirect light on the CPU, the same math as the GPU's (refit mode 2 and the gather of
+/// shaders/occlusion.comp): settings.indirect bounces (1 or 2) over `hierarchy`, whose geometry
+/// is refitted to `disks` (computeOcclusion does it), from the final results `final` and the
+/// per-vertex `albedo` (vertexAlbedo). Returns the last bounce's indirect irradiance per refined
+/// vertex (rgb; w = 0).
+std::vector<glm::vec4> computeIndirect(const Hierarchy& hierarchy, const Refinement& refinement,
+                                       const std::vector<shader::Disk>& disks,
+                                       const std::vector<shader::Occlusion>& final,
+                                       const std::vector<glm::vec4>& albedo, const OcclusionSettings& settings);
 
 /// The final accessibility of a receiver from its passes (blend of pass 1 and pass 2).
 inline float blendAccessibility(float pass1, float pass2, const OcclusionSettings& s) {

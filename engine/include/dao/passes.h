@@ -58,12 +58,15 @@ private:
 };
 
 /// Refit (compute): one dispatch per hierarchy level, leaves upward, a barrier between levels.
-/// Mode 0 refits geometry from the disks, mode 1 the pass-1 accessibility from the receivers.
+/// Mode 0 refits geometry from the disks, mode 1 the pass-1 accessibility from the receivers,
+/// mode 2 (DAO_REFIT_RADIANCE_MODE) the light the disks reflect into `radiance` (per node), from
+/// their albedo, the final results and, for bounce 2, the indirect light gathered before.
 class RefitPass {
 public:
     RefitPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& pass1, const gpu::Buffer& nodes,
-              const std::vector<Hierarchy::Level>& levels);
-    void record(VkCommandBuffer cmd, uint32_t mode);
+              const gpu::Buffer& albedo, const gpu::Buffer& final, const gpu::Buffer& indirect,
+              const gpu::Buffer& radiance, const std::vector<Hierarchy::Level>& levels);
+    void record(VkCommandBuffer cmd, uint32_t mode, uint32_t bounce = 1);
 
 private:
     gpu::ComputePipeline pipeline_;
@@ -79,10 +82,12 @@ public:
                   const gpu::Buffer& final, const gpu::Buffer& evaluations, const gpu::Buffer& faces,
                   const gpu::Buffer& ownedRanges, const gpu::Buffer& ownedFaces, const gpu::Buffer& bruteStates,
                   const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount, const gpu::Buffer& refineList,
-                  uint32_t carriedCount, const Hierarchy& hierarchy);
+                  uint32_t carriedCount, const gpu::Buffer& radiance, const gpu::Buffer& indirect,
+                  const Hierarchy& hierarchy);
     /// Brute force is recorded as ceil(leaves / DAO_BRUTE_CHUNK) dispatches with barriers between.
     /// refined: the receivers are the carry's refine list (coarse receivers), dispatched at its
-    /// largest size.
+    /// largest size. pass DAO_PASS_GATHER: the indirect light, at every refined vertex, walking
+    /// the hierarchy whatever settings.brute and settings.coarseReceivers say.
     void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined = false);
 
 private:

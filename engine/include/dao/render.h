@@ -98,7 +98,8 @@ class ShadePass {
 public:
     ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, const gpu::Buffer& positions,
               const gpu::Buffer& disks, const gpu::Buffer& occlusion, const gpu::Buffer& clusters,
-              const gpu::Buffer& surfaceTriangles, std::vector<SurfaceDraw> draws, const BaseColorTextures& textures);
+              const gpu::Buffer& indirect, const gpu::Buffer& surfaceTriangles, std::vector<SurfaceDraw> draws,
+              const BaseColorTextures& textures);
     ~ShadePass();
     ShadePass(const ShadePass&) = delete;
     ShadePass& operator=(const ShadePass&) = delete;

@@ -69,6 +69,9 @@ public:
     std::vector<shader::DiskNode> nodes();
     std::vector<shader::Occlusion> pass1();
     std::vector<shader::Occlusion> occlusion();  ///< final result of the last frame
+    /// The indirect irradiance (rgb; w unused) the last frame gathered at every refined vertex:
+    /// its last bounce; zero when it had none (OcclusionSettings::indirect).
+    std::vector<glm::vec4> indirect();
     /// Emitters evaluated by each receiver in the last pass, in ascending vertex order (every
     /// refined vertex, or only the coarse receivers when the last frame used coarseReceivers).
     std::vector<uint32_t> evaluations();
@@ -86,6 +89,8 @@ private:
     void recordFrame(PassRecorder& recorder, const FrameInputs& inputs);
     /// The disks' part of the frame: refit, occlusion 1 (and 2), with the carry for coarse receivers.
     void recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& inputs);
+    /// The indirect light's bounces: per bounce the reflected light refitted, then the gather.
+    void recordIndirect(PassRecorder& recorder, const FrameInputs& inputs);
     /// The last frame's receivers' evaluation words (with coarse receivers: and, withRefined, those
     /// of the carried vertices it computed directly).
     std::vector<uint32_t> receiverCounts(bool withRefined);
@@ -102,6 +107,8 @@ private:
     bool lastCoarse_ = false;                ///< the last frame used coarseReceivers
     gpu::Buffer receiverLeaves_, carried_, carryRanges_, carrySources_, carryWeights_, refineList_;
     gpu::Buffer surfacePoints_, surfaceTriangles_, clusters_;
+    gpu::Buffer albedo_, radiance_, indirect_;  ///< indirect light: per vertex, per node, per vertex
+    bool lastIndirect_ = false;
     OffscreenTarget target_;
     gpu::Timestamps timestamps_;
     std::unique_ptr<SkinPass> skin_;

@@ -25,11 +25,13 @@ static_assert(sizeof(SurfacePoint) == 32 && offsetof(SurfacePoint, uv) == 8 && o
 // Push constants: scalars only (4 bytes each, std430 offsets = C++ offsets), the sizes the
 // pipelines are created with, and within the 128 bytes every device guarantees.
 static_assert(sizeof(SkinPush) == 4 && sizeof(StencilPush) == 4 && sizeof(DisksPush) == 4);
-static_assert(sizeof(RefitPush) == 16 && offsetof(RefitPush, mode) == 12);
+static_assert(sizeof(RefitPush) == 20 && offsetof(RefitPush, mode) == 12 && offsetof(RefitPush, bounce) == 16);
 static_assert(sizeof(OcclusionPush) == 72 && offsetof(OcclusionPush, iterationLimit) == 68 && offsetof(OcclusionPush, threshold) == 32 &&
               offsetof(OcclusionPush, listed) == 60 && offsetof(OcclusionPush, lodBand) == 64);
 static_assert(sizeof(RooflinePush) == 8 && sizeof(CarryPush) == 12 && offsetof(CarryPush, tolerance) == 8);
-static_assert(sizeof(ShadePush) == 108 && offsetof(ShadePush, vertexCount) == 104);
+static_assert(sizeof(ShadePush) == 112 && offsetof(ShadePush, vertexCount) == 104 && offsetof(ShadePush, indirect) == 108);
+static_assert(sizeof(DepthMapView) == 80 && offsetof(DepthMapView, direction) == 64 && sizeof(DepthSum) == 32);
+static_assert(sizeof(DepthMapPush) == 4 && sizeof(DepthVisibilityPush) == 32 && offsetof(DepthVisibilityPush, slopeBias) == 28);
 static_assert(sizeof(ShadePush) <= 128 && sizeof(OcclusionPush) <= 128, "push constants must fit the guaranteed 128 bytes");
 
 }  // namespace dao::shader

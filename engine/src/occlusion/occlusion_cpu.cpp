@@ -164,12 +164,16 @@ std::vector<uint32_t> receiversOf(const Refinement& r, const OcclusionSettings& 
 
 namespace {
 
-// One pass for the given receivers; the other results stay zero.
+// One pass for the given receivers; the other results stay zero. With `radiance` (per node, the
+// gather pass DAO_PASS_GATHER): also each receiver's gathered light into `gathered`.
 std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinement& r,
                                                const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
                                                int pass, const std::vector<uint32_t>& receivers,
-                                               std::vector<uint32_t>* evaluations) {
+                                               std::vector<uint32_t>* evaluations,
+                                               const std::vector<glm::vec4>* radiance = nullptr,
+                                               std::vector<glm::vec4>* gathered = nullptr) {
     std::vector<shader::Occlusion> out(disks.size(), shader::Occlusion{glm::vec4(0.0f)});
+    if (gathered) gathered->assign(disks.size(), glm::vec4(0.0f));
     if (evaluations) evaluations->assign(receivers.size(), 0);
     const uint32_t kernel = static_cast<uint32_t>(s.kernel), facing = static_cast<uint32_t>(s.facing);
     for (size_t ri = 0; ri < receivers.size(); ++ri) {
@@ -181,8 +185,14 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
         const uint32_t receiver = v;
         const glm::vec3 frameT = shader::tangentOf(n), frameB = shader::bitangentOf(n);
         glm::vec4 farBins[4] = {}, nearBins[4] = {};  // DAO_BINS: bin b is component b % 4 of vector b / 4
+        glm::vec3 light(0.0f), lightSum(0.0f);  // the gather: the emitter's light, the shadow-weighted sum
+        float rawShadow = 0.0f;
         auto addShadow = [&](glm::vec3 dir, float amount, bool near) {
             bent -= amount * dir;
+            if (radiance) {
+                lightSum += amount * light;
+                rawShadow += amount;
+            }
             if (!s.directional) {
                 shadow += amount;
                 return;
@@ -192,7 +202,11 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
             glm::vec4* bins = near ? nearBins : farBins;
             for (int k = 0; k < 4; ++k) bins[k] += shares[k];
         };
+        auto lightOf = [&](const shader::DiskNode& e) {
+            return radiance ? glm::vec3((*radiance)[size_t(&e - h.nodes.data())]) : glm::vec3(0.0f);
+        };
         auto faceShadow = [&](const shader::DiskNode& e, float scale) {  // the near field: the faces a leaf's vertex owns
+            light = lightOf(e);
             const float weight = scale * shader::passWeight(uint32_t(pass), e);
             const uint32_t f = shader::emitterFacing(facing, e.links);
             const shader::AdjacencyRange range = r.ownedRanges[shader::nodeVertex(e.links)];
@@ -207,6 +221,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
             }
         };
         auto diskShadow = [&](const shader::DiskNode& e, float scale) {
+            light = lightOf(e);
             const glm::vec4 sv = shader::nodeShadow(p, n, e, kernel, facing);
             if (sv.w > 0.0f) addShadow(glm::vec3(sv), scale * shader::passWeight(uint32_t(pass), e) * sv.w, false);
         };
@@ -266,6 +281,8 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
             for (int k = 0; k < 4; ++k) shader::addResolvedBins(shadow, nearBins[k], farBins[k]);
         const float len = glm::length(bent);
         out[v].bentAccessibility = glm::vec4(len > 0.0f ? bent / len : n, 1.0f - std::clamp(shadow, 0.0f, 1.0f));
+        if (gathered)
+            (*gathered)[v] = glm::vec4(rawShadow > 0.0f ? lightSum * (std::clamp(shadow, 0.0f, 1.0f) / rawShadow) : glm::vec3(0.0f), 0.0f);
         if (evaluations) (*evaluations)[ri] = count;
     }
     return out;
@@ -317,6 +334,43 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& 
     }
     if (pass1Out) *pass1Out = std::move(pass1);
     return result;
+}
+
+std::vector<glm::vec4> computeIndirect(const Hierarchy& h, const Refinement& r, const std::vector<shader::Disk>& disks,
+                                       const std::vector<shader::Occlusion>& final, const std::vector<glm::vec4>& albedo,
+                                       const OcclusionSettings& settings) {
+    OcclusionSettings s = settings;  // the gather: every vertex, over the hierarchy
+    s.brute = false;
+    s.coarseReceivers = false;
+    std::vector<uint32_t> all(disks.size());
+    for (uint32_t v = 0; v < all.size(); ++v) all[v] = v;
+    std::vector<glm::vec4> radiance(h.nodes.size(), glm::vec4(0.0f)), indirect(disks.size(), glm::vec4(0.0f));
+    for (uint32_t bounce = 1; bounce <= settings.indirect; ++bounce) {
+        // Refit mode 2: the leaves' reflected light, then area-weighted means level by level.
+        for (uint32_t i = 0; i < h.levels[0].count; ++i) {
+            const uint32_t node = h.levels[0].first + i, v = shader::nodeVertex(h.nodes[node].links);
+            const glm::vec4 o = final[v].bentAccessibility;
+            const glm::vec3 previous = bounce > 1 ? glm::vec3(indirect[v]) : glm::vec3(0.0f);
+            radiance[node] = glm::vec4(shader::reflectedLight(glm::vec3(albedo[v]), o.w, o.y,
+                                                              glm::dot(glm::vec3(disks[v].normal), shader::keyLightDirection()),
+                                                              previous),
+                                       0.0f);
+        }
+        for (size_t l = 1; l < h.levels.size(); ++l)
+            for (uint32_t i = 0; i < h.levels[l].count; ++i) {
+                const uint32_t node = h.levels[l].first + i;
+                const glm::uvec4 links = h.nodes[node].links;
+                glm::vec3 sum(0.0f);
+                float area = 0.0f;
+                for (uint32_t c = shader::nodeFirstChild(links); c < shader::nodeFirstChild(links) + shader::nodeChildCount(links); ++c) {
+                    area += h.nodes[c].positionArea.w;
+                    sum += h.nodes[c].positionArea.w * glm::vec3(radiance[c]);
+                }
+                radiance[node] = glm::vec4(area > 0.0f ? sum / area : glm::vec3(radiance[shader::nodeFirstChild(links)]), 0.0f);
+            }
+        occlusionPassAt(h, r, disks, s, int(DAO_PASS_GATHER), all, nullptr, &radiance, &indirect);
+    }
+    return indirect;
 }
 
 }  // namespace dao

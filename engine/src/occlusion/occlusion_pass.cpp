@@ -11,21 +11,29 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
                              const gpu::Buffer& faces, const gpu::Buffer& ownedRanges,
                              const gpu::Buffer& ownedFaces, const gpu::Buffer& bruteStates,
                              const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount,
-                             const gpu::Buffer& refineList, uint32_t carriedCount, const Hierarchy& hierarchy)
+                             const gpu::Buffer& refineList, uint32_t carriedCount, const gpu::Buffer& radiance,
+                             const gpu::Buffer& indirect, const Hierarchy& hierarchy)
     : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush)),
       set_(pipeline_.makeSet({{DAO_OCCLUSION_DISKS, &disks}, {DAO_OCCLUSION_NODES, &nodes}, {DAO_OCCLUSION_PASS1, &pass1},
                               {DAO_OCCLUSION_FINAL, &final}, {DAO_OCCLUSION_EVALUATIONS, &evaluations},
                               {DAO_OCCLUSION_FACES, &faces}, {DAO_OCCLUSION_OWNED_RANGES, &ownedRanges},
                               {DAO_OCCLUSION_OWNED_FACES, &ownedFaces}, {DAO_OCCLUSION_BRUTE_STATES, &bruteStates},
                               {DAO_OCCLUSION_RECEIVER_LEAVES, &receiverLeaves},
-                              {DAO_OCCLUSION_REFINE_LIST, &refineList}})),
+                              {DAO_OCCLUSION_REFINE_LIST, &refineList}, {DAO_OCCLUSION_RADIANCE, &radiance},
+                              {DAO_OCCLUSION_INDIRECT, &indirect}})),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
       coarseReceivers_(coarseReceiverCount),
       carried_(carriedCount),
       root_(hierarchy.root),
       leaves_(hierarchy.leafCount()) {}
 
-void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& s, uint32_t pass, bool refined) {
+void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined) {
+    OcclusionSettings s = settings;
+    if (pass == DAO_PASS_GATHER) {  // every refined vertex, over the hierarchy
+        s.brute = false;
+        s.coarseReceivers = false;
+        refined = false;
+    }
     shader::OcclusionPush push{};
     push.listed = refined ? DAO_RECEIVERS_REFINED : s.coarseReceivers ? DAO_RECEIVERS_LISTED : DAO_RECEIVERS_LEAVES;
     push.receiverCount = refined ? carried_ : s.coarseReceivers ? coarseReceivers_ : receivers_;

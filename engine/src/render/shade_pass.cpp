@@ -7,7 +7,7 @@ namespace dao {
 
 ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, const gpu::Buffer& positions,
                      const gpu::Buffer& disks, const gpu::Buffer& occlusion, const gpu::Buffer& clusters,
-                     const gpu::Buffer& surfaceTriangles, std::vector<SurfaceDraw> draws, const BaseColorTextures& textures)
+                     const gpu::Buffer& indirect, const gpu::Buffer& surfaceTriangles, std::vector<SurfaceDraw> draws, const BaseColorTextures& textures)
     : context_(context), textures_(textures), indexBuffer_(surfaceTriangles.handle()), draws_(std::move(draws)) {
     try {
         setLayout_ = gpu::createStorageSetLayout(context, DAO_SHADE_BINDINGS, VK_SHADER_STAGE_VERTEX_BIT);
@@ -34,7 +34,8 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, co
         set_ = context.allocateDescriptorSet(setLayout_);
         gpu::writeStorageSet(context, set_, DAO_SHADE_BINDINGS,
                              {{DAO_SHADE_SURFACE, &surfacePoints}, {DAO_SHADE_POSITIONS, &positions}, {DAO_SHADE_DISKS, &disks},
-                              {DAO_SHADE_OCCLUSION, &occlusion}, {DAO_SHADE_CLUSTERS, &clusters}});
+                              {DAO_SHADE_OCCLUSION, &occlusion}, {DAO_SHADE_CLUSTERS, &clusters},
+                              {DAO_SHADE_INDIRECT, &indirect}});
     } catch (...) {
         destroy();  // what was created before the failure
         throw;

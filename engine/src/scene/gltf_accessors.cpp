@@ -339,7 +339,15 @@ void parseBytes(const unsigned char* data, size_t size, bool binary, FileAccess 
         decompress(model, name);
         return;
     }
-    std::string why = diagnoseRefusal(std::string(json, jsonLength), binary, glb.binLength);
+    // Diagnose what tinygltf read: the accepted copy, when there is one.
+    std::string parsedJson(json, jsonLength);
+    if (!accepted.empty()) {
+        uint32_t length = 0;
+        if (binary) std::memcpy(&length, accepted.data() + 12, 4);
+        parsedJson = binary ? std::string(reinterpret_cast<const char*>(accepted.data()) + 20, length)
+                            : std::string(accepted.begin(), accepted.end());
+    }
+    std::string why = diagnoseRefusal(parsedJson, binary, glb.binLength);
     if (why.empty()) why = lastLine(err);
     fail(name, why.empty() ? std::string("not a valid glTF file") : why);
 }

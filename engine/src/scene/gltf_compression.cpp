@@ -3,6 +3,7 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <draco/compression/decode.h>
@@ -42,18 +43,21 @@ bool acceptCompressedJson(Json& doc, bool binary, const std::string& file) {
         const Json& ext = member(member(views[v], "extensions"), "EXT_meshopt_compression");
         if (ext.is_object()) checkIntegers(ext, "buffer view " + str(v) + " (EXT_meshopt_compression)", file);
     }
-    Json& buffers = doc["buffers"];
-    for (size_t b = 0; buffers.is_array() && b < buffers.size(); ++b) {
-        Json& buffer = buffers[b];
-        const bool binChunk = binary && b == 0;
-        if (binChunk || !member(buffer, "uri").is_null() ||
-            !member(member(member(buffer, "extensions"), "EXT_meshopt_compression"), "fallback").is_boolean())
-            continue;
+    // A document that uses EXT_meshopt_compression may give any buffer other than the BIN chunk no
+    // data (its "fallback" flag is optional): a view in it that is not compressed is refused later.
+    const Json& used = member(doc, "extensionsUsed");
+    const bool meshopt = used.is_array() && std::find(used.begin(), used.end(), "EXT_meshopt_compression") != used.end();
+    const auto buffers = doc.find("buffers");
+    for (size_t b = 0; meshopt && buffers != doc.end() && buffers->is_array() && b < buffers->size(); ++b) {
+        Json& buffer = (*buffers)[b];
+        if ((binary && b == 0) || !buffer.is_object() || buffer.contains("uri")) continue;
         buffer["byteLength"] = 1;
         buffer["uri"] = kPlaceholderUri;
         changed = true;
     }
-    Json& accessors = doc["accessors"];
+    const auto found = doc.find("accessors");
+    static Json none;
+    Json& accessors = found == doc.end() ? none : *found;
     const Json& meshes = member(doc, "meshes");
     for (size_t m = 0; meshes.is_array() && m < meshes.size(); ++m) {
         const Json& primitives = member(meshes[m], "primitives");
@@ -209,10 +213,12 @@ private:
             error(who + " has unknown filter '" + printable(filter, 40) + "'");
         if (!filterFits) error(who + " has filter " + filter + " with byteStride " + str(stride) + ", which it does not allow");
 
-        const uint64_t viewLength = m_.bufferViews[index].byteLength;
-        if (count * stride > viewLength)
-            error(who + " decodes " + str(count) + " elements of " + str(stride) + " bytes, more than the view's " +
+        const uint64_t viewLength = m_.bufferViews[index].byteLength, viewStride = m_.bufferViews[index].byteStride;
+        if (count * stride != viewLength)
+            error(who + " decodes " + str(count) + " elements of " + str(stride) + " bytes, but the view has " +
                   str(viewLength) + " bytes");
+        if (viewStride != 0 && viewStride != stride)
+            error(who + " has byteStride " + str(stride) + ", but the view's is " + str(viewStride));
         reserve(viewLength, who);
         std::vector<unsigned char> out(size_t(viewLength), 0);
         const size_t n = size_t(count), size = size_t(stride);
@@ -298,7 +304,8 @@ private:
         if (uint64_t(indices.count) != 3 * uint64_t(faces))
             error(who + ": its indices accessor " + std::to_string(prim.indices) + " has count " + str(indices.count) +
                   ", but the Draco mesh has " + str(faces) + " triangles");
-        if (indexSize < 4 && points > (size_t(1) << (8 * indexSize)))
+        // (glTF reserves the largest value of 8- and 16-bit indices for primitive restart.)
+        if (indexSize < 4 && points > (size_t(1) << (8 * indexSize)) - 1)
             error(who + ": its " + str(points) + " points do not fit " + str(8 * indexSize) + "-bit indices");
         reserve(3 * uint64_t(faces) * uint64_t(indexSize), who);
         std::vector<unsigned char> indexBytes(3 * faces * size_t(indexSize));
@@ -359,11 +366,14 @@ std::vector<unsigned char> acceptCompressed(const unsigned char* data, size_t si
     const char* json = reinterpret_cast<const char*>(data) + (binary ? 20 : 0);
     const size_t jsonLength = binary ? glb.jsonLength : size;
     const std::string_view text(json, jsonLength);
-    if (text.find("EXT_meshopt_compression") == text.npos && text.find("KHR_draco_mesh_compression") == text.npos)
+    // (A name may be written with JSON escapes: then the document is always parsed.)
+    if (text.find("EXT_meshopt_compression") == text.npos && text.find("KHR_draco_mesh_compression") == text.npos &&
+        text.find("\\u") == text.npos)
         return {};
     Json doc = Json::parse(text.begin(), text.end(), nullptr, false);
     if (doc.is_discarded() || !doc.is_object() || !acceptCompressedJson(doc, binary, file)) return {};
     std::string edited = doc.dump();
+    if (edited.size() + size - jsonLength + 32 > 0xFFFFFFFFu) fail(file, "larger than 4 GiB once its fallback buffers are accepted");
     if (!binary) return std::vector<unsigned char>(edited.begin(), edited.end());
     while (edited.size() % 4) edited += ' ';
     const size_t binStart = 20 + glb.jsonLength;  // the BIN chunk's header, if there is one
