@@ -3,6 +3,7 @@
 // of its parents' results (ReceiverCarry in engine/include/dao/geometry.h): accessibility summed,
 // bent normal summed and normalised. Reads only receivers and writes only carried vertices, so it
 // works in place. After pass 1 it also lists the carried vertices where the carry is unreliable.
+// For the indirect light (push.plain) the weighted sum of the parents' vectors, as it is.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_ballot : require
@@ -47,6 +48,10 @@ void main() {
         uint slot = base + subgroupBallotExclusiveBitCount(ballot);
         refineWords[2u * slot] = carried[i];
         refineWords[2u * slot + 1u] = floatBitsToUint(weight);
+    }
+    if (push.plain != 0u) {  // the indirect light: the weighted sum itself
+        results[carried[i]].bentAccessibility = sum;
+        return;
     }
     float len = length(sum.xyz);
     vec3 bent = len > 0.0 ? sum.xyz / len : results[sources[r.begin]].bentAccessibility.xyz;

@@ -39,7 +39,7 @@ layout(std430, binding = DAO_OCCLUSION_BRUTE_STATES) buffer BruteStates { BruteS
 layout(std430, binding = DAO_OCCLUSION_RECEIVER_LEAVES) readonly buffer ReceiverLeaves { uint receiverLeaves[]; };
 layout(std430, binding = DAO_OCCLUSION_REFINE_LIST) readonly buffer RefineList { uint refineCount; uint refineWords[]; };
 layout(std430, binding = DAO_OCCLUSION_RADIANCE) readonly buffer Radiance { vec4 radiance[]; };
-layout(std430, binding = DAO_OCCLUSION_INDIRECT) writeonly buffer Indirect { vec4 indirect[]; };
+layout(std430, binding = DAO_OCCLUSION_INDIRECT) buffer Indirect { vec4 indirect[]; };
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
@@ -368,7 +368,11 @@ void main() {
     if (gather) {
         // The bins' resolved shadow (or the plain sum, clamped) over the plain sum of the shadows.
         float resolved = clamp(shadow, 0.0, 1.0);
-        indirect[v] = vec4(rawShadow > 0.0 ? gathered * (resolved / rawShadow) : vec3(0.0), 0.0);
+        vec4 own = vec4(rawShadow > 0.0 ? gathered * (resolved / rawShadow) : vec3(0.0), 0.0);
+        // A refined vertex mixes its own light into the carried one (refineWeight), as it does
+        // its accessibility.
+        if (refined) own = indirect[v] + uintBitsToFloat(refineWords[2u * index + 1u]) * (own - indirect[v]);
+        indirect[v] = own;
         // The occlusion pass's counts stay; a gather cut short is flagged the same way.
         if (!complete) evaluations[v] = count | DAO_WALK_CUT_SHORT;
         return;

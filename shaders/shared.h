@@ -275,9 +275,14 @@ DAO_FN vec3 keyLightDirection() { return normalize(vec3(0.4f, 1.0f, 0.6f)); }
 DAO_FN vec3 environmentIrradiance(float bentY) {
     return vec3(0.32f, 0.29f, 0.26f) + (vec3(0.62f, 0.70f, 0.85f) - vec3(0.32f, 0.29f, 0.26f)) * (0.5f * bentY + 0.5f);
 }
+// The key light at a surface whose normal makes lightCosine with it, times its visibility (dao has
+// no shadow map: directIrradiance passes 0.35 + 0.65 accessibility; the ray-traced reference a
+// shadow ray's 0 or 1).
+DAO_FN vec3 keyIrradiance(float lightCosine, float visibility) {
+    return (0.35f * max(lightCosine, 0.0f) * visibility) * vec3(1.0f, 0.96f, 0.90f);
+}
 DAO_FN vec3 directIrradiance(float accessibility, float bentY, float lightCosine) {
-    float key = max(lightCosine, 0.0f) * (0.35f + 0.65f * accessibility);
-    return accessibility * environmentIrradiance(bentY) + (0.35f * key) * vec3(1.0f, 0.96f, 0.90f);
+    return accessibility * environmentIrradiance(bentY) + keyIrradiance(lightCosine, 0.35f + 0.65f * accessibility);
 }
 
 // The light a disk reflects (radiant exitance in the same units): its albedo times what reaches it,
@@ -325,6 +330,7 @@ struct CarryPush {
     uint carriedCount;
     uint collect;     // 1: list the carried vertices whose parents differ by more than tolerance
     float tolerance;  // OcclusionSettings::coarseTolerance
+    uint plain;       // 1: the results are plain vectors (indirect light): the weighted sum, as it is
 };
 
 #define DAO_RECEIVERS_LEAVES 0u

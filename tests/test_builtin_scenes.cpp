@@ -54,8 +54,10 @@ double signedVolume(const dao::Primitive& p) {
 }
 
 bool isGround(const dao::Mesh& mesh) { return mesh.name == "ground"; }
-// Surfaces that are neither a ground nor closed: the open pipe, and the sphere merged with its ground.
-bool isOpenSurface(const dao::Mesh& mesh) { return mesh.name == "pipe" || mesh.name == "sphere and ground"; }
+// Surfaces that are neither a ground nor closed: the open pipe, the sphere merged with its ground, the wall.
+bool isOpenSurface(const dao::Mesh& mesh) {
+    return mesh.name == "pipe" || mesh.name == "sphere and ground" || mesh.name == "wall";
+}
 
 // The structural checks of the brief for one primitive: polygons, indices, welding, manifold and
 // orientation (closed surfaces), open grids facing up (grounds), normalised skin weights.

@@ -29,6 +29,7 @@ struct GoldenCase {
     float time;
     int maxChannelDiff;     // a pixel fails when a channel differs by more
     double maxFailingShare; // the case fails when more pixels than this share fail
+    uint32_t indirect = 0;  // bounces of indirect light
 };
 
 std::vector<uint8_t> renderCase(gpu::Context& context, const Scene& scene, const GoldenCase& c) {
@@ -36,6 +37,7 @@ std::vector<uint8_t> renderCase(gpu::Context& context, const Scene& scene, const
     Renderer renderer(context, prepared, kWidth, kHeight);
     FrameInputs in = prepared.frameAt(c.time, float(kWidth) / float(kHeight));
     in.mode = c.mode;
+    in.occlusion.indirect = c.indirect;
     renderer.render(in);
     return renderer.pixels();
 }
@@ -93,6 +95,8 @@ TEST_F(Golden, BuiltinScenesInEveryMode) {
         {"sphere-plane_ao", "sphere-plane", DAO_MODE_AO, 0.0f, 6, 0.002},
         {"ball-bowl_shaded", "ball-bowl", DAO_MODE_SHADED, 0.0f, 6, 0.002},
         {"hand_ao", "hand", DAO_MODE_AO, 1.5f, 6, 0.002},
+        // Colour bleeding: one bounce of indirect light (issue 11).
+        {"bleeding_indirect", "bleeding", DAO_MODE_SHADED, 0.0f, 6, 0.002, 1},
     };
     for (const GoldenCase& c : cases) compareWithGolden(renderCase(*context, builtinScene(c.model), c), c);
 }

@@ -51,13 +51,13 @@ TEST(Viewer, RunsUnderXvfbAndWritesAScreenshot) {
     EXPECT_GT(covered, 0.05) << "the screenshot is blank";
 }
 
-TEST(Viewer, ShowsTheDepthMapBaseline) {
+TEST(Viewer, ShowsTheDepthMapBaselineWithIndirectLight) {
     DAO_REQUIRE_DEVICE();
     if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run is not installed";
     const fs::path shot = fs::path(testing::TempDir()) / "viewer_depth_maps.png";
     fs::remove(shot);
     const std::string cmd = "timeout 300 xvfb-run -a -s '-screen 0 1024x768x24' " + std::string(DAO_VIEWER_EXE) +
-                            " --validate --method depthmaps --directions 16 --frames 3 --size 160x120 --screenshot " +
+                            " --validate --method depthmaps --directions 16 --indirect 1 --scene bleeding --frames 3 --size 160x120 --screenshot " +
                             shot.string();
     const int status = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(status));

@@ -192,7 +192,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                                                  static_cast<uint32_t>(coarseReceivers_.size()), refineList_,
                                                  static_cast<uint32_t>(refinement.carry.carried.size()), radiance_,
                                                  indirect_, hierarchy);
-    carry_ = std::make_unique<CarryPass>(context, pass1_, final_, carried_, carryRanges_, carrySources_, carryWeights_,
+    carry_ = std::make_unique<CarryPass>(context, pass1_, final_, indirect_, carried_, carryRanges_, carrySources_, carryWeights_,
                                          refineList_, static_cast<uint32_t>(refinement.carry.carried.size()));
     textures_ = std::make_unique<BaseColorTextures>(context, cage.images, cage.textures);
     shade_ = std::make_unique<ShadePass>(context, surfacePoints_, refined_, disks_, final_, clusters_, indirect_,
@@ -278,8 +278,8 @@ void Renderer::recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& in
     occlusion_->record(cmd, in.occlusion, 1);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
     if (carry) {
-        carry_->record(cmd, false, true, in.occlusion.coarseTolerance);
-        if (onePass) carry_->record(cmd, true);  // one pass: its result is also the final one
+        carry_->record(cmd, CarryPass::Target::Pass1, true, in.occlusion.coarseTolerance);
+        if (onePass) carry_->record(cmd, CarryPass::Target::Final);  // one pass: its result is also the final one
         gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
         occlusion_->record(cmd, in.occlusion, 1, true);
         gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
@@ -294,7 +294,7 @@ void Renderer::recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& in
         occlusion_->record(cmd, in.occlusion, 2);
         gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
         if (carry) {
-            carry_->record(cmd, true);
+            carry_->record(cmd, CarryPass::Target::Final);
             gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
             occlusion_->record(cmd, in.occlusion, 2, true);
             gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
@@ -304,6 +304,10 @@ void Renderer::recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& in
 }
 
 void Renderer::recordIndirect(PassRecorder& recorder, const FrameInputs& in) {
+    // Coarse receivers gather like they occlude, with the carry and pass 1's refine list; depth
+    // maps made neither, so their gather is at every vertex.
+    OcclusionSettings gatherSettings = in.occlusion;
+    gatherSettings.coarseReceivers = in.occlusion.coarseReceivers && in.occlusion.method == Method::Disks;
     for (uint32_t bounce = 1; bounce <= in.occlusion.indirect; ++bounce) {
         VkCommandBuffer cmd = recorder.begin(bounce == 1 ? "indirect1" : "indirect2");
         if (bounce == 1 && in.occlusion.method == Method::DepthMaps) {  // the depth maps did not refit the nodes
@@ -314,8 +318,16 @@ void Renderer::recordIndirect(PassRecorder& recorder, const FrameInputs& in) {
         // gathered by bounce 1), refitted up the hierarchy; then the gather over it.
         refit_->record(cmd, DAO_REFIT_RADIANCE_MODE, bounce);
         gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
-        occlusion_->record(cmd, in.occlusion, DAO_PASS_GATHER);
+        occlusion_->record(cmd, gatherSettings, DAO_PASS_GATHER);
         gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+        if (gatherSettings.coarseReceivers) {
+            // As for the occlusion: carried to the other vertices, and computed directly where
+            // pass 1's carry listed them.
+            carry_->record(cmd, CarryPass::Target::Indirect);
+            gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
+            occlusion_->record(cmd, gatherSettings, DAO_PASS_GATHER, true);
+            gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+        }
         recorder.end();
     }
 }

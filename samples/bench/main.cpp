@@ -26,7 +26,7 @@ using namespace dao;
 
 namespace {
 
-const char* const kPasses[] = {"skin", "refine", "disks", "refit", "occlusion1", "occlusion2", "shade"};
+const char* const kPasses[] = {"skin", "refine", "disks", "refit", "occlusion1", "occlusion2", "indirect1", "indirect2", "shade"};
 
 struct Options {
     std::string model, scene, device, json, plot, timing = "auto", kernel = "formfactor", facing = "auto", receivers = "auto";
@@ -34,6 +34,7 @@ struct Options {
     std::vector<uint32_t> directions = {32, 128, 512, 2048};
     uint32_t depthResolution = OcclusionSettings{}.depthMapResolution;
     int subdiv = 2, frames = 10, warmup = 3, passes = 1, popping = 0;
+    uint32_t indirect = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, coarseTolerance = OcclusionSettings{}.coarseTolerance;
     bool bins = OcclusionSettings{}.directional;
@@ -77,6 +78,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     in.occlusion.lodBand = o.lodBand;
     in.occlusion.coarseTolerance = o.coarseTolerance;
     in.occlusion.directional = o.bins;
+    in.occlusion.indirect = brute ? 0 : o.indirect;  // the gather always walks the hierarchy
     const float start = prepared.start(), end = prepared.end();
     std::map<std::string, std::vector<double>> ms;
     double evaluations = 0.0;
@@ -319,7 +321,7 @@ int main(int argc, char** argv) {
     CLI::App app{"dao-bench: per-pass timings of the dynamic ambient occlusion pipeline.\n"
                  "Without MODEL it times a built-in scene."};
     app.add_option("model", o.model, "glTF 2.0 model (.gltf or .glb)");
-    app.add_option("--scene", o.scene, "built-in scene when no MODEL (tube, sphere-plane, merged-sphere-plane, open-tube, ball-bowl, hand)");
+    app.add_option("--scene", o.scene, "built-in scene when no MODEL (tube, sphere-plane, merged-sphere-plane, open-tube, ball-bowl, hand, bleeding)");
     app.add_option("--subdiv", o.subdiv, "refinement level")->capture_default_str();
     app.add_option("--frames", o.frames, "measured frames")->capture_default_str();
     app.add_option("--warmup", o.warmup, "frames rendered before measuring")->capture_default_str();
@@ -338,6 +340,9 @@ int main(int argc, char** argv) {
     app.add_option("--receivers", o.receivers, "auto | fine | coarse (the vertices of subdiv level - 1 receive; auto: from subdiv 2, and at subdiv 1 from 4096 vertices)")
         ->capture_default_str();
     app.add_flag("--brute", o.brute, "also time the O(n^2) brute force in the same run");
+    app.add_option("--indirect", o.indirect, "bounces of indirect light to time beside the occlusion (0, 1 or 2)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 2));
     app.add_flag("--versus-rays", o.versusRays,
                  "also ray trace the frame at --time with Embree at 4..1024 rays per vertex and report Embree's time at "
                  "dao's MAE (against a 1024-ray reference) and the ratio");

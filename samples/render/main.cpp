@@ -191,9 +191,31 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
             ReferenceOptions ro;
             ro.rays = o.referenceRays;
             ro.progress = [](float f) { tool::progress("reference " + std::to_string(int(100.0f * f)) + "%"); };
+            std::vector<glm::vec3> bent;
+            ro.bent = &bent;
             const auto t0 = Clock::now();
             const std::vector<float> truth = rayTracedAccessibility(mesh.positions, mesh.normals, refinement.triangles, ro);
             tool::endProgress();
+            if (o.occlusion.indirect == 1) {  // one bounce ray traced, lit with the reference's own visibility
+                std::vector<glm::vec3> albedo;
+                for (const glm::vec4& a : vertexAlbedo(cage, refinement)) albedo.emplace_back(a);
+                IndirectReferenceOptions io;
+                io.rays = o.referenceRays;
+                io.progress = [](float f) { tool::progress("indirect reference " + std::to_string(int(100.0f * f)) + "%"); };
+                const std::vector<glm::vec3> bounce =
+                    rayTracedIndirect(mesh.positions, mesh.normals, refinement.triangles, albedo, truth, bent, io);
+                tool::endProgress();
+                const IndirectError ie = compareIndirect(renderer.indirect(), bounce);
+                report["indirect_reference"] = {{"rays", o.referenceRays},
+                                                {"mae", {ie.mae.r, ie.mae.g, ie.mae.b}},
+                                                {"bias", {ie.bias.r, ie.bias.g, ie.bias.b}},
+                                                {"largest", ie.largest}};
+                std::printf("indirect light against a %u-ray traced bounce: MAE r %.4f g %.4f b %.4f (%.1f%%, %.1f%%, %.1f%% of "
+                            "the largest, %.3f)\n",
+                            o.referenceRays, ie.mae.r, ie.mae.g, ie.mae.b, 100.0f * ie.mae.r / std::max(ie.largest, 1e-9f),
+                            100.0f * ie.mae.g / std::max(ie.largest, 1e-9f), 100.0f * ie.mae.b / std::max(ie.largest, 1e-9f),
+                            ie.largest);
+            }
             const AccessibilityError e = compareAccessibility(mesh.accessibility, truth);
             report["reference"] = {{"rays", o.referenceRays}, {"mae", e.mae}, {"p95", e.p95}, {"bias", e.bias},
                                    {"max", e.max}, {"vertices", e.count}, {"seconds", msSince(t0) / 1000.0}};
@@ -228,6 +250,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"k", o.hierarchy.childrenPerCluster}, {"normal_threshold", o.hierarchy.normalThreshold},
                            {"drop_buried", o.hierarchy.dropBuriedEmitters}};
     report["method"] = o.method;
+    report["indirect"] = o.occlusion.indirect;
     if (o.occlusion.method == Method::DepthMaps)
         report["depth_maps"] = {{"directions", o.occlusion.directions}, {"resolution", o.occlusion.depthMapResolution}};
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
@@ -249,7 +272,8 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                 report["model"].get<std::string>().c_str(), times.size(), unsigned(cage.vertices.size()),
                 refinement.vertexCount(), o.subdiv, hierarchy.nodes.size(), hierarchy.levels.size(),
                 context.deviceName().c_str());
-    for (const char* name : {"skin", "refine", "disks", "refit", "occlusion1", "occlusion2", "depthmaps", "shade", "frame", "wall"})
+    for (const char* name : {"skin", "refine", "disks", "refit", "occlusion1", "occlusion2", "depthmaps", "indirect1",
+                             "indirect2", "shade", "frame", "wall"})
         if (passMs.count(name)) std::printf("  %-10s %9.3f ms (median)\n", name, median(passMs[name]));
     std::printf("wrote %s%s\n", sequence ? (out + "/").c_str() : out.c_str(),
                 sequence ? " (frames and contact_sheet.png)" : "");
@@ -264,7 +288,7 @@ int main(int argc, char** argv) {
                  "(GPU skinning, OpenSubdiv refinement, disk hierarchy, two occlusion passes).\n"
                  "Without MODEL it renders a built-in animated sample."};
     app.add_option("model", o.model, "glTF 2.0 model (.gltf or .glb); none = a built-in scene");
-    app.add_option("--scene", o.scene, "built-in scene: tube (default), sphere-plane, merged-sphere-plane, open-tube, ball-bowl, hand");
+    app.add_option("--scene", o.scene, "built-in scene: tube (default), sphere-plane, merged-sphere-plane, open-tube, ball-bowl, hand, bleeding");
     app.add_option("--time", o.time, "render one frame at this time in seconds (default: clip start)");
     app.add_option("--frames", o.frames, "render a sequence of N frames into the --out folder");
     app.add_option("--fps", o.fps, "frames per second of the sequence")->capture_default_str();
@@ -281,6 +305,11 @@ int main(int argc, char** argv) {
     app.add_option("--directions", o.occlusion.directions, "depth maps per frame (--method depthmaps)")->capture_default_str();
     app.add_option("--depth-resolution", o.occlusion.depthMapResolution, "texels along a side of each depth map")
         ->capture_default_str();
+    app.add_option("--indirect", o.occlusion.indirect,
+                   "bounces of indirect light (0, 1 or 2): each disk reflects the light that reaches it, times its base "
+                   "colour, and a gather over the disk hierarchy brings it to every vertex (colour bleeding)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 2));
     app.add_option("--passes", o.occlusion.passes, "occlusion passes, 1 or 2")->capture_default_str()->check(CLI::Range(1, 2));
     app.add_option("--kernel", o.kernel, "emitter kernel: formfactor | bunnell")->capture_default_str();
     app.add_option("--facing", o.facing, "which emitter face casts shadow: auto (back on closed surfaces, both on open sheets) | back | front | both")
@@ -317,7 +346,9 @@ int main(int argc, char** argv) {
     app.add_option("--size", o.size, "image size WxH")->capture_default_str();
     app.add_option("--out", o.out, "PNG file for one frame (default out/frame.png), folder for --frames (default out)");
     app.add_option("--export-ply", o.ply, "write the refined, posed, world-space mesh of the (first) frame as PLY");
-    app.add_option("--reference-rays", o.referenceRays, "also ray trace the accessibility (N rays per vertex) and report the error");
+    app.add_option("--reference-rays", o.referenceRays,
+                   "also ray trace the accessibility (N rays per vertex) and report the error; with --indirect 1 also "
+                   "one bounce of light (N rays per vertex, lit with the traced accessibility and a shadow ray)");
     app.add_option("--json", o.json, "write a machine-readable report");
     app.add_option("--device", o.device, "Vulkan device: index or name substring (default: discrete GPU, else lavapipe)");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");

@@ -32,7 +32,7 @@ namespace {
 struct Options {
     std::string model, scene, screenshot, device, size = "1280x720", anim, method = "disks";
     int subdiv = 1, frames = 0;
-    uint32_t directions = OcclusionSettings{}.directions;
+    uint32_t directions = OcclusionSettings{}.directions, indirect = 0;
     bool validate = false, noVsync = false, exerciseWindow = false, exerciseFailures = false, allowExternalFiles = false;
 };
 
@@ -177,6 +177,7 @@ int run(const Options& o) {
     const Method methods[] = {Method::Disks, Method::DepthMaps};
     int method = occlusion.method == Method::DepthMaps ? 1 : 0;
     int directions = int(o.directions);
+    int indirect = int(o.indirect);  // bounces of indirect light
     const char* modeNames[] = {"shaded", "normals", "ao", "bent", "clusters", "albedo"};
     const uint32_t modes[] = {DAO_MODE_SHADED, DAO_MODE_NORMALS, DAO_MODE_AO, DAO_MODE_BENT, DAO_MODE_CLUSTERS, DAO_MODE_ALBEDO};
     bool textures = true;
@@ -189,8 +190,8 @@ int run(const Options& o) {
     int receivers = 0;
     struct LastGood {
         OcclusionSettings occlusion;
-        int kernel, facing, receivers, method, directions;
-    } lastGood{occlusion, kernel, facing, 0, method, directions};  // the settings of the last frame that rendered
+        int kernel, facing, receivers, method, directions, indirect;
+    } lastGood{occlusion, kernel, facing, 0, method, directions, indirect};  // the settings of the last frame that rendered
     bool playing = true;
     float time = l.p().start(), speed = 1.0f;
     std::deque<float> history;
@@ -318,6 +319,7 @@ int run(const Options& o) {
             in.occlusion = occlusion;
             in.occlusion.method = methods[method];
             in.occlusion.directions = uint32_t(directions);
+            in.occlusion.indirect = uint32_t(indirect);
             if (in.occlusion.method == Method::DepthMaps) in.boundingSphere = l.p().boundingSphereAt(time);
             in.occlusion.kernel = kernels[kernel];
             in.occlusion.facing = facings[facing];
@@ -341,11 +343,11 @@ int run(const Options& o) {
             return false;
         };
         if (tryRender()) {
-            lastGood = {occlusion, kernel, facing, receivers, method, directions};
+            lastGood = {occlusion, kernel, facing, receivers, method, directions, indirect};
         } else {  // back to what worked; should even that fail at this pose, the message stays up
-            std::tie(occlusion, kernel, facing, receivers, method, directions) =
+            std::tie(occlusion, kernel, facing, receivers, method, directions, indirect) =
                 std::tie(lastGood.occlusion, lastGood.kernel, lastGood.facing, lastGood.receivers, lastGood.method,
-                         lastGood.directions);
+                         lastGood.directions, lastGood.indirect);
             tryRender();
         }
         double frameMs = 0.0;
@@ -401,6 +403,7 @@ int run(const Options& o) {
         }
         if (modes[mode] == DAO_MODE_CLUSTERS) ImGui::SliderInt("cluster level", &clusterLevel, 0, int(l.p().hierarchy.levels.size()) - 1);
         ImGui::Combo("method", &method, methodNames, 2);
+        ImGui::SliderInt("indirect bounces", &indirect, 0, 2);  // colour bleeding from the disks
         if (methods[method] == Method::DepthMaps) {  // the outside-in baseline: none of the disks' settings apply
             ImGui::SliderInt("directions", &directions, 1, 2048, "%d", ImGuiSliderFlags_Logarithmic);
             ImGui::Text("depth maps of %u x %u texels", occlusion.depthMapResolution, occlusion.depthMapResolution);
@@ -448,7 +451,7 @@ int main(int argc, char** argv) {
                  "Left drag rotates, right/middle drag pans, wheel zooms, F frames, space plays/pauses;\n"
                  "drop a .glb/.gltf on the window to open it. Without MODEL it shows a built-in scene."};
     app.add_option("model", o.model, "glTF 2.0 model (.gltf or .glb)");
-    app.add_option("--scene", o.scene, "built-in scene when no MODEL (tube, sphere-plane, merged-sphere-plane, open-tube, ball-bowl, hand)");
+    app.add_option("--scene", o.scene, "built-in scene when no MODEL (tube, sphere-plane, merged-sphere-plane, open-tube, ball-bowl, hand, bleeding)");
     app.add_option("--anim", o.anim, "animation by name or index");
     app.add_option("--subdiv", o.subdiv, "refinement level")->capture_default_str();
     app.add_option("--size", o.size, "window and render size WxH")->capture_default_str();
@@ -462,6 +465,9 @@ int main(int argc, char** argv) {
     app.add_option("--method", o.method, "disks | depthmaps (the outside-in baseline; also a choice in the panel)")
         ->capture_default_str();
     app.add_option("--directions", o.directions, "depth maps per frame with --method depthmaps")->capture_default_str();
+    app.add_option("--indirect", o.indirect, "bounces of indirect light (0, 1 or 2; also in the panel)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 2));
     app.add_option("--device", o.device, "Vulkan device: index or name substring");
     app.add_flag("--validate", o.validate, "Khronos validation + synchronization validation; any message fails (exit 4)");
     tool::addAllowExternalFiles(app, o.allowExternalFiles);

@@ -153,15 +153,17 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& hierarchy, const Refi
                                                 const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                                 std::vector<shader::Occlusion>* pass1 = nullptr);
 
-/// The indirect light on the CPU, the same math as the GPU's (refit mode 2 and the gather of
-/// shaders/occlusion.comp): settings.indirect bounces (1 or 2) over `hierarchy`, whose geometry
-/// is refitted to `disks` (computeOcclusion does it), from the final results `final` and the
-/// per-vertex `albedo` (vertexAlbedo). Returns the last bounce's indirect irradiance per refined
-/// vertex (rgb; w = 0).
+/// The indirect light on the CPU, the same math as the GPU's (refit mode 2, the gather of
+/// shaders/occlusion.comp, and with coarse receivers the carry and the refine list): settings.indirect
+/// bounces (1 or 2) over `hierarchy`, whose geometry is refitted to `disks` (computeOcclusion does
+/// it), from the final results `final` and the per-vertex `albedo` (vertexAlbedo). With coarse
+/// receivers, `pass1` gives the refine list (refineByTolerance). Returns the last bounce's indirect
+/// irradiance per refined vertex (rgb; w = 0).
 std::vector<glm::vec4> computeIndirect(const Hierarchy& hierarchy, const Refinement& refinement,
                                        const std::vector<shader::Disk>& disks,
                                        const std::vector<shader::Occlusion>& final,
-                                       const std::vector<glm::vec4>& albedo, const OcclusionSettings& settings);
+                                       const std::vector<glm::vec4>& albedo, const OcclusionSettings& settings,
+                                       const std::vector<shader::Occlusion>* pass1 = nullptr);
 
 /// The final accessibility of a receiver from its passes (blend of pass 1 and pass 2).
 inline float blendAccessibility(float pass1, float pass2, const OcclusionSettings& s) {

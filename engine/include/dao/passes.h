@@ -86,8 +86,8 @@ public:
                   const Hierarchy& hierarchy);
     /// Brute force is recorded as ceil(leaves / DAO_BRUTE_CHUNK) dispatches with barriers between.
     /// refined: the receivers are the carry's refine list (coarse receivers), dispatched at its
-    /// largest size. pass DAO_PASS_GATHER: the indirect light, at every refined vertex, walking
-    /// the hierarchy whatever settings.brute and settings.coarseReceivers say.
+    /// largest size. pass DAO_PASS_GATHER: the indirect light, walking the hierarchy whatever
+    /// settings.brute says, with light from the emitters' front faces.
     void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined = false);
 
 private:
@@ -100,16 +100,17 @@ private:
 /// (ReceiverCarry in geometry.h), in place in pass 1's or the final results.
 class CarryPass {
 public:
-    CarryPass(gpu::Context& context, const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& carried,
-              const gpu::Buffer& ranges, const gpu::Buffer& sources, const gpu::Buffer& weights,
-              const gpu::Buffer& refineList, uint32_t carriedCount);
+    CarryPass(gpu::Context& context, const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& indirect,
+              const gpu::Buffer& carried, const gpu::Buffer& ranges, const gpu::Buffer& sources,
+              const gpu::Buffer& weights, const gpu::Buffer& refineList, uint32_t carriedCount);
+    enum class Target { Pass1, Final, Indirect };  ///< Indirect: plain vectors (CarryPush.plain)
     /// collect: also append the vertices to refine (parents differing by more than tolerance) to
     /// the refine list, whose count the caller has zeroed.
-    void record(VkCommandBuffer cmd, bool final, bool collect = false, float tolerance = 1.0f);
+    void record(VkCommandBuffer cmd, Target target, bool collect = false, float tolerance = 1.0f);
 
 private:
     gpu::ComputePipeline pipeline_;
-    VkDescriptorSet pass1Set_, finalSet_;
+    VkDescriptorSet pass1Set_, finalSet_, indirectSet_;
     shader::CarryPush push_{};
 };
 

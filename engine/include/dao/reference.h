@@ -25,6 +25,10 @@ struct ReferenceOptions {
     /// below the hemisphere do not count). The ray-traced twin of the depth-map method, whose maps
     /// look along the same directions (depthMapDirections in occlusion.h); `rays` is then unused.
     std::vector<glm::vec3> directions;
+    /// When given (cosine rays only): per vertex the normalised mean direction of its escaping
+    /// rays, the ray-traced bent normal (the normal where none escapes; zero for a vertex that
+    /// has no valid normal or position).
+    std::vector<glm::vec3>* bent = nullptr;
     std::function<void(float)> progress;  // optional, called with 0..1 now and then
 };
 
@@ -58,6 +62,37 @@ std::vector<float> rayTracedAccessibility(const std::vector<glm::vec3>& position
                                           const std::vector<glm::vec3>& normals,
                                           const std::vector<uint32_t>& triangles,
                                           const ReferenceOptions& options = {});
+
+/// One diffuse bounce, ray traced (Embree): the reference of dao's indirect light. At every vertex,
+/// `rays` cosine-distributed rays (the same directions as rayTracedAccessibility); a ray that hits
+/// a triangle brings the light that point reflects: its albedo (interpolated over the triangle)
+/// times the environment light with its own ray-traced accessibility and bent normal
+/// (`accessibility`, `bent`: per vertex, interpolated; environmentIrradiance in shared.h) plus the
+/// key light (keyLightDirection) with a shadow ray towards it. A ray that escapes brings nothing.
+/// The estimate is the mean over the rays, in the units of shared.h's directIrradiance: indirect
+/// irradiance per vertex. A hit on a face's back side is lit from that side (normal and bent normal
+/// flipped). Throws InputError on mismatched sizes or an index out of range.
+struct IndirectReferenceOptions {
+    uint32_t rays = 256;
+    float offset = 1e-4f;  ///< ray origin offset along the normal, times the bounding-box diagonal
+    uint32_t seed = 1;
+    std::function<void(float)> progress;
+};
+std::vector<glm::vec3> rayTracedIndirect(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
+                                         const std::vector<uint32_t>& triangles, const std::vector<glm::vec3>& albedo,
+                                         const std::vector<float>& accessibility, const std::vector<glm::vec3>& bent,
+                                         const IndirectReferenceOptions& options = {});
+
+/// Per channel: the mean absolute and mean signed error (approx - reference) of indirect
+/// irradiance over the vertices, and the largest reference value of any channel (the scale the
+/// errors are judged against).
+struct IndirectError {
+    glm::vec3 mae{0.0f}, bias{0.0f};
+    float largest = 0.0f;
+};
+/// approx: rgb in xyz (Renderer::indirect()); reference: rayTracedIndirect. Throws InputError when
+/// the sizes differ.
+IndirectError compareIndirect(const std::vector<glm::vec4>& approx, const std::vector<glm::vec3>& reference);
 
 struct AccessibilityError { double mae = 0, p95 = 0, bias = 0, max = 0; size_t count = 0; };
 

@@ -4,25 +4,36 @@
 
 namespace dao {
 
-CarryPass::CarryPass(gpu::Context& context, const gpu::Buffer& pass1, const gpu::Buffer& final,
+namespace {
+
+VkDescriptorSet carrySet(gpu::ComputePipeline& pipeline, const gpu::Buffer& results, const gpu::Buffer& carried,
+                         const gpu::Buffer& ranges, const gpu::Buffer& sources, const gpu::Buffer& weights,
+                         const gpu::Buffer& refineList) {
+    return pipeline.makeSet({{DAO_CARRY_RESULTS, &results}, {DAO_CARRY_CARRIED, &carried}, {DAO_CARRY_RANGES, &ranges},
+                             {DAO_CARRY_SOURCES, &sources}, {DAO_CARRY_WEIGHTS, &weights},
+                             {DAO_CARRY_REFINE_LIST, &refineList}});
+}
+
+}  // namespace
+
+CarryPass::CarryPass(gpu::Context& context, const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& indirect,
                      const gpu::Buffer& carried, const gpu::Buffer& ranges, const gpu::Buffer& sources,
                      const gpu::Buffer& weights, const gpu::Buffer& refineList, uint32_t carriedCount)
     : pipeline_(context, carry_comp_spv, sizeof(carry_comp_spv), DAO_CARRY_BINDINGS, sizeof(shader::CarryPush)),
-      pass1Set_(pipeline_.makeSet({{DAO_CARRY_RESULTS, &pass1}, {DAO_CARRY_CARRIED, &carried}, {DAO_CARRY_RANGES, &ranges},
-                                   {DAO_CARRY_SOURCES, &sources}, {DAO_CARRY_WEIGHTS, &weights},
-                                   {DAO_CARRY_REFINE_LIST, &refineList}})),
-      finalSet_(pipeline_.makeSet({{DAO_CARRY_RESULTS, &final}, {DAO_CARRY_CARRIED, &carried}, {DAO_CARRY_RANGES, &ranges},
-                                   {DAO_CARRY_SOURCES, &sources}, {DAO_CARRY_WEIGHTS, &weights},
-                                   {DAO_CARRY_REFINE_LIST, &refineList}})) {
+      pass1Set_(carrySet(pipeline_, pass1, carried, ranges, sources, weights, refineList)),
+      finalSet_(carrySet(pipeline_, final, carried, ranges, sources, weights, refineList)),
+      indirectSet_(carrySet(pipeline_, indirect, carried, ranges, sources, weights, refineList)) {
     push_.carriedCount = carriedCount;
 }
 
-void CarryPass::record(VkCommandBuffer cmd, bool final, bool collect, float tolerance) {
+void CarryPass::record(VkCommandBuffer cmd, Target target, bool collect, float tolerance) {
     if (push_.carriedCount == 0) return;
     shader::CarryPush push = push_;
     push.collect = collect ? 1u : 0u;
     push.tolerance = tolerance;
-    pipeline_.dispatch(cmd, final ? finalSet_ : pass1Set_, &push, push.carriedCount);
+    push.plain = target == Target::Indirect ? 1u : 0u;
+    const VkDescriptorSet set = target == Target::Pass1 ? pass1Set_ : target == Target::Final ? finalSet_ : indirectSet_;
+    pipeline_.dispatch(cmd, set, &push, push.carriedCount);
 }
 
 }  // namespace dao

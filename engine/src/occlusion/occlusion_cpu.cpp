@@ -1,6 +1,7 @@
 // CPU reference of the occlusion pipeline: disks, refit and the two passes, with the same math
 // (emitterShadow in shaders/shared.h) and the same walk as the compute shaders.
 #include <algorithm>
+#include <stdexcept>
 
 #include "dao/error.h"
 #include "dao/occlusion.h"
@@ -338,12 +339,16 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& 
 
 std::vector<glm::vec4> computeIndirect(const Hierarchy& h, const Refinement& r, const std::vector<shader::Disk>& disks,
                                        const std::vector<shader::Occlusion>& final, const std::vector<glm::vec4>& albedo,
-                                       const OcclusionSettings& settings) {
-    OcclusionSettings s = settings;  // the gather: every vertex, over the hierarchy
+                                       const OcclusionSettings& settings, const std::vector<shader::Occlusion>* pass1) {
+    OcclusionSettings s = settings;  // the gather: over the hierarchy, light from front faces
+    s.facing = Facing::Front;
     s.brute = false;
-    s.coarseReceivers = false;
-    std::vector<uint32_t> all(disks.size());
-    for (uint32_t v = 0; v < all.size(); ++v) all[v] = v;
+    if (s.coarseReceivers && !pass1) throw std::logic_error("computeIndirect: coarse receivers need pass 1");
+    const std::vector<uint32_t> receivers = receiverList(r, s, disks.size());
+    const std::vector<RefinedVertex> refined =
+        s.coarseReceivers ? refineByTolerance(r.carry, *pass1, s.coarseTolerance) : std::vector<RefinedVertex>{};
+    std::vector<uint32_t> refinedVertices;
+    for (const RefinedVertex& rv : refined) refinedVertices.push_back(rv.vertex);
     std::vector<glm::vec4> radiance(h.nodes.size(), glm::vec4(0.0f)), indirect(disks.size(), glm::vec4(0.0f));
     for (uint32_t bounce = 1; bounce <= settings.indirect; ++bounce) {
         // Refit mode 2: the leaves' reflected light, then area-weighted means level by level.
@@ -368,7 +373,20 @@ std::vector<glm::vec4> computeIndirect(const Hierarchy& h, const Refinement& r, 
                 }
                 radiance[node] = glm::vec4(area > 0.0f ? sum / area : glm::vec3(radiance[shader::nodeFirstChild(links)]), 0.0f);
             }
-        occlusionPassAt(h, r, disks, s, int(DAO_PASS_GATHER), all, nullptr, &radiance, &indirect);
+        occlusionPassAt(h, r, disks, s, int(DAO_PASS_GATHER), receivers, nullptr, &radiance, &indirect);
+        if (!s.coarseReceivers) continue;
+        // The carry (plain weighted sums), then the vertices pass 1's carry listed, mixed in.
+        for (size_t i = 0; i < r.carry.carried.size(); ++i) {
+            glm::vec4 sum(0.0f);
+            const shader::StencilRange range = r.carry.ranges[i];
+            for (uint32_t k = range.begin; k < range.begin + range.count; ++k)
+                sum += r.carry.weights[k] * indirect[r.carry.sources[k]];
+            indirect[r.carry.carried[i]] = sum;
+        }
+        std::vector<glm::vec4> direct;
+        occlusionPassAt(h, r, disks, s, int(DAO_PASS_GATHER), refinedVertices, nullptr, &radiance, &direct);
+        for (const RefinedVertex& rv : refined)
+            indirect[rv.vertex] += rv.weight * (direct[rv.vertex] - indirect[rv.vertex]);
     }
     return indirect;
 }

@@ -29,10 +29,9 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
 
 void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined) {
     OcclusionSettings s = settings;
-    if (pass == DAO_PASS_GATHER) {  // every refined vertex, over the hierarchy
+    if (pass == DAO_PASS_GATHER) {  // over the hierarchy, light from front faces
+        s.facing = Facing::Front;
         s.brute = false;
-        s.coarseReceivers = false;
-        refined = false;
     }
     shader::OcclusionPush push{};
     push.listed = refined ? DAO_RECEIVERS_REFINED : s.coarseReceivers ? DAO_RECEIVERS_LISTED : DAO_RECEIVERS_LEAVES;

@@ -6,6 +6,7 @@
 //   open-tube     a static open pipe lying over a large plane (a body with a far side, but open).
 //   ball-bowl     a static ball resting in a thick-walled hemispherical bowl on a ground plane.
 //   hand          a skinned hand whose four fingers curl onto the palm and open again.
+//   bleeding      a white ball on a red floor beside a green wall: colour bleeding (--indirect).
 //
 // Everything is computed from the constants below with the builders of procedural.h; there is no
 // randomness, so every build produces bit-identical data. Closed surfaces are welded manifolds
@@ -360,10 +361,41 @@ Scene hand() {
     return scene;
 }
 
+// ---------------------------------------------------------------------------------------------
+// bleeding: the scene of the indirect light (issue 11). A red floor (x from kWallX to 3, z from -2
+// to 2) meets a green wall (x = kWallX, facing +x, 2 high) along one edge; a white ball of radius
+// kWhiteBallRadius floats kWhiteBallGap over the floor and kWhiteBallGap from the wall, so that both colours bleed
+// onto it and nothing touches.
+
+constexpr float kWallX = -1.0f;
+constexpr float kWhiteBallRadius = 0.5f;
+constexpr float kWhiteBallGap = 0.05f;
+
+std::vector<float> uniformAxis(float from, float to, int cells) {
+    std::vector<float> out;
+    for (int i = 0; i <= cells; ++i) out.push_back(from + (to - from) * float(i) / float(cells));
+    return out;
+}
+
+Scene bleeding() {
+    std::vector<Mesh> meshes;
+    meshes.push_back(Mesh{"ground", {coloured(procedural::gridPlane(uniformAxis(kWallX, 3.0f, 16), uniformAxis(-2.0f, 2.0f, 16), 0.0f),
+                                              glm::vec4(0.80f, 0.12f, 0.10f, 1.0f))}});
+    // The wall: a grid in y = 0 over x in [-2, 0], turned by -90 degrees about z (x, y, z) ->
+    // (y, -x, z), a rotation, so it keeps its winding and faces +x, then moved to x = kWallX.
+    Primitive wall = procedural::gridPlane(uniformAxis(-2.0f, 0.0f, 8), uniformAxis(-2.0f, 2.0f, 16), 0.0f);
+    for (glm::vec3& q : wall.positions) q = glm::vec3(q.y + kWallX, -q.x, q.z);
+    for (glm::vec3& n : wall.normals) n = glm::vec3(1.0f, 0.0f, 0.0f);
+    meshes.push_back(Mesh{"wall", {coloured(std::move(wall), glm::vec4(0.12f, 0.70f, 0.15f, 1.0f))}});
+    const glm::vec3 centre(kWallX + kWhiteBallGap + kWhiteBallRadius, kWhiteBallGap + kWhiteBallRadius, 0.0f);
+    meshes.push_back(Mesh{"ball", {coloured(cubeSphere(centre, kWhiteBallRadius, kSphereBandCells), glm::vec4(0.9f, 0.9f, 0.9f, 1.0f))}});
+    return staticScene("bleeding", std::move(meshes));
+}
+
 }  // namespace
 
 std::vector<std::string> builtinSceneNames() {
-    return {"tube", "sphere-plane", "merged-sphere-plane", "open-tube", "ball-bowl", "hand"};
+    return {"tube", "sphere-plane", "merged-sphere-plane", "open-tube", "ball-bowl", "hand", "bleeding"};
 }
 
 Scene builtinScene(const std::string& name) {
@@ -373,6 +405,7 @@ Scene builtinScene(const std::string& name) {
     if (name == "open-tube") return openTube();
     if (name == "ball-bowl") return ballBowl();
     if (name == "hand") return hand();
+    if (name == "bleeding") return bleeding();
     std::string names;
     for (const std::string& n : builtinSceneNames()) names += (names.empty() ? "" : ", ") + n;
     throw InputError("unknown built-in scene '" + name + "'; the built-in scenes are: " + names);
