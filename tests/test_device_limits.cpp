@@ -125,9 +125,18 @@ TEST_F(DeviceLimits, SceneOverTheMemoryHeapIsRefused) {
 TEST_F(DeviceLimits, ADescriptorSetWithAMissingOrRepeatedBindingIsRefused) {
     gpu::ComputePipeline pipeline(*context, refit_comp_spv, sizeof(refit_comp_spv), DAO_REFIT_BINDINGS,
                                   sizeof(shader::RefitPush));
+    static_assert(DAO_REFIT_BINDINGS == 7, "one buffer per binding below");
     gpu::Buffer a = gpu::storageBuffer(*context, 64), b = gpu::storageBuffer(*context, 64), c = gpu::storageBuffer(*context, 64);
-    EXPECT_THROW(pipeline.makeSet({{DAO_REFIT_DISKS, &a}, {DAO_REFIT_PASS1, &b}}), std::logic_error);
-    EXPECT_THROW(pipeline.makeSet({{DAO_REFIT_DISKS, &a}, {DAO_REFIT_DISKS, &b}, {DAO_REFIT_NODES, &c}}), std::logic_error);
-    EXPECT_THROW(pipeline.makeSet({{DAO_REFIT_DISKS, &a}, {DAO_REFIT_PASS1, &b}, {7, &c}}), std::logic_error);
-    EXPECT_NO_THROW(pipeline.makeSet({{DAO_REFIT_NODES, &c}, {DAO_REFIT_DISKS, &a}, {DAO_REFIT_PASS1, &b}}));
+    // Every binding but the last given (in a shuffled order), then one of them again, or one past the end.
+    std::vector<gpu::Binding> most = {{DAO_REFIT_NODES, &c}, {DAO_REFIT_DISKS, &a}, {DAO_REFIT_PASS1, &b},
+                                      {DAO_REFIT_FINAL, &a}, {DAO_REFIT_ALBEDO, &b}, {DAO_REFIT_INDIRECT, &c}};
+    EXPECT_THROW(pipeline.makeSet(most), std::logic_error);
+    std::vector<gpu::Binding> repeated = most;
+    repeated.push_back({DAO_REFIT_DISKS, &b});
+    EXPECT_THROW(pipeline.makeSet(repeated), std::logic_error);
+    std::vector<gpu::Binding> beyond = most;
+    beyond.push_back({DAO_REFIT_BINDINGS, &b});
+    EXPECT_THROW(pipeline.makeSet(beyond), std::logic_error);
+    most.push_back({DAO_REFIT_RADIANCE, &a});
+    EXPECT_NO_THROW(pipeline.makeSet(most));
 }
