@@ -248,24 +248,30 @@ TEST(Hierarchy, StaysCloseToBruteForce) {
     Refinement r;
     const std::vector<shader::Disk> disks = builtinDisks(2, &r);
     Hierarchy h = buildHierarchy(disks);
+    // One two-pass run each gives both results: its pass 1 is the one-pass result (the slowest
+    // test under the sanitizers, so brute force runs each pass once).
+    OcclusionSettings s;
+    s.passes = 2;
+    OcclusionSettings brute = s;
+    brute.brute = true;
+    refitGeometry(h, disks);
+    std::vector<shader::Occlusion> fastPass1, slowPass1;
+    const auto fast = computeOcclusion(h, r, disks, s, &fastPass1);
+    const auto slow = computeOcclusion(h, r, disks, brute, &slowPass1);
     for (int passes : {1, 2}) {
-        OcclusionSettings s;
-        s.passes = passes;
-        OcclusionSettings brute = s;
-        brute.brute = true;
-        std::vector<uint32_t> evaluations;
-        refitGeometry(h, disks);
-        const auto fast = computeOcclusion(h, r, disks, s);
-        const auto slow = computeOcclusion(h, r, disks, brute);
+        const auto& a = passes == 1 ? fastPass1 : fast;
+        const auto& b = passes == 1 ? slowPass1 : slow;
         double diff = 0.0;
-        for (size_t v = 0; v < disks.size(); ++v)
-            diff += std::abs(fast[v].bentAccessibility.w - slow[v].bentAccessibility.w);
+        for (size_t v = 0; v < disks.size(); ++v) diff += std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w);
         EXPECT_LE(diff / disks.size(), 0.01) << passes << " pass(es)";
-        occlusionPass(h, r, disks, s, 1, &evaluations);
-        double mean = 0.0;
-        for (uint32_t e : evaluations) mean += e;
-        EXPECT_LT(mean / disks.size(), 0.25 * disks.size()) << "the walk should skip most disks";
     }
+    std::vector<uint32_t> evaluations;
+    s.passes = 1;
+    refitGeometry(h, disks);
+    occlusionPass(h, r, disks, s, 1, &evaluations);
+    double mean = 0.0;
+    for (uint32_t e : evaluations) mean += e;
+    EXPECT_LT(mean / disks.size(), 0.25 * disks.size()) << "the walk should skip most disks";
 }
 
 TEST(Hierarchy, BuildScalesToManyDisks) {
