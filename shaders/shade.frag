@@ -36,7 +36,8 @@ void main() {
         float bentY = side * inSurface.y;
         float lightCosine = side * inSurface.z;
         // The environment and the key light (directIrradiance in shared.h), and the indirect light.
-        vec3 c = albedo * (directIrradiance(accessibility, bentY, lightCosine) + inIndirect);
+        // (The indirect light was gathered for the front side; the back of an open sheet gets none.)
+        vec3 c = albedo * (directIrradiance(accessibility, bentY, lightCosine) + (side > 0.0 ? inIndirect : vec3(0.0)));
         c = c / (1.0 + 0.25 * c);  // gentle roll-off instead of a hard clip
         outColor = vec4(c, 1.0);
     }

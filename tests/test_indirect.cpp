@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
+#include "dao/error.h"
 #include "dao/occlusion.h"
 #include "dao/prepared_scene.h"
 #include "dao/reference.h"
@@ -45,18 +47,28 @@ TEST_F(IndirectLight, GpuMatchesTheCpuReference) {
         const PreparedScene s(builtinScene(scene), SceneOptions{1, "", {}, false});
         const std::vector<glm::vec4> albedo = vertexAlbedo(s.cage, s.refinement);
         for (uint32_t bounces : {1u, 2u})
-            for (int variant = 0; variant < 3; ++variant) {  // defaults, without bins, coarse receivers
+            // defaults, without bins, coarse receivers, two occlusion passes, depth maps with the
+            // coarse receivers (which then gather at every vertex)
+            for (int variant = 0; variant < 5; ++variant) {
+                if (std::string(scene) == "tube" && variant > 0) continue;  // the animated scene: defaults only
                 SCOPED_TRACE(testing::Message() << scene << ", " << bounces << " bounces, variant " << variant);
                 OcclusionSettings settings;
                 settings.indirect = bounces;
                 settings.directional = variant != 1;
-                settings.coarseReceivers = variant == 2;
+                settings.coarseReceivers = variant == 2 || variant == 4;
+                settings.passes = variant == 3 ? 2 : 1;
+                settings.method = variant == 4 ? Method::DepthMaps : Method::Disks;
+                settings.directions = 32;
                 render(s, settings);
                 // The CPU gathers over the GPU's disks and final results: only the indirect light's
                 // own math is compared.
                 Hierarchy h = s.hierarchy;
                 refitGeometry(h, disks);
                 const std::vector<glm::vec4> cpu = computeIndirect(h, s.refinement, disks, final, albedo, settings, &pass1);
+                if (variant == 2) {
+                    EXPECT_FALSE(refineByTolerance(s.refinement.carry, pass1, settings.coarseTolerance).empty())
+                        << "the refine list is empty: its mix is not tested";
+                }
                 const float scale = std::max(largest(cpu), 1e-6f);
                 float worst = 0.0f;
                 for (size_t v = 0; v < cpu.size(); ++v) worst = std::max(worst, glm::length(glm::vec3(cpu[v] - indirect[v])));
@@ -118,6 +130,16 @@ TEST_F(IndirectLight, OneBounceMatchesRayTracing) {
                 e.mae.r, e.mae.g, e.mae.b, e.bias.r, e.bias.g, e.bias.b, e.largest);
     for (int c = 0; c < 3; ++c) EXPECT_LE(e.mae[c], 0.05f * e.largest) << "channel " << c;
     EXPECT_GT(e.largest, 0.1f);
+}
+
+TEST(IndirectReference, RefusesMismatchedInputs) {
+    const std::vector<glm::vec3> p = {{0, 0, 0}, {1, 0, 0}, {0, 0, 1}}, n(3, glm::vec3(0, 1, 0)), albedo(3, glm::vec3(1.0f));
+    const std::vector<float> a(3, 1.0f);
+    EXPECT_THROW(rayTracedIndirect(p, n, {0, 2, 1}, albedo, {1.0f}, n), InputError);
+    EXPECT_THROW(rayTracedIndirect(p, n, {0, 2, 7}, albedo, a, n), InputError);
+    EXPECT_THROW(rayTracedIndirect(p, n, {0, 2}, albedo, a, n), InputError);
+    // A lone triangle lights nothing that it does not face: every vertex lies in its plane.
+    for (const glm::vec3& e : rayTracedIndirect(p, n, {0, 2, 1}, albedo, a, n)) EXPECT_EQ(e, glm::vec3(0.0f));
 }
 
 }  // namespace

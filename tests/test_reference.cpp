@@ -215,6 +215,20 @@ TEST(Reference, Progress) {
     EXPECT_THROW(scene.trace(o), std::runtime_error);
 }
 
+TEST(Reference, BentNormalsOfAnOpenPlaneAreItsNormal) {
+    Mesh scene = plane(1.0f, 16, Normals::Outward);
+    ReferenceOptions o;
+    o.rays = 256;
+    std::vector<glm::vec3> bent;
+    o.bent = &bent;
+    const std::vector<float> a = scene.trace(o);
+    ASSERT_EQ(bent.size(), a.size());
+    for (size_t i = 0; i < bent.size(); ++i) {
+        EXPECT_NEAR(glm::length(bent[i]), 1.0f, 1e-5f) << i;
+        EXPECT_GT(glm::dot(bent[i], glm::normalize(scene.normals[i])), 0.99f) << i;  // every ray escapes, evenly
+    }
+}
+
 TEST(Reference, Compare) {
     // Differences 0.25, -0.25, 0, 0.5 (exact in float); sorted |d| = 0, 0.25, 0.25, 0.5.
     const std::vector<float> approx = {0.5f, 0.25f, 0.75f, 1.0f}, reference = {0.25f, 0.5f, 0.75f, 0.5f};

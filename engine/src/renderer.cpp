@@ -176,7 +176,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       radiance_(gpu::storageBuffer(context, hierarchy.nodes.size() * sizeof(glm::vec4))),
       indirect_(makeStorage(context, std::vector<glm::vec4>(refinedCount_, glm::vec4(0.0f)))),
       target_(context, width, height),
-      timestamps_(context, 8) {
+      timestamps_(context, 12) {  // at most 10 scopes: skin .. occlusion2, indirect1, indirect2, shade
     if (hierarchy.leafOfVertex.size() != refinedCount_)
         throw InputError("the disk hierarchy was built for another refinement");
     skin_ = std::make_unique<SkinPass>(context, cage_, palette_, skinned_, morphRanges_, morphDeltas_, morphWeights_,
@@ -310,9 +310,13 @@ void Renderer::recordIndirect(PassRecorder& recorder, const FrameInputs& in) {
     gatherSettings.coarseReceivers = in.occlusion.coarseReceivers && in.occlusion.method == Method::Disks;
     for (uint32_t bounce = 1; bounce <= in.occlusion.indirect; ++bounce) {
         VkCommandBuffer cmd = recorder.begin(bounce == 1 ? "indirect1" : "indirect2");
-        if (bounce == 1 && in.occlusion.method == Method::DepthMaps) {  // the depth maps did not refit the nodes
+        if (bounce == 1 && in.occlusion.method == Method::DepthMaps) {
+            // The depth maps neither refitted the nodes nor reset the walks' counts (a gather cut
+            // short flags them).
+            vkCmdFillBuffer(cmd, evaluations_.handle(), 0, VK_WHOLE_SIZE, 0);
             refit_->record(cmd, 0);
-            gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
+            gpu::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_ALL_TRANSFER_BIT | kCompute,
+                               VK_ACCESS_2_TRANSFER_WRITE_BIT | kWrite, kCompute, kRead | kWrite);
         }
         // What each disk reflects (from the final results and, for bounce 2, the indirect light
         // gathered by bounce 1), refitted up the hierarchy; then the gather over it.

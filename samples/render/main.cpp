@@ -196,7 +196,9 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
             const auto t0 = Clock::now();
             const std::vector<float> truth = rayTracedAccessibility(mesh.positions, mesh.normals, refinement.triangles, ro);
             tool::endProgress();
-            if (o.occlusion.indirect == 1) {  // one bounce ray traced, lit with the reference's own visibility
+            const double referenceSeconds = msSince(t0) / 1000.0;
+            if (o.occlusion.indirect == 1) {
+                const auto t1 = Clock::now();  // one bounce ray traced, lit with the reference's own visibility
                 std::vector<glm::vec3> albedo;
                 for (const glm::vec4& a : vertexAlbedo(cage, refinement)) albedo.emplace_back(a);
                 IndirectReferenceOptions io;
@@ -209,7 +211,8 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                 report["indirect_reference"] = {{"rays", o.referenceRays},
                                                 {"mae", {ie.mae.r, ie.mae.g, ie.mae.b}},
                                                 {"bias", {ie.bias.r, ie.bias.g, ie.bias.b}},
-                                                {"largest", ie.largest}};
+                                                {"largest", ie.largest},
+                                                {"seconds", msSince(t1) / 1000.0}};
                 std::printf("indirect light against a %u-ray traced bounce: MAE r %.4f g %.4f b %.4f (%.1f%%, %.1f%%, %.1f%% of "
                             "the largest, %.3f)\n",
                             o.referenceRays, ie.mae.r, ie.mae.g, ie.mae.b, 100.0f * ie.mae.r / std::max(ie.largest, 1e-9f),
@@ -218,7 +221,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
             }
             const AccessibilityError e = compareAccessibility(mesh.accessibility, truth);
             report["reference"] = {{"rays", o.referenceRays}, {"mae", e.mae}, {"p95", e.p95}, {"bias", e.bias},
-                                   {"max", e.max}, {"vertices", e.count}, {"seconds", msSince(t0) / 1000.0}};
+                                   {"max", e.max}, {"vertices", e.count}, {"seconds", referenceSeconds}};
             std::printf("accuracy against %u-ray reference: MAE %.4f  p95 %.4f  bias %+.4f  max %.3f\n",
                         o.referenceRays, e.mae, e.p95, e.bias, e.max);
         }

@@ -237,6 +237,7 @@ private:
     VkQueryPool pool_ = VK_NULL_HANDLE;
     uint32_t maxScopes_;
     std::vector<std::string> names_;
+    bool open_ = false;  ///< a begin() was recorded and its end() not yet
     bool supported_ = false;
     double periodNs_ = 1.0;
 };

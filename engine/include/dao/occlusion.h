@@ -95,10 +95,12 @@ struct OcclusionSettings {
     /// Renderer::checkWalksComplete reports. Devices may impose a lower limit of their own (llvmpipe
     /// ends an invocation after 65,535 iterations): a walk they end is flagged the same way.
     uint32_t iterationLimit = 0xFFFFFFFFu;
-    /// Bounces of indirect light (0, 1 or 2): each disk reflects what reaches it (directIrradiance
-    /// in shared.h, times its albedo, plus the last bounce), and a gather pass over the hierarchy,
-    /// the walk of pass 1 with the same kernel, bins and smooth level of detail, gives every
-    /// refined vertex the light bounced to it. Always every refined vertex, never brute force.
+    /// Bounces of indirect light (0, 1 or 2): each disk reflects what reaches it (its albedo times
+    /// directIrradiance in shared.h plus the last bounce: reflectedLight), and a gather pass over
+    /// the hierarchy, the walk of pass 1 with the form-factor kernel, the bins and smooth level of
+    /// detail, and light from the emitters' front faces, gives every refined vertex the light
+    /// bounced to it. Coarse receivers gather like they occlude (carry, refine list); never brute
+    /// force.
     uint32_t indirect = 0;
 };
 

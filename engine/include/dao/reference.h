@@ -70,8 +70,9 @@ std::vector<float> rayTracedAccessibility(const std::vector<glm::vec3>& position
 /// (`accessibility`, `bent`: per vertex, interpolated; environmentIrradiance in shared.h) plus the
 /// key light (keyLightDirection) with a shadow ray towards it. A ray that escapes brings nothing.
 /// The estimate is the mean over the rays, in the units of shared.h's directIrradiance: indirect
-/// irradiance per vertex. A hit on a face's back side is lit from that side (normal and bent normal
-/// flipped). Throws InputError on mismatched sizes or an index out of range.
+/// irradiance per vertex. A hit on a face's back side (by the triangle's winding) reflects nothing,
+/// as dao's disks shine from their front faces only. Throws InputError on mismatched sizes or an
+/// index out of range.
 struct IndirectReferenceOptions {
     uint32_t rays = 256;
     float offset = 1e-4f;  ///< ray origin offset along the normal, times the bounding-box diagonal

@@ -32,7 +32,8 @@ void Timestamps::reset(VkCommandBuffer cmd) {
 }
 
 void Timestamps::begin(VkCommandBuffer cmd, const char* name) {
-    if (names_.size() >= maxScopes_) return;
+    open_ = names_.size() < maxScopes_;  // a scope past the last is not timed (nor is its end)
+    if (!open_) return;
     names_.emplace_back(name);
     if (supported_)
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool_,
@@ -40,7 +41,8 @@ void Timestamps::begin(VkCommandBuffer cmd, const char* name) {
 }
 
 void Timestamps::end(VkCommandBuffer cmd) {
-    if (names_.empty() || names_.size() > maxScopes_) return;
+    if (!open_) return;
+    open_ = false;
     if (supported_)
         vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, pool_,
                              2 * static_cast<uint32_t>(names_.size() - 1) + 1);

@@ -340,9 +340,11 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& 
 std::vector<glm::vec4> computeIndirect(const Hierarchy& h, const Refinement& r, const std::vector<shader::Disk>& disks,
                                        const std::vector<shader::Occlusion>& final, const std::vector<glm::vec4>& albedo,
                                        const OcclusionSettings& settings, const std::vector<shader::Occlusion>* pass1) {
-    OcclusionSettings s = settings;  // the gather: over the hierarchy, light from front faces
+    OcclusionSettings s = settings;  // the gather: over the hierarchy, form factors, light from front faces
+    s.kernel = Kernel::FormFactor;
     s.facing = Facing::Front;
     s.brute = false;
+    s.coarseReceivers = s.coarseReceivers && s.method == Method::Disks;  // depth maps made no refine list
     if (s.coarseReceivers && !pass1) throw std::logic_error("computeIndirect: coarse receivers need pass 1");
     const std::vector<uint32_t> receivers = receiverList(r, s, disks.size());
     const std::vector<RefinedVertex> refined =

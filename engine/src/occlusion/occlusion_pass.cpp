@@ -29,7 +29,8 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
 
 void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined) {
     OcclusionSettings s = settings;
-    if (pass == DAO_PASS_GATHER) {  // over the hierarchy, light from front faces
+    if (pass == DAO_PASS_GATHER) {  // over the hierarchy, form factors, light from front faces
+        s.kernel = Kernel::FormFactor;
         s.facing = Facing::Front;
         s.brute = false;
     }

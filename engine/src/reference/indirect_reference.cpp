@@ -97,19 +97,20 @@ std::vector<glm::vec3> rayTracedIndirect(const std::vector<glm::vec3>& positions
             if (trace(origin, w, rh)) continue;
             const uint32_t* corners = &triangles[3 * size_t(rh.hit.primID)];
             const float hu = rh.hit.u, hv = rh.hit.v;
+            // A face's back reflects nothing, as in dao (its disks shine from their front faces);
+            // the side is the triangle's own (its winding), not the interpolated normal's.
+            const glm::vec3 face = glm::cross(positions[corners[1]] - positions[corners[0]],
+                                              positions[corners[2]] - positions[corners[0]]);
+            if (!(glm::dot(face, w) < 0.0f)) continue;
             glm::vec3 hitNormal = interpolate(normals, corners, hu, hv);
             glm::vec3 hitBent = interpolate(bent, corners, hu, hv);
             if (glm::length(hitNormal) == 0.0f) continue;
             hitNormal = glm::normalize(hitNormal);
             hitBent = glm::length(hitBent) > 0.0f ? glm::normalize(hitBent) : hitNormal;
-            if (glm::dot(hitNormal, w) > 0.0f) {  // the back of a face: lit from that side
-                hitNormal = -hitNormal;
-                hitBent = -hitBent;
-            }
             const glm::vec3 hit = origin + rh.ray.tfar * w;
             const float cosine = glm::dot(hitNormal, light);
             float visible = 0.0f;
-            if (cosine > 0.0f) visible = trace(hit + offset * hitNormal, light, rh) ? 1.0f : 0.0f;
+            if (cosine > 0.0f) visible = trace(hit + offset * glm::normalize(face), light, rh) ? 1.0f : 0.0f;
             const glm::vec3 irradiance = interpolate(accessibility, corners, hu, hv) * shader::environmentIrradiance(hitBent.y) +
                                          shader::keyIrradiance(cosine, visible);
             sum += interpolate(albedo, corners, hu, hv) * irradiance;
