@@ -7,7 +7,7 @@
 // (lodWeight in shared.h, push.lodBand), so the result is a continuous function of the pose. Pass 2 scales each emitter's shadow by that emitter's own pass-1 accessibility
 // (normalAccessibility.w, refitted) and blends with the receiver's pass 1. In the near field
 // (d^2 < nearField * area) a leaf casts through the exact faces its vertex owns (polygonShadow;
-// Refinement::ownedFaces gives every face to one of its corners), not through its disk.
+// Refinement::ownedPolygons gives every near polygon to one of its corners), not through its disk.
 //
 // Coherent walk: invocation i is the receiver of leaf i (or of the i-th listed leaf), so a subgroup holds neighbouring
 // receivers (the leaves of a cluster are contiguous). The subgroup walks the hierarchy once, in
@@ -32,9 +32,8 @@ layout(std430, binding = DAO_OCCLUSION_NODES) readonly buffer Nodes { DiskNode n
 layout(std430, binding = DAO_OCCLUSION_PASS1) buffer Pass1 { Occlusion pass1[]; };
 layout(std430, binding = DAO_OCCLUSION_FINAL) buffer Final { Occlusion final[]; };
 layout(std430, binding = DAO_OCCLUSION_EVALUATIONS) writeonly buffer Evaluations { uint evaluations[]; };
-layout(std430, binding = DAO_OCCLUSION_FACES) readonly buffer Faces { uvec4 faces[]; };
 layout(std430, binding = DAO_OCCLUSION_OWNED_RANGES) readonly buffer OwnedRanges { AdjacencyRange ownedRanges[]; };
-layout(std430, binding = DAO_OCCLUSION_OWNED_FACES) readonly buffer OwnedFaces { uint ownedFaces[]; };
+layout(std430, binding = DAO_OCCLUSION_OWNED_POLYGONS) readonly buffer OwnedPolygons { uvec4 ownedPolygons[]; };
 layout(std430, binding = DAO_OCCLUSION_BRUTE_STATES) buffer BruteStates { BruteState states[]; };
 layout(std430, binding = DAO_OCCLUSION_RECEIVER_LEAVES) readonly buffer ReceiverLeaves { uint receiverLeaves[]; };
 layout(std430, binding = DAO_OCCLUSION_REFINE_LIST) readonly buffer RefineList { uint refineCount; uint refineWords[]; };
@@ -88,14 +87,14 @@ void addShadow(vec3 n, vec3 v, float s, bool near) {
     }
 }
 
-// Shadow of leaf e, scaled by `scale`, through the exact faces its vertex owns (the near field).
+// Shadow of leaf e, scaled by `scale`, through the exact polygons its vertex owns (the near field).
 void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e, float scale) {
     float weight = scale * passWeight(push.pass, e);
     uint facing = emitterFacing(push.facing, e.links);
     AdjacencyRange r = ownedRanges[nodeVertex(e.links)];
     for (uint k = r.begin; k < r.begin + r.count; ++k) {
-        uvec4 f = faces[ownedFaces[k]];
-        if (f.x == receiver || f.y == receiver || f.z == receiver || f.w == receiver) continue;
+        uvec4 f = castPolygon(ownedPolygons[k], receiver);
+        if (f.x == DAO_NO_VERTEX) continue;
         uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
         vec3 q[4];
         q[0] = disks[f.x].positionArea.xyz;
@@ -117,7 +116,7 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
     uint i = 0u;            // next block
     uint base = 0u, bits = 0u;  // leaves of the current block still to do
     float blockScale = 1.0;
-    uint k = 0u, end = 0u;  // faces ownedFaces[k .. end) of the current leaf
+    uint k = 0u, end = 0u;  // polygons ownedPolygons[k .. end) of the current leaf
     float weight = 1.0;
     uint facing = 0u;
     bool done = false;
@@ -148,9 +147,9 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
             end = r.begin + r.count;
             if (k == end) continue;
         }
-        uvec4 f = faces[ownedFaces[k]];
+        uvec4 f = castPolygon(ownedPolygons[k], receiver);
         ++k;
-        if (f.x == receiver || f.y == receiver || f.z == receiver || f.w == receiver) continue;
+        if (f.x == DAO_NO_VERTEX) continue;
         uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
         vec3 q[4];
         q[0] = disks[f.x].positionArea.xyz;
@@ -240,6 +239,7 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         vec4 runPositionArea = nodes[mine].positionArea;
         vec4 runNormalAccessibility = nodes[mine].normalAccessibility;
         uvec4 runLinks = nodes[mine].links;
+        float runRadius = nodes[mine].bounds.x;
         vec4 runRadiance = gather ? radiance[mine] : vec4(0.0);
         uint previousNext = subgroupShuffleUp(runLinks.y, 1u);
         bool inRun = lane == 0u || (node + lane < nodeCount && previousNext == node + lane);
@@ -254,15 +254,18 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             e.positionArea = subgroupShuffle(runPositionArea, c);
             e.normalAccessibility = subgroupShuffle(runNormalAccessibility, c);
             e.links = subgroupShuffle(runLinks, c);
+            e.bounds = vec4(subgroupShuffle(runRadius, c), 0.0, 0.0, 0.0);
             vec3 light = gather ? subgroupShuffle(runRadiance, c).rgb : vec3(0.0);
             uint index = node + c;
             if (waiting && index == resume) waiting = false;
             leaveBlend(index);
             vec3 d = e.positionArea.xyz - p;
             float d2 = dot(d, d);
-            // w: the weight of this node against its children (a leaf stands for itself).
-            float w = nodeWeight(e, d2, push.threshold, push.lodBand, blendEnd3 != DAO_NO_NODE);
-            if (!waiting && w > 0.0) {
+            // w: the weight of this node against its children (a leaf stands for itself); a node
+            // below the horizon is passed over whole, unevaluated.
+            bool below = nodeBelowHorizon(n, d, e, push.horizonCull);
+            float w = below ? 1.0 : nodeWeight(e, d2, push.threshold, push.lodBand, blendEnd3 != DAO_NO_NODE);
+            if (!waiting && w > 0.0 && !below) {
                 count++;
                 float share = w;  // of the disk
                 if (nodeIsLeaf(e.links)) {

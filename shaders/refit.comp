@@ -1,6 +1,7 @@
 #version 450
 // Refit pass: one dispatch per level of the disk hierarchy, leaves upward. Mode 0 rebuilds the
-// geometry (level 0 copies each leaf's disk, buried ones with no area; clusters take the area sum and area-weighted means);
+// geometry (level 0 copies each leaf's disk, buried ones with no area, and its reach as the bounds;
+// clusters take the area sum and area-weighted means, and a sphere around their children's);
 // mode 1 refits pass-1 accessibility (level 0 copies the receiver's value; clusters average);
 // mode 2 the light each disk reflects, for the indirect light's gather (RefitPush in shared.h).
 #extension GL_GOOGLE_include_directive : require
@@ -47,6 +48,7 @@ void main() {
             // A buried disk casts nothing (DAO_BURIED_BIT); its parents' means skip it too.
             nodes[index].positionArea = vec4(d.positionArea.xyz, nodeIsBuried(links) ? 0.0 : d.positionArea.w);
             nodes[index].normalAccessibility.xyz = d.normal.xyz;
+            nodes[index].bounds = vec4(d.normal.w, 0.0, 0.0, 0.0);  // the disk's reach
         } else {
             nodes[index].normalAccessibility.w = pass1[nodeVertex(links)].bentAccessibility.w;
         }
@@ -62,8 +64,13 @@ void main() {
             n += a * nodes[c].normalAccessibility.xyz;
         }
         float len = length(n);
-        nodes[index].positionArea = vec4(area > 0.0 ? p / area : nodes[nodeFirstChild(links)].positionArea.xyz, area);
+        vec3 centre = area > 0.0 ? p / area : nodes[nodeFirstChild(links)].positionArea.xyz;
+        nodes[index].positionArea = vec4(centre, area);
         nodes[index].normalAccessibility.xyz = len > 0.0 ? n / len : nodes[nodeFirstChild(links)].normalAccessibility.xyz;
+        float radius = 0.0;
+        for (uint c = nodeFirstChild(links); c < nodeFirstChild(links) + nodeChildCount(links); ++c)
+            radius = boundsRadius(radius, centre, nodes[c].positionArea.xyz, nodes[c].bounds.x);
+        nodes[index].bounds = vec4(radius, 0.0, 0.0, 0.0);
     } else {
         float weighted = 0.0;
         for (uint c = nodeFirstChild(links); c < nodeFirstChild(links) + nodeChildCount(links); ++c) {

@@ -79,7 +79,9 @@ using glm::normalize;
 #define DAO_DISKS_RANGES 2
 #define DAO_DISKS_ADJACENT_FACES 3
 #define DAO_DISKS_DISKS 4
-#define DAO_DISKS_BINDINGS 5
+#define DAO_DISKS_OWNED_RANGES 5
+#define DAO_DISKS_OWNED_POLYGONS 6
+#define DAO_DISKS_BINDINGS 7
 #define DAO_REFIT_DISKS 0
 #define DAO_REFIT_PASS1 1
 #define DAO_REFIT_NODES 2
@@ -93,15 +95,14 @@ using glm::normalize;
 #define DAO_OCCLUSION_PASS1 2
 #define DAO_OCCLUSION_FINAL 3
 #define DAO_OCCLUSION_EVALUATIONS 4
-#define DAO_OCCLUSION_FACES 5
-#define DAO_OCCLUSION_OWNED_RANGES 6
-#define DAO_OCCLUSION_OWNED_FACES 7
-#define DAO_OCCLUSION_BRUTE_STATES 8
-#define DAO_OCCLUSION_RECEIVER_LEAVES 9
-#define DAO_OCCLUSION_REFINE_LIST 10
-#define DAO_OCCLUSION_RADIANCE 11
-#define DAO_OCCLUSION_INDIRECT 12
-#define DAO_OCCLUSION_BINDINGS 13
+#define DAO_OCCLUSION_OWNED_RANGES 5
+#define DAO_OCCLUSION_OWNED_POLYGONS 6
+#define DAO_OCCLUSION_BRUTE_STATES 7
+#define DAO_OCCLUSION_RECEIVER_LEAVES 8
+#define DAO_OCCLUSION_REFINE_LIST 9
+#define DAO_OCCLUSION_RADIANCE 10
+#define DAO_OCCLUSION_INDIRECT 11
+#define DAO_OCCLUSION_BINDINGS 12
 #define DAO_CARRY_RESULTS 0
 #define DAO_CARRY_CARRIED 1
 #define DAO_CARRY_RANGES 2
@@ -198,7 +199,9 @@ struct AdjacencyRange {
 // area = sum over adjacent faces of faceArea / faceVertexCount.
 struct Disk {
     vec4 positionArea;  // xyz position, w area
-    vec4 normal;        // xyz unit normal (area-weighted face normals), w unused
+    vec4 normal;        // xyz unit normal (area-weighted face normals), w reach: the largest distance
+                        // from the vertex to a corner of the near polygons it owns
+                        // (Refinement::ownedPolygons; 0 when it owns none)
 };
 
 // A node of the disk hierarchy: leaves (one per disk) first, then each level of clusters. The
@@ -210,6 +213,8 @@ struct DiskNode {
     vec4 positionArea;         // xyz area-weighted position, w area
     vec4 normalAccessibility;  // xyz area-weighted unit normal, w pass-1 accessibility (for pass 2)
     uvec4 links;               // (first child, next, child count, vertex | flags)
+    vec4 bounds;               // x: radius of a sphere about positionArea.xyz holding every disk centre
+                               // and near polygon of the subtree (refit); yzw unused
 };
 
 DAO_FN uint nodeFirstChild(uvec4 links) { return links.x; }
@@ -317,6 +322,7 @@ struct OcclusionPush {
                         // 2 vertex refineVertices[i] of the carry's refine list (DAO_RECEIVERS_REFINED)
     float lodBand;      // smooth level of detail: lodWeight's band (0: hard switches)
     uint iterationLimit;  // loop iterations a receiver's walk may run (OcclusionSettings::iterationLimit)
+    uint horizonCull;   // 1: skip subtrees below the receiver's horizon (nodeBelowHorizon)
 };
 
 // dao-bench --roofline's minimal disk-sum kernels (shaders/roofline.glsl).
@@ -528,6 +534,29 @@ DAO_FN void binWeights(vec3 t, vec3 b, vec3 n, vec3 v, DAO_INOUT(vec4) lo, DAO_I
 // open block DAO_NEAR_BLOCKS + 1 casts through its disk instead.
 #define DAO_NEAR_BLOCKS 32u
 
+// Refinement::ownedPolygons: a quad joined from two triangles (buildNearPolygons), corners
+// (a, w, b, c) for the triangles (a, b, c) and (a, w, b), carries this bit in w.
+#define DAO_JOINED_QUAD_BIT 0x80000000u
+
+// Corner k of near polygon f without the flag (DAO_NO_VERTEX stays).
+DAO_FN uint nearCorner(uvec4 f, uint k) {
+    uint c = k == 0u ? f.x : k == 1u ? f.y : k == 2u ? f.z : f.w;
+    return c == DAO_NO_VERTEX ? c : c & ~DAO_JOINED_QUAD_BIT;
+}
+
+// What near polygon f casts on the receiver at vertex `receiver`: its corners (w = DAO_NO_VERTEX
+// for a triangle), or x = DAO_NO_VERTEX for nothing when the receiver is a corner of it: a face
+// never shadows its own corners. A joined quad whose receiver is a corner of one of its two
+// triangles only casts the other, as the two triangles apart would.
+DAO_FN uvec4 castPolygon(uvec4 f, uint receiver) {
+    bool joined = f.w != DAO_NO_VERTEX && (f.w & DAO_JOINED_QUAD_BIT) != 0u;
+    uint w = nearCorner(f, 3u);
+    if (joined && receiver == f.y) return uvec4(f.x, f.z, w, DAO_NO_VERTEX);
+    if (joined && receiver == w) return uvec4(f.x, f.y, f.z, DAO_NO_VERTEX);
+    if (f.x == receiver || f.y == receiver || f.z == receiver || w == receiver) return uvec4(DAO_NO_VERTEX);
+    return uvec4(f.x, f.y, f.z, w);
+}
+
 // The face convention an emitter node casts with under the chosen setting.
 DAO_FN uint emitterFacing(uint facing, uvec4 links) {
     if (facing != DAO_FACING_AUTO) return facing;
@@ -553,6 +582,27 @@ DAO_FN float nodeWeight(DiskNode e, float d2, float threshold, float lodBand, bo
     float w = nodeIsLeaf(e.links) ? 1.0f : lodWeight(d2, threshold * e.positionArea.w, lodBand);
     if (slotsFull && w > 0.0f && w < 1.0f) w = w >= 0.5f ? 1.0f : 0.0f;
     return w;
+}
+
+// Disk.normal.w: `reach` widened to hold the corners a, b, c, d of one more polygon about vertex p.
+DAO_FN float polygonReach(float reach, vec3 p, vec3 a, vec3 b, vec3 c, vec3 d) {
+    return max(max(max(reach, length(a - p)), max(length(b - p), length(c - p))), length(d - p));
+}
+
+// Horizon culling: node e, at d = its centre - the receiver's position, lies wholly below the
+// tangent plane of the receiver's normal n. Every disk centre and near polygon of its subtree is
+// then strictly below the plane, so each casts exactly nothing (emitterShadow clamps cos_r at 0,
+// polygonShadow clips a polygon below the plane away): the walk skips the subtree without
+// evaluating it. cull 0 turns it off.
+DAO_FN bool nodeBelowHorizon(vec3 n, vec3 d, DiskNode e, uint cull) {
+    return cull != 0u && dot(n, d) < -e.bounds.x;
+}
+
+// The sphere of a cluster about its centre c from its children's (centres ci, radii ri), taken
+// child by child: the largest |ci - c| + ri, widened by a relative 1e-5 so that rounding never
+// leaves a corner outside.
+DAO_FN float boundsRadius(float radius, vec3 c, vec3 ci, float ri) {
+    return max(radius, (length(ci - c) + ri) * 1.00001f);
 }
 
 // The weight of a leaf's disk against its exact faces at squared distance d2 (1: the disk alone;

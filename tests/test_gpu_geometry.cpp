@@ -56,7 +56,7 @@ FrameCheck renderAndCompare(gpu::Context& context, const Scene& scene, int level
     const std::vector<shader::Disk> disks = renderer.disks();
     for (uint32_t v = 0; v < refinement.vertexCount(); ++v) {
         glm::vec3 sum(0.0f);
-        float area = 0.0f;
+        float area = 0.0f, reach = 0.0f;
         const auto a = refinement.adjacencyRanges[v];
         for (uint32_t k = a.begin; k < a.begin + a.count; ++k) {
             const glm::uvec4 f = refinement.faces[refinement.adjacentFaces[k]];
@@ -66,6 +66,13 @@ FrameCheck renderAndCompare(gpu::Context& context, const Scene& scene, int level
             sum += n2;
             area += 0.5f * glm::length(n2) / (tri ? 3.0f : 4.0f);
         }
+        const auto owned = refinement.ownedRanges[v];
+        for (uint32_t k = owned.begin; k < owned.begin + owned.count; ++k)
+            for (uint32_t j = 0; j < 4; ++j) {
+                const uint32_t corner = shader::nearCorner(refinement.ownedPolygons[k], j);
+                if (corner != DAO_NO_VERTEX) reach = std::max(reach, glm::length(gpuRefined[corner] - gpuRefined[v]));
+            }
+        c.areaError = std::max(c.areaError, std::abs(reach - disks[v].normal.w) / std::max(reach, 1e-20f));
         if (glm::length(sum) > 1e-12f)
             c.normalError = std::max(c.normalError, glm::length(glm::normalize(sum) - glm::vec3(disks[v].normal)));
         c.areaError = std::max(c.areaError, std::abs(area - disks[v].positionArea.w) / std::max(area, 1e-20f));

@@ -86,6 +86,8 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
                                                     std::max(1.0f, cpu.nodes[i].positionArea.w));
                 worstNode =
                     std::max(worstNode, glm::length(nodes[i].normalAccessibility - cpu.nodes[i].normalAccessibility));
+                worstNode = std::max(worstNode, std::abs(nodes[i].bounds.x - cpu.nodes[i].bounds.x) /
+                                                    std::max(1.0f, cpu.nodes[i].bounds.x));
             }
             EXPECT_LE(worstNode, 1e-4f);
         }

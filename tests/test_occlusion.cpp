@@ -198,6 +198,7 @@ TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
     refitGeometry(h, disks);
     OcclusionSettings walk;
     walk.threshold = 1e30f;
+    walk.horizonCull = false;
     walk.nearField = 0.0f;  // the walk's near-field list is capped (next test)
     OcclusionSettings brute = walk;
     brute.brute = true;
@@ -210,6 +211,65 @@ TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
     }
 }
 
+TEST(Hierarchy, BoundsHoldEveryDiskAndNearPolygonOfTheSubtree) {
+    Refinement r;
+    const std::vector<shader::Disk> disks = builtinDisks(2, &r, 0.8f);
+    Hierarchy h = buildHierarchy(disks);
+    refitGeometry(h, disks);
+    std::vector<uint32_t> parent(h.nodes.size(), DAO_NO_NODE);
+    for (uint32_t i = 0; i < h.nodes.size(); ++i)
+        for (uint32_t c = 0; !shader::nodeIsLeaf(h.nodes[i].links) && c < shader::nodeChildCount(h.nodes[i].links); ++c)
+            parent[shader::nodeFirstChild(h.nodes[i].links) + c] = i;
+    // Every corner of every polygon a leaf owns lies inside the leaf's sphere and every ancestor's.
+    size_t checked = 0;
+    for (uint32_t i = 0; i < h.leafCount(); ++i) {
+        const uint32_t v = shader::nodeVertex(h.nodes[i].links);
+        const shader::AdjacencyRange range = r.ownedRanges[v];
+        for (uint32_t k = range.begin; k < range.begin + range.count; ++k)
+            for (int c = 0; c < 4; ++c) {
+                const uint32_t q = shader::nearCorner(r.ownedPolygons[k], uint32_t(c));
+                if (q == DAO_NO_VERTEX) continue;
+                const glm::vec3 corner(disks[q].positionArea);
+                for (uint32_t node = i; node != DAO_NO_NODE; node = parent[node]) {
+                    ASSERT_LE(glm::length(corner - glm::vec3(h.nodes[node].positionArea)), h.nodes[node].bounds.x)
+                        << "node " << node << ", corner " << q << " of leaf " << i;
+                    ++checked;
+                }
+            }
+    }
+    EXPECT_GT(checked, 10 * h.leafCount());
+}
+
+TEST(Hierarchy, HorizonCullingSkipsOnlyWhatCastsNothing) {
+    // Subtrees wholly below the receiver's tangent plane cast exactly nothing: skipping them
+    // changes the result by rounding only, and saves evaluations.
+    for (int level : {1, 2}) {
+        Refinement r;
+        const std::vector<shader::Disk> disks = builtinDisks(level, &r, 2.1f);
+        Hierarchy h = buildHierarchy(disks);
+        refitGeometry(h, disks);
+        OcclusionSettings culled;
+        OcclusionSettings plain = culled;
+        plain.horizonCull = false;
+        std::vector<uint32_t> culledCounts, plainCounts;
+        const auto a = occlusionPass(h, r, disks, culled, 1, &culledCounts);
+        const auto b = occlusionPass(h, r, disks, plain, 1, &plainCounts);
+        float worst = 0.0f, worstBent = 0.0f;
+        for (size_t v = 0; v < disks.size(); ++v) {
+            worst = std::max(worst, std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w));
+            worstBent = std::max(worstBent, glm::length(glm::vec3(a[v].bentAccessibility - b[v].bentAccessibility)));
+        }
+        EXPECT_LE(worst, 1e-5f) << "level " << level;
+        EXPECT_LE(worstBent, 1e-4f) << "level " << level;
+        double culledSum = 0, plainSum = 0;
+        for (size_t i = 0; i < culledCounts.size(); ++i) {
+            culledSum += culledCounts[i];
+            plainSum += plainCounts[i];
+        }
+        EXPECT_LT(culledSum, 0.8 * plainSum) << "level " << level;
+    }
+}
+
 TEST(Hierarchy, NearFieldListHoldsEveryNearLeafUntilItIsFull) {
     // Every leaf visited, near field on. Brute force casts every near leaf through its faces; the
     // walk those its list holds (DAO_NEAR_BLOCKS blocks of 32 nodes) and the rest through disks.
@@ -219,6 +279,7 @@ TEST(Hierarchy, NearFieldListHoldsEveryNearLeafUntilItIsFull) {
     refitGeometry(h, disks);
     OcclusionSettings walk;
     walk.threshold = 1e30f;
+    walk.horizonCull = false;
     OcclusionSettings brute = walk;
     brute.brute = true;
     std::vector<uint32_t> evaluations;

@@ -1,4 +1,6 @@
 // Cage welding and OpenSubdiv refinement on the CPU: counts follow the schemes' rules.
+#include <random>
+#include <map>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -205,27 +207,98 @@ TEST(Refinement, AdjacencyListsEveryFaceOfEveryVertex) {
     }
 }
 
-TEST(Refinement, EveryFaceHasOneOwnerAmongItsCorners) {
-    // The near field casts each face once, through the one corner that owns it.
-    for (int level : {1, 2}) {
-        const Refinement r = buildRefinement(buildCage(builtinScene()), level);
-        std::vector<int> owners(r.faces.size(), 0);
-        uint32_t most = 0, none = 0;
-        for (uint32_t v = 0; v < r.vertexCount(); ++v) {
-            const auto a = r.ownedRanges[v];
-            most = std::max(most, a.count);
-            none += a.count == 0 ? 1 : 0;
-            for (uint32_t k = a.begin; k < a.begin + a.count; ++k) {
-                const glm::uvec4 f = r.faces[r.ownedFaces[k]];
-                EXPECT_TRUE(f.x == v || f.y == v || f.z == v || f.w == v);
-                owners[r.ownedFaces[k]]++;
+TEST(Refinement, EveryNearPolygonHasOneOwnerAmongItsCorners) {
+    // The near field casts each polygon once, through the one corner that owns it; every face is
+    // in exactly one polygon: a quad alone, a triangle alone or with one neighbour.
+    for (const Scene& scene : {builtinScene(), splitOctahedron()}) {
+        for (int level : {1, 2}) {
+            const Refinement r = buildRefinement(buildCage(scene), level);
+            std::map<std::vector<uint32_t>, int> cornersOfFace;  // sorted corners -> faces with them
+            for (const glm::uvec4& f : r.faces) {
+                std::vector<uint32_t> c = {f.x, f.y, f.z};
+                if (f.w != DAO_NO_VERTEX) c.push_back(f.w);
+                std::sort(c.begin(), c.end());
+                cornersOfFace[c]++;
+            }
+            size_t covered = 0, quadsOfTwo = 0;
+            uint32_t most = 0, none = 0;
+            for (uint32_t v = 0; v < r.vertexCount(); ++v) {
+                const auto a = r.ownedRanges[v];
+                most = std::max(most, a.count);
+                none += a.count == 0 ? 1 : 0;
+                for (uint32_t k = a.begin; k < a.begin + a.count; ++k) {
+                    const glm::uvec4 flagged = r.ownedPolygons[k];
+                    const glm::uvec4 p(flagged.x, flagged.y, flagged.z, shader::nearCorner(flagged, 3));
+                    EXPECT_EQ(flagged.w != DAO_NO_VERTEX && (flagged.w & DAO_JOINED_QUAD_BIT) != 0,
+                              p.w != DAO_NO_VERTEX && r.parts[0].scheme == Scheme::Loop);
+                    EXPECT_TRUE(p.x == v || p.y == v || p.z == v || p.w == v);
+                    std::vector<uint32_t> c = {p.x, p.y, p.z};
+                    if (p.w != DAO_NO_VERTEX) c.push_back(p.w);
+                    std::sort(c.begin(), c.end());
+                    if (cornersOfFace.count(c)) {
+                        covered += 1;
+                        continue;
+                    }
+                    // Two triangles a-w-b and b-c-a of the refinement, joined along (a, b).
+                    std::vector<uint32_t> t1 = {p.x, p.y, p.z}, t2 = {p.z, p.w, p.x};
+                    std::sort(t1.begin(), t1.end());
+                    std::sort(t2.begin(), t2.end());
+                    ASSERT_TRUE(cornersOfFace.count(t1) && cornersOfFace.count(t2)) << "polygon " << k;
+                    covered += 2;
+                    quadsOfTwo++;
+                }
+            }
+            EXPECT_EQ(covered, r.faces.size());
+            EXPECT_EQ(r.ownedPolygons.size(), r.nearPolygons.size());
+            // Quads: about one polygon per vertex, none owning many. Loop's triangles pair up where
+            // flat enough (each quad kept by its first triangle's owner, so more vertices own none).
+            const bool loop = r.parts[0].scheme == Scheme::Loop;
+            EXPECT_LE(most, 4u) << "level " << level;
+            EXPECT_LT(none, r.vertexCount() / (loop ? 3 : 10)) << "level " << level;
+            if (r.parts[0].scheme == Scheme::Loop && level == 2) {  // (level 1 of the octahedron bends by more)
+                EXPECT_GT(quadsOfTwo, r.faces.size() / 4) << "level " << level;
             }
         }
-        for (size_t f = 0; f < owners.size(); ++f) ASSERT_EQ(owners[f], 1) << "face " << f;
-        // Quads: about one face per vertex, none owning many.
-        EXPECT_LE(most, 3u) << "level " << level;
-        EXPECT_LT(none, r.vertexCount() / 10) << "level " << level;
     }
+}
+
+TEST(Refinement, JoinedTrianglesCastWhatTheTrianglesCast) {
+    // Lambert's formula integrates over the boundary: from any receiver that sees both triangles of
+    // a joined quad from the same side, the quad's form factor is the sum of the two.
+    const Cage cage = buildCage(splitOctahedron());
+    const Refinement r = buildRefinement(cage, 2);
+    std::vector<glm::vec3> rest;
+    for (const auto& v : cage.vertices) rest.emplace_back(v.restPosition);
+    const std::vector<glm::vec3> q = applyStencils(r, rest);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    int checked = 0;
+    for (const glm::uvec4& flagged : r.nearPolygons) {
+        if (flagged.w == DAO_NO_VERTEX) continue;
+        const glm::uvec4 p(flagged.x, flagged.y, flagged.z, shader::nearCorner(flagged, 3));
+        // From a corner of one triangle only, the quad casts the other; from its shared edge, nothing.
+        EXPECT_EQ(shader::castPolygon(flagged, p.y), glm::uvec4(p.x, p.z, p.w, DAO_NO_VERTEX));
+        EXPECT_EQ(shader::castPolygon(flagged, p.w), glm::uvec4(p.x, p.y, p.z, DAO_NO_VERTEX));
+        EXPECT_EQ(shader::castPolygon(flagged, p.x).x, DAO_NO_VERTEX);
+        EXPECT_EQ(shader::castPolygon(flagged, p.z).x, DAO_NO_VERTEX);
+        EXPECT_EQ(shader::castPolygon(flagged, DAO_VERTEX_MASK), p);
+        glm::vec3 quad[4] = {q[p.x], q[p.y], q[p.z], q[p.w]};
+        glm::vec3 t1[4] = {q[p.x], q[p.y], q[p.z], q[p.z]}, t2[4] = {q[p.z], q[p.w], q[p.x], q[p.x]};
+        const glm::vec3 centre = 0.25f * (quad[0] + quad[1] + quad[2] + quad[3]);
+        const glm::vec3 n1 = glm::cross(t1[1] - t1[0], t1[2] - t1[0]), n2 = glm::cross(t2[1] - t2[0], t2[2] - t2[0]);
+        for (int trial = 0; trial < 4; ++trial) {
+            const glm::vec3 at = centre + 0.5f * glm::vec3(u(rng), u(rng), u(rng));
+            // Both triangles seen from their front (the octahedron's outside).
+            if (glm::dot(n1, at - t1[0]) <= 0.0f || glm::dot(n2, at - t2[0]) <= 0.0f) continue;
+            const glm::vec3 normal = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + 1e-3f);
+            const float both = shader::polygonShadow(at, normal, t1, 3, DAO_FACING_FRONT).w +
+                               shader::polygonShadow(at, normal, t2, 3, DAO_FACING_FRONT).w;
+            const float joined = shader::polygonShadow(at, normal, quad, 4, DAO_FACING_FRONT).w;
+            ASSERT_NEAR(joined, both, 2e-5f + 1e-4f * both);
+            checked++;
+        }
+    }
+    EXPECT_GT(checked, 100);
 }
 
 TEST(Refinement, RefusesSurfacesTooLargeBeforeBuildingThem) {

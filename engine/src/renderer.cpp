@@ -155,7 +155,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       adjacencyRanges_(makeStorage(context, refinement.adjacencyRanges)),
       adjacentFaces_(makeStorage(context, refinement.adjacentFaces)),
       ownedRanges_(makeStorage(context, refinement.ownedRanges)),
-      ownedFaces_(makeStorage(context, refinement.ownedFaces)),
+      ownedPolygons_(makeStorage(context, refinement.ownedPolygons)),
       disks_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Disk))),
       nodes_(makeStorage(context, hierarchy.nodes)),
       pass1_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
@@ -183,12 +183,12 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                                        influenceRanges_, influences_, cageCount_);
     refine_ = std::make_unique<StencilPass>(context, skinned_, stencilRanges_, stencilSources_, stencilWeights_,
                                             refined_, refinedCount_);
-    disksPass_ = std::make_unique<DisksPass>(context, refined_, faces_, adjacencyRanges_, adjacentFaces_, disks_,
-                                             refinedCount_);
+    disksPass_ = std::make_unique<DisksPass>(context, refined_, faces_, adjacencyRanges_, adjacentFaces_,
+                                             ownedRanges_, ownedPolygons_, disks_, refinedCount_);
     refit_ = std::make_unique<RefitPass>(context, disks_, pass1_, nodes_, albedo_, final_, indirect_, radiance_,
                                          hierarchy.levels);
-    occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_, faces_,
-                                                 ownedRanges_, ownedFaces_, bruteStates_, receiverLeaves_,
+    occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_,
+                                                 ownedRanges_, ownedPolygons_, bruteStates_, receiverLeaves_,
                                                  static_cast<uint32_t>(coarseReceivers_.size()), refineList_,
                                                  static_cast<uint32_t>(refinement.carry.carried.size()), radiance_,
                                                  indirect_, hierarchy);

@@ -38,6 +38,7 @@ struct Options {
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, coarseTolerance = OcclusionSettings{}.coarseTolerance;
     bool bins = OcclusionSettings{}.directional;
+    bool horizonCull = OcclusionSettings{}.horizonCull;
     bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false, allowExternalFiles = false;
     uint32_t sweepMax = 250000, bruteMax = 15000;
 };
@@ -78,6 +79,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     in.occlusion.lodBand = o.lodBand;
     in.occlusion.coarseTolerance = o.coarseTolerance;
     in.occlusion.directional = o.bins;
+    in.occlusion.horizonCull = o.horizonCull;
     in.occlusion.indirect = brute ? 0 : o.indirect;  // the gather always walks the hierarchy
     const float start = prepared.start(), end = prepared.end();
     std::map<std::string, std::vector<double>> ms;
@@ -282,6 +284,7 @@ int run(const Options& o) {
         settings.lodBand = o.lodBand;
         settings.coarseTolerance = o.coarseTolerance;
         settings.directional = o.bins;
+        settings.horizonCull = o.horizonCull;
         const float time = std::clamp(o.time, prepared.start(), std::max(prepared.start(), prepared.end()));
         if (o.versusRays) versus = bench::versusRays(context, prepared, settings, timing, time, o.frames, o.warmup);
         if (o.popping > 0) popping = bench::popping(context, prepared, settings, time, o.popping, o.dt);
@@ -333,6 +336,8 @@ int main(int argc, char** argv) {
     app.add_option("--near-field", o.nearField, "leaves with d^2 < K * area cast through their exact faces (0 = disks only)")
         ->capture_default_str();
     app.add_option("--bins", o.bins, "1: clamp shadow per direction bin, 0: plain sum")->capture_default_str();
+    app.add_option("--horizon-cull", o.horizonCull, "1: the walk skips subtrees wholly below each receiver's horizon, 0: walks them")
+        ->capture_default_str();
     app.add_option("--lod-band", o.lodBand, "smooth level of detail band (0 = hard switches)")->capture_default_str();
     app.add_option("--coarse-tolerance", o.coarseTolerance,
                    "coarse receivers: a carried vertex whose parents differ by about this much is computed directly")

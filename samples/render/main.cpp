@@ -260,7 +260,8 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
                            {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
-                           {"coarse_tolerance", o.occlusion.coarseTolerance}, {"lod_band", o.occlusion.lodBand}};
+                           {"coarse_tolerance", o.occlusion.coarseTolerance}, {"lod_band", o.occlusion.lodBand},
+                           {"horizon_cull", o.occlusion.horizonCull}};
     report["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     report["faces"] = refinement.faces.size();
     report["triangles"] = refinement.triangles.size() / 3;
@@ -338,6 +339,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--bins", o.occlusion.directional,
                    "1: clamp shadow per direction bin (fixes layered occluders), 0: plain sum")
+        ->capture_default_str();
+    app.add_option("--horizon-cull", o.occlusion.horizonCull,
+                   "1: the walk skips subtrees wholly below each receiver's horizon (same result, fewer evaluations); 0: walks them")
         ->capture_default_str();
     app.add_option("--cluster-size", o.hierarchy.childrenPerCluster, "k: children per cluster")->capture_default_str();
     app.add_option("--drop-buried", o.hierarchy.dropBuriedEmitters,

@@ -415,6 +415,7 @@ int run(const Options& o) {
             ImGui::SliderFloat("tau", &occlusion.threshold, 1.0f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
             ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
             ImGui::Checkbox("direction bins", &occlusion.directional);
+            ImGui::Checkbox("horizon culling", &occlusion.horizonCull);
             ImGui::SliderFloat("LOD band", &occlusion.lodBand, 0.0f, 0.5f);
             ImGui::Combo("receivers", &receivers, receiverNames, 3);
             ImGui::Checkbox("brute force", &occlusion.brute);

@@ -160,10 +160,13 @@ struct Refinement {
     std::vector<uint32_t> triangles;                  ///< faces split into triangles (the ray-traced reference, PLY)
     std::vector<shader::AdjacencyRange> adjacencyRanges;  ///< one per refined vertex
     std::vector<uint32_t> adjacentFaces;              ///< indices into faces, ascending per vertex
-    /// The near field's faces: every face belongs to exactly one of its corners, and a near leaf
-    /// casts the faces its vertex owns (so each face is cast once, not once per corner).
-    std::vector<shader::AdjacencyRange> ownedRanges;  ///< one per refined vertex
-    std::vector<uint32_t> ownedFaces;                 ///< indices into faces, ascending per vertex
+    /// The near field's polygons (buildNearPolygons): the faces, with pairs of adjacent, nearly
+    /// coplanar triangles of Loop parts joined into quads. Every polygon belongs to exactly one of its corners,
+    /// and a near leaf casts the polygons its vertex owns (so each face is cast once, not once per
+    /// corner).
+    std::vector<glm::uvec4> nearPolygons;             ///< triangles have w = DAO_NO_VERTEX; joined quads DAO_JOINED_QUAD_BIT in w
+    std::vector<shader::AdjacencyRange> ownedRanges;  ///< one per refined vertex, into ownedPolygons
+    std::vector<glm::uvec4> ownedPolygons;            ///< nearPolygons grouped by owner, in polygon order
     /// What the raster pass draws: a refined vertex with one of its surface values (a vertex on a
     /// UV seam has one per side). A part without values has one per vertex, its base colour.
     std::vector<shader::SurfacePoint> surfacePoints;
@@ -190,6 +193,16 @@ Refinement buildRefinement(const Cage& cage, int level);
 /// colour (factor x COLOR_0) times its texture's texel at the point's UV (nearest, repeating,
 /// sRGB decoded). Linear RGB; w = 1.
 std::vector<glm::vec4> vertexAlbedo(const Cage& cage, const Refinement& refinement);
+
+/// Two triangles of the near field join into one quad when their rest-pose normals are closer
+/// than this cosine (about 26 degrees).
+constexpr float kNearPairCosine = 0.9f;
+
+/// Refinement::nearPolygons, ownedRanges and ownedPolygons from the faces (and parts), pairing the
+/// triangles of Loop parts in the pose `rest` (the refined vertices' rest positions). Lambert's formula integrates over the
+/// boundary, so a joined quad casts what its two triangles cast wherever both face the receiver
+/// the same way.
+void buildNearPolygons(Refinement& refinement, const std::vector<glm::vec3>& rest);
 
 /// Applies the stencils on the CPU (same sum as shaders/stencil.comp).
 std::vector<glm::vec3> applyStencils(const Refinement& refinement, const std::vector<glm::vec3>& cagePositions);

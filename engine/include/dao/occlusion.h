@@ -82,6 +82,11 @@ struct OcclusionSettings {
     float lodBand = 0.1f;
     /// Clamp the shadow per direction bin of the receiver's hemisphere (DAO_BINS in shared.h).
     bool directional = true;
+    /// Horizon culling: the walk skips a node whose bounding sphere (DiskNode::bounds, refitted)
+    /// lies wholly below the receiver's tangent plane, where everything it holds casts exactly
+    /// nothing (nodeBelowHorizon in shared.h). The same result with about half the evaluations;
+    /// false walks such subtrees like any other (the brute force never culls).
+    bool horizonCull = true;
     /// Receivers one subdivision level coarser (Refinement::carry): only the vertex children of
     /// level L - 1 receive; the other vertices take the subdivision-weighted sum of their
     /// parents' results. Emitters stay the fine disks and faces. No effect at subdiv 0.

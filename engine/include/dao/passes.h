@@ -47,8 +47,8 @@ private:
 class DisksPass {
 public:
     DisksPass(gpu::Context& context, const gpu::Buffer& refined, const gpu::Buffer& faces,
-              const gpu::Buffer& ranges, const gpu::Buffer& adjacentFaces, const gpu::Buffer& disks,
-              uint32_t vertexCount);
+              const gpu::Buffer& ranges, const gpu::Buffer& adjacentFaces, const gpu::Buffer& ownedRanges,
+              const gpu::Buffer& ownedPolygons, const gpu::Buffer& disks, uint32_t vertexCount);
     void record(VkCommandBuffer cmd);
 
 private:
@@ -79,8 +79,8 @@ private:
 class OcclusionPass {
 public:
     OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes, const gpu::Buffer& pass1,
-                  const gpu::Buffer& final, const gpu::Buffer& evaluations, const gpu::Buffer& faces,
-                  const gpu::Buffer& ownedRanges, const gpu::Buffer& ownedFaces, const gpu::Buffer& bruteStates,
+                  const gpu::Buffer& final, const gpu::Buffer& evaluations, const gpu::Buffer& ownedRanges,
+                  const gpu::Buffer& ownedPolygons, const gpu::Buffer& bruteStates,
                   const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount, const gpu::Buffer& refineList,
                   uint32_t carriedCount, const gpu::Buffer& radiance, const gpu::Buffer& indirect,
                   const Hierarchy& hierarchy);

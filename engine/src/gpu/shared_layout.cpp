@@ -16,7 +16,7 @@ static_assert(sizeof(BruteState) == 160 && offsetof(BruteState, farBins) == 32 &
 static_assert(DAO_BINS == 16, "BruteState holds 16 bins");
 static_assert(DAO_BLEND_DEPTH == 4, "shaders/occlusion.comp names 4 blend slots");
 static_assert(sizeof(Disk) == 32 && offsetof(Disk, normal) == 16);
-static_assert(sizeof(DiskNode) == 48 && offsetof(DiskNode, links) == 32);
+static_assert(sizeof(DiskNode) == 64 && offsetof(DiskNode, links) == 32 && offsetof(DiskNode, bounds) == 48);
 static_assert(sizeof(glm::uvec4) == 16 && sizeof(mat4) == 64);
 static_assert(offsetof(ShadePush, cameraPosition) == 64 && offsetof(ShadePush, lightDirection) == 80 &&
               offsetof(ShadePush, mode) == 96);
@@ -26,7 +26,7 @@ static_assert(sizeof(SurfacePoint) == 32 && offsetof(SurfacePoint, uv) == 8 && o
 // pipelines are created with, and within the 128 bytes every device guarantees.
 static_assert(sizeof(SkinPush) == 4 && sizeof(StencilPush) == 4 && sizeof(DisksPush) == 4);
 static_assert(sizeof(RefitPush) == 20 && offsetof(RefitPush, mode) == 12 && offsetof(RefitPush, bounce) == 16);
-static_assert(sizeof(OcclusionPush) == 72 && offsetof(OcclusionPush, iterationLimit) == 68 && offsetof(OcclusionPush, threshold) == 32 &&
+static_assert(sizeof(OcclusionPush) == 76 && offsetof(OcclusionPush, horizonCull) == 72 && offsetof(OcclusionPush, iterationLimit) == 68 && offsetof(OcclusionPush, threshold) == 32 &&
               offsetof(OcclusionPush, listed) == 60 && offsetof(OcclusionPush, lodBand) == 64);
 static_assert(sizeof(RooflinePush) == 8 && sizeof(CarryPush) == 16 && offsetof(CarryPush, tolerance) == 8 && offsetof(CarryPush, plain) == 12);
 static_assert(sizeof(ShadePush) == 112 && offsetof(ShadePush, vertexCount) == 104 && offsetof(ShadePush, indirect) == 108);

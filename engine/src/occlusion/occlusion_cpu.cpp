@@ -86,7 +86,7 @@ std::vector<shader::Disk> computeDisks(const Refinement& r, const std::vector<gl
     std::vector<shader::Disk> disks(r.vertexCount());
     for (uint32_t v = 0; v < r.vertexCount(); ++v) {
         glm::vec3 normalSum(0.0f);
-        float area = 0.0f;
+        float area = 0.0f, reach = 0.0f;
         const shader::AdjacencyRange a = r.adjacencyRanges[v];
         for (uint32_t k = a.begin; k < a.begin + a.count; ++k) {
             const glm::uvec4 f = r.faces[r.adjacentFaces[k]];
@@ -96,9 +96,16 @@ std::vector<shader::Disk> computeDisks(const Refinement& r, const std::vector<gl
             normalSum += n2;
             area += 0.5f * glm::length(n2) / (triangle ? 3.0f : 4.0f);
         }
+        const shader::AdjacencyRange owned = r.ownedRanges[v];
+        for (uint32_t k = owned.begin; k < owned.begin + owned.count; ++k) {
+            const glm::uvec4 q = r.ownedPolygons[k];
+            const uint32_t w = shader::nearCorner(q, 3);
+            reach = shader::polygonReach(reach, positions[v], positions[q.x], positions[q.y], positions[q.z],
+                                         w == DAO_NO_VERTEX ? positions[v] : positions[w]);
+        }
         const float len = glm::length(normalSum);
         disks[v].positionArea = glm::vec4(positions[v], area);
-        disks[v].normal = glm::vec4(len > 0.0f ? normalSum / len : glm::vec3(0, 0, 1), 0.0f);
+        disks[v].normal = glm::vec4(len > 0.0f ? normalSum / len : glm::vec3(0, 0, 1), reach);
     }
     return disks;
 }
@@ -109,6 +116,7 @@ void refitGeometry(Hierarchy& h, const std::vector<shader::Disk>& disks) {
         const shader::Disk& d = disks[shader::nodeVertex(leaf.links)];
         leaf.positionArea = glm::vec4(glm::vec3(d.positionArea), shader::nodeIsBuried(leaf.links) ? 0.0f : d.positionArea.w);
         leaf.normalAccessibility = glm::vec4(glm::vec3(d.normal), leaf.normalAccessibility.w);
+        leaf.bounds = glm::vec4(d.normal.w, 0.0f, 0.0f, 0.0f);
     }
     for (size_t l = 1; l < h.levels.size(); ++l)
         for (uint32_t i = 0; i < h.levels[l].count; ++i) {
@@ -127,6 +135,10 @@ void refitGeometry(Hierarchy& h, const std::vector<shader::Disk>& disks) {
             node.positionArea = glm::vec4(area > 0.0f ? p / area : glm::vec3(first.positionArea), area);
             node.normalAccessibility = glm::vec4(len > 0.0f ? n / len : glm::vec3(first.normalAccessibility),
                                                  node.normalAccessibility.w);
+            float radius = 0.0f;
+            for (uint32_t c = shader::nodeFirstChild(node.links); c < shader::nodeFirstChild(node.links) + shader::nodeChildCount(node.links); ++c)
+                radius = shader::boundsRadius(radius, glm::vec3(node.positionArea), glm::vec3(h.nodes[c].positionArea), h.nodes[c].bounds.x);
+            node.bounds = glm::vec4(radius, 0.0f, 0.0f, 0.0f);
         }
 }
 
@@ -206,14 +218,14 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
         auto lightOf = [&](const shader::DiskNode& e) {
             return radiance ? glm::vec3((*radiance)[size_t(&e - h.nodes.data())]) : glm::vec3(0.0f);
         };
-        auto faceShadow = [&](const shader::DiskNode& e, float scale) {  // the near field: the faces a leaf's vertex owns
+        auto faceShadow = [&](const shader::DiskNode& e, float scale) {  // the near field: the polygons a leaf's vertex owns
             light = lightOf(e);
             const float weight = scale * shader::passWeight(uint32_t(pass), e);
             const uint32_t f = shader::emitterFacing(facing, e.links);
             const shader::AdjacencyRange range = r.ownedRanges[shader::nodeVertex(e.links)];
             for (uint32_t k = range.begin; k < range.begin + range.count; ++k) {
-                const glm::uvec4 face = r.faces[r.ownedFaces[k]];
-                if (face.x == receiver || face.y == receiver || face.z == receiver || face.w == receiver) continue;
+                const glm::uvec4 face = shader::castPolygon(r.ownedPolygons[k], receiver);
+                if (face.x == DAO_NO_VERTEX) continue;
                 const uint32_t corners = face.w == DAO_NO_VERTEX ? 3u : 4u;
                 glm::vec3 q[4];
                 for (uint32_t c = 0; c < 4; ++c) q[c] = glm::vec3(disks[face[c < corners ? c : 2]].positionArea);
@@ -253,8 +265,9 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
                 const glm::vec3 d = glm::vec3(e.positionArea) - p;
                 const float d2 = glm::dot(d, d);
                 const bool leaf = shader::nodeIsLeaf(e.links);
-                const float w = shader::nodeWeight(e, d2, s.threshold, s.lodBand, blends.full());
-                if (w > 0.0f) {
+                const bool below = shader::nodeBelowHorizon(n, d, e, s.horizonCull ? 1u : 0u);
+                const float w = below ? 1.0f : shader::nodeWeight(e, d2, s.threshold, s.lodBand, blends.full());
+                if (w > 0.0f && !below) {
                     ++count;
                     float share = w;
                     if (leaf) {

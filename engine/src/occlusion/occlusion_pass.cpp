@@ -8,16 +8,16 @@ namespace dao {
 
 OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes,
                              const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& evaluations,
-                             const gpu::Buffer& faces, const gpu::Buffer& ownedRanges,
-                             const gpu::Buffer& ownedFaces, const gpu::Buffer& bruteStates,
+                             const gpu::Buffer& ownedRanges, const gpu::Buffer& ownedPolygons,
+                             const gpu::Buffer& bruteStates,
                              const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount,
                              const gpu::Buffer& refineList, uint32_t carriedCount, const gpu::Buffer& radiance,
                              const gpu::Buffer& indirect, const Hierarchy& hierarchy)
     : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush)),
       set_(pipeline_.makeSet({{DAO_OCCLUSION_DISKS, &disks}, {DAO_OCCLUSION_NODES, &nodes}, {DAO_OCCLUSION_PASS1, &pass1},
                               {DAO_OCCLUSION_FINAL, &final}, {DAO_OCCLUSION_EVALUATIONS, &evaluations},
-                              {DAO_OCCLUSION_FACES, &faces}, {DAO_OCCLUSION_OWNED_RANGES, &ownedRanges},
-                              {DAO_OCCLUSION_OWNED_FACES, &ownedFaces}, {DAO_OCCLUSION_BRUTE_STATES, &bruteStates},
+                              {DAO_OCCLUSION_OWNED_RANGES, &ownedRanges},
+                              {DAO_OCCLUSION_OWNED_POLYGONS, &ownedPolygons}, {DAO_OCCLUSION_BRUTE_STATES, &bruteStates},
                               {DAO_OCCLUSION_RECEIVER_LEAVES, &receiverLeaves},
                               {DAO_OCCLUSION_REFINE_LIST, &refineList}, {DAO_OCCLUSION_RADIANCE, &radiance},
                               {DAO_OCCLUSION_INDIRECT, &indirect}})),
@@ -50,6 +50,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.nearField = s.nearField;
     push.lodBand = s.lodBand;
     push.directional = s.directional ? 1u : 0u;
+    push.horizonCull = s.horizonCull ? 1u : 0u;
     push.iterationLimit = s.iterationLimit;
     if (!s.brute) {
         push.chunkFlags = DAO_CHUNK_FIRST | DAO_CHUNK_LAST;

@@ -293,28 +293,9 @@ Refinement buildRefinement(const Cage& cage, int level) {
             shader::AdjacencyRange& a = r.adjacencyRanges[v];
             r.adjacentFaces[a.begin + a.count++] = fi;
         }
-    // Owners, in face order: the corner that owns the fewest faces so far (the first such corner on
-    // a tie), which on a regular quad grid gives every inner vertex one face.
-    std::vector<uint32_t> owner(r.faces.size()), owned(r.vertexCount(), 0);
-    for (uint32_t fi = 0; fi < r.faces.size(); ++fi) {
-        const glm::uvec4 f = r.faces[fi];
-        uint32_t best = f.x;
-        for (int k = 1; k < 4; ++k)
-            if (f[k] != DAO_NO_VERTEX && owned[f[k]] < owned[best]) best = f[k];
-        owner[fi] = best;
-        owned[best]++;
-    }
-    r.ownedRanges.resize(r.vertexCount());
-    offset = 0;
-    for (uint32_t v = 0; v < r.vertexCount(); ++v) {
-        r.ownedRanges[v] = {offset, 0};
-        offset += owned[v];
-    }
-    r.ownedFaces.resize(offset);
-    for (uint32_t fi = 0; fi < r.faces.size(); ++fi) {
-        shader::AdjacencyRange& a = r.ownedRanges[owner[fi]];
-        r.ownedFaces[a.begin + a.count++] = fi;
-    }
+    std::vector<glm::vec3> rest(cage.vertices.size());
+    for (size_t i = 0; i < rest.size(); ++i) rest[i] = glm::vec3(cage.vertices[i].restPosition);
+    buildNearPolygons(r, applyStencils(r, rest));
     // Facing: a refined vertex is a sum of cage vertices of one connected component, so it takes
     // the classification of its first stencil source.
     const std::vector<uint8_t> cageSheet = openSheetVertices(cage);
