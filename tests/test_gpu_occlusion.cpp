@@ -42,8 +42,10 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
     // Variant 5: a near field so wide that the walk's near-field list fills up (DAO_NEAR_BLOCKS).
     // Variants 6 and 7: coarse receivers, carried to the other vertices after each pass.
     // Variants 8 and 9: hard switches, and a blend band so wide that blends nest past their slots.
-    for (int variant = 0; variant < 10; ++variant) {
+    // Variant 10: no horizon culling (the walk visits the subtrees below each receiver's horizon).
+    for (int variant = 0; variant < 11; ++variant) {
         OcclusionSettings c;
+        c.horizonCull = variant != 10;
         c.coarseReceivers = variant == 6 || variant == 7;
         c.lodBand = variant == 8 ? 0.0f : variant == 9 ? 0.6f : c.lodBand;
         c.passes = variant == 0 || variant == 4 || variant == 7 ? 2 : 1;
@@ -57,7 +59,8 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         SCOPED_TRACE(testing::Message() << "kernel " << int(settings.kernel) << " facing " << int(settings.facing)
                                         << " passes " << settings.passes << " brute " << settings.brute << " bins "
                                         << settings.directional << " near " << settings.nearField << " coarse "
-                                        << settings.coarseReceivers << " band " << settings.lodBand);
+                                        << settings.coarseReceivers << " band " << settings.lodBand << " cull "
+                                        << settings.horizonCull);
         renderer.render(inputs(s, 1.7f, settings));
         const std::vector<shader::Disk> disks = renderer.disks();
         Hierarchy cpu = s.hierarchy;
@@ -77,6 +80,12 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         EXPECT_LE(worstPass1, 1e-4f);
         EXPECT_LE(worstFinal, 1e-4f);
         EXPECT_LE(worstBent, 1e-3f);
+        if (!settings.brute && !settings.coarseReceivers && settings.passes == 1) {
+            // The lockstep walk evaluates exactly each receiver's own emitters (culled or not).
+            std::vector<uint32_t> cpuEvaluations;
+            occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations);
+            EXPECT_EQ(cpuEvaluations, renderer.evaluations());
+        }
         if (settings.passes == 2 && !settings.brute) {
             // The GPU refit (geometry and pass-1 accessibility) matches the CPU's.
             const std::vector<shader::DiskNode> nodes = renderer.nodes();
