@@ -93,7 +93,8 @@ void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e, float scale) {
     uint facing = emitterFacing(push.facing, e.links);
     AdjacencyRange r = ownedRanges[nodeVertex(e.links)];
     for (uint k = r.begin; k < r.begin + r.count; ++k) {
-        uvec4 f = castPolygon(ownedPolygons[k], receiver);
+        uvec4 g = ownedPolygons[k];
+        uvec4 f = castPolygon(g, receiver);
         if (f.x == DAO_NO_VERTEX) continue;
         uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
         vec3 q[4];
@@ -101,7 +102,10 @@ void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e, float scale) {
         q[1] = disks[f.y].positionArea.xyz;
         q[2] = disks[f.z].positionArea.xyz;
         q[3] = corners == 4u ? disks[f.w].positionArea.xyz : q[2];
-        vec4 s = polygonShadow(p, n, q, corners, facing);
+        uint polygonFacing = facing;
+        if (corners == 4u && isJoinedQuad(g)) corners = joinedQuadCorners(p, q[0], q[1], q[2], q[3], polygonFacing);
+        if (corners == 0u) continue;
+        vec4 s = polygonShadow(p, n, q, corners, polygonFacing);
         if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w, true);
     }
 }
@@ -147,7 +151,8 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
             end = r.begin + r.count;
             if (k == end) continue;
         }
-        uvec4 f = castPolygon(ownedPolygons[k], receiver);
+        uvec4 g = ownedPolygons[k];
+        uvec4 f = castPolygon(g, receiver);
         ++k;
         if (f.x == DAO_NO_VERTEX) continue;
         uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
@@ -156,7 +161,10 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
         q[1] = disks[f.y].positionArea.xyz;
         q[2] = disks[f.z].positionArea.xyz;
         q[3] = corners == 4u ? disks[f.w].positionArea.xyz : q[2];
-        vec4 s = polygonShadow(p, n, q, corners, facing);
+        uint polygonFacing = facing;
+        if (corners == 4u && isJoinedQuad(g)) corners = joinedQuadCorners(p, q[0], q[1], q[2], q[3], polygonFacing);
+        if (corners == 0u) continue;
+        vec4 s = polygonShadow(p, n, q, corners, polygonFacing);
         if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w, true);
     }
     return done;

@@ -557,6 +557,33 @@ DAO_FN uvec4 castPolygon(uvec4 f, uint receiver) {
     return uvec4(f.x, f.y, f.z, w);
 }
 
+DAO_FN bool isJoinedQuad(uvec4 f) { return f.w != DAO_NO_VERTEX && (f.w & DAO_JOINED_QUAD_BIT) != 0u; }
+
+// A joined quad (q0, q1, q2, q3) = (a, w, b, c) faces the receiver at p triangle by triangle, as
+// its triangles (a, b, c) and (a, w, b) would: Lambert's sum over the quad is theirs when both
+// cast and are seen from the same side (the quad's own mean plane would misjudge a receiver near
+// a fold). Returns what to cast: 4, the quad, with `facing` set to DAO_FACING_BOTH since the side
+// is settled; 3, one triangle, moved to q0..q2; 0, nothing. On an open sheet (DAO_FACING_BOTH)
+// seen from inside the fold, where the triangles face the receiver from opposite sides, only
+// (a, b, c) casts.
+DAO_FN uint joinedQuadCorners(vec3 p, DAO_INOUT(vec3) q0, DAO_INOUT(vec3) q1, DAO_INOUT(vec3) q2, DAO_INOUT(vec3) q3,
+                              DAO_INOUT(uint) facing) {
+    float s1 = dot(cross(q2 - q0, q3 - q0), p - q0);  // > 0: p in front of (a, b, c)
+    float s2 = dot(cross(q1 - q0, q2 - q0), p - q0);  // and of (a, w, b)
+    bool cast1 = facing == DAO_FACING_FRONT ? s1 > 0.0f : facing == DAO_FACING_BACK ? s1 < 0.0f : s1 != 0.0f;
+    bool cast2 = facing == DAO_FACING_FRONT ? s2 > 0.0f : facing == DAO_FACING_BACK ? s2 < 0.0f : s2 != 0.0f;
+    if (cast1 && cast2 && (s1 > 0.0f) == (s2 > 0.0f)) {
+        facing = DAO_FACING_BOTH;
+        return 4u;
+    }
+    if (cast1) {
+        q1 = q2;
+        q2 = q3;
+        return 3u;
+    }
+    return cast2 ? 3u : 0u;
+}
+
 // The face convention an emitter node casts with under the chosen setting.
 DAO_FN uint emitterFacing(uint facing, uvec4 links) {
     if (facing != DAO_FACING_AUTO) return facing;
@@ -593,14 +620,17 @@ DAO_FN float polygonReach(float reach, vec3 p, vec3 a, vec3 b, vec3 c, vec3 d) {
 // tangent plane of the receiver's normal n. Every disk centre and near polygon of its subtree is
 // then strictly below the plane, so each casts exactly nothing (emitterShadow clamps cos_r at 0,
 // polygonShadow clips a polygon below the plane away): the walk skips the subtree without
-// evaluating it. cull 0 turns it off.
+// evaluating it. The result changes by rounding only, unless the walk's near-field list
+// (DAO_NEAR_BLOCKS) or its iteration limit was full without culling: then the room it frees
+// lets later near leaves cast through their polygons, or lets a cut-short walk finish. Needs the
+// bounds of a refit (refitGeometry, refit.comp mode 0). cull 0 turns it off.
 DAO_FN bool nodeBelowHorizon(vec3 n, vec3 d, DiskNode e, uint cull) {
     return cull != 0u && dot(n, d) < -e.bounds.x;
 }
 
 // The sphere of a cluster about its centre c from its children's (centres ci, radii ri), taken
-// child by child: the largest |ci - c| + ri, widened by a relative 1e-5 so that rounding never
-// leaves a corner outside.
+// child by child: the largest |ci - c| + ri, widened by a relative 1e-5 against rounding (a corner
+// left outside by rounding lies within rounding of the plane, where it casts nothing measurable).
 DAO_FN float boundsRadius(float radius, vec3 c, vec3 ci, float ri) {
     return max(radius, (length(ci - c) + ri) * 1.00001f);
 }

@@ -263,18 +263,31 @@ TEST(Refinement, EveryNearPolygonHasOneOwnerAmongItsCorners) {
 }
 
 TEST(Refinement, JoinedTrianglesCastWhatTheTrianglesCast) {
-    // Lambert's formula integrates over the boundary: from any receiver that sees both triangles of
-    // a joined quad from the same side, the quad's form factor is the sum of the two.
+    // Lambert's formula integrates over the boundary: a joined quad, resolved triangle by triangle
+    // for the facing rule (joinedQuadCorners), casts what its two triangles of the refinement cast
+    // apart, for every facing rule, from anywhere, also where the pose folds it (the positions are
+    // jittered so that the quads bend both ways).
     const Cage cage = buildCage(splitOctahedron());
     const Refinement r = buildRefinement(cage, 2);
     std::vector<glm::vec3> rest;
     for (const auto& v : cage.vertices) rest.emplace_back(v.restPosition);
-    const std::vector<glm::vec3> q = applyStencils(r, rest);
+    std::vector<glm::vec3> q = applyStencils(r, rest);
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-    int checked = 0;
+    for (glm::vec3& x : q) x += 0.04f * glm::vec3(u(rng), u(rng), u(rng));  // about a tenth of an edge
+    std::map<std::vector<uint32_t>, glm::uvec4> faceOfCorners;  // the refinement's own triangles
+    for (const glm::uvec4& f : r.faces) {
+        std::vector<uint32_t> c = {f.x, f.y, f.z};
+        std::sort(c.begin(), c.end());
+        faceOfCorners[c] = f;
+    }
+    auto triangleShadow = [&](glm::vec3 at, glm::vec3 normal, glm::uvec4 f, uint32_t facing) {
+        glm::vec3 t[4] = {q[f.x], q[f.y], q[f.z], q[f.z]};
+        return shader::polygonShadow(at, normal, t, 3, facing).w;
+    };
+    int checked = 0, folded = 0, oppositeSides = 0;
     for (const glm::uvec4& flagged : r.nearPolygons) {
-        if (flagged.w == DAO_NO_VERTEX) continue;
+        if (!shader::isJoinedQuad(flagged)) continue;
         const glm::uvec4 p(flagged.x, flagged.y, flagged.z, shader::nearCorner(flagged, 3));
         // From a corner of one triangle only, the quad casts the other; from its shared edge, nothing.
         EXPECT_EQ(shader::castPolygon(flagged, p.y), glm::uvec4(p.x, p.z, p.w, DAO_NO_VERTEX));
@@ -282,23 +295,38 @@ TEST(Refinement, JoinedTrianglesCastWhatTheTrianglesCast) {
         EXPECT_EQ(shader::castPolygon(flagged, p.x).x, DAO_NO_VERTEX);
         EXPECT_EQ(shader::castPolygon(flagged, p.z).x, DAO_NO_VERTEX);
         EXPECT_EQ(shader::castPolygon(flagged, DAO_VERTEX_MASK), p);
-        glm::vec3 quad[4] = {q[p.x], q[p.y], q[p.z], q[p.w]};
-        glm::vec3 t1[4] = {q[p.x], q[p.y], q[p.z], q[p.z]}, t2[4] = {q[p.z], q[p.w], q[p.x], q[p.x]};
-        const glm::vec3 centre = 0.25f * (quad[0] + quad[1] + quad[2] + quad[3]);
-        const glm::vec3 n1 = glm::cross(t1[1] - t1[0], t1[2] - t1[0]), n2 = glm::cross(t2[1] - t2[0], t2[2] - t2[0]);
-        for (int trial = 0; trial < 4; ++trial) {
-            const glm::vec3 at = centre + 0.5f * glm::vec3(u(rng), u(rng), u(rng));
-            // Both triangles seen from their front (the octahedron's outside).
-            if (glm::dot(n1, at - t1[0]) <= 0.0f || glm::dot(n2, at - t2[0]) <= 0.0f) continue;
+        std::vector<uint32_t> c1 = {p.x, p.z, p.w}, c2 = {p.x, p.y, p.z};  // (a, b, c) and (a, w, b)
+        std::sort(c1.begin(), c1.end());
+        std::sort(c2.begin(), c2.end());
+        ASSERT_TRUE(faceOfCorners.count(c1) && faceOfCorners.count(c2));
+        const glm::uvec4 f1 = faceOfCorners[c1], f2 = faceOfCorners[c2];
+        const glm::vec3 n1 = glm::cross(q[f1.y] - q[f1.x], q[f1.z] - q[f1.x]);
+        const glm::vec3 n2 = glm::cross(q[f2.y] - q[f2.x], q[f2.z] - q[f2.x]);
+        folded += glm::dot(glm::normalize(n1), glm::normalize(n2)) < 0.99f ? 1 : 0;
+        const glm::vec3 centre = 0.25f * (q[p.x] + q[p.y] + q[p.z] + q[p.w]);
+        for (int trial = 0; trial < 6; ++trial) {
+            const glm::vec3 at = centre + 0.3f * glm::vec3(u(rng), u(rng), u(rng));
+            const float s1 = glm::dot(n1, at - q[f1.x]), s2 = glm::dot(n2, at - q[f2.x]);
+            if (std::abs(s1) < 1e-4f * glm::length(n1) || std::abs(s2) < 1e-4f * glm::length(n2)) continue;
             const glm::vec3 normal = glm::normalize(glm::vec3(u(rng), u(rng), u(rng)) + 1e-3f);
-            const float both = shader::polygonShadow(at, normal, t1, 3, DAO_FACING_FRONT).w +
-                               shader::polygonShadow(at, normal, t2, 3, DAO_FACING_FRONT).w;
-            const float joined = shader::polygonShadow(at, normal, quad, 4, DAO_FACING_FRONT).w;
-            ASSERT_NEAR(joined, both, 2e-5f + 1e-4f * both);
-            checked++;
+            for (uint32_t facing : {DAO_FACING_FRONT, DAO_FACING_BACK, DAO_FACING_BOTH}) {
+                glm::vec3 quad[4] = {q[p.x], q[p.y], q[p.z], q[p.w]};
+                uint32_t quadFacing = facing;
+                const uint32_t corners = shader::joinedQuadCorners(at, quad[0], quad[1], quad[2], quad[3], quadFacing);
+                const float joined = corners == 0 ? 0.0f : shader::polygonShadow(at, normal, quad, corners, quadFacing).w;
+                float apart = triangleShadow(at, normal, f1, facing) + triangleShadow(at, normal, f2, facing);
+                if (facing == DAO_FACING_BOTH && (s1 > 0.0f) != (s2 > 0.0f)) {
+                    apart = triangleShadow(at, normal, f1, facing);  // (documented: only (a, b, c) casts)
+                    oppositeSides++;
+                }
+                ASSERT_NEAR(joined, apart, 2e-5f + 1e-4f * apart) << "facing " << facing;
+                checked++;
+            }
         }
     }
-    EXPECT_GT(checked, 100);
+    EXPECT_GT(checked, 300);
+    EXPECT_GT(folded, 10);
+    EXPECT_GT(oppositeSides, 5);
 }
 
 TEST(Refinement, RefusesSurfacesTooLargeBeforeBuildingThem) {

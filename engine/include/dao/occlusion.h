@@ -84,8 +84,9 @@ struct OcclusionSettings {
     bool directional = true;
     /// Horizon culling: the walk skips a node whose bounding sphere (DiskNode::bounds, refitted)
     /// lies wholly below the receiver's tangent plane, where everything it holds casts exactly
-    /// nothing (nodeBelowHorizon in shared.h). The same result with about half the evaluations;
-    /// false walks such subtrees like any other (the brute force never culls).
+    /// nothing (nodeBelowHorizon in shared.h). The same result with about half the evaluations
+    /// (unless the near-field list or the iteration limit was full without it); false walks such
+    /// subtrees like any other (the brute force never culls).
     bool horizonCull = true;
     /// Receivers one subdivision level coarser (Refinement::carry): only the vertex children of
     /// level L - 1 receive; the other vertices take the subdivision-weighted sum of their
@@ -148,7 +149,8 @@ std::vector<uint32_t> receiversOf(const Refinement& refinement, const OcclusionS
 /// (normalAccessibility.w, set by refitAccessibility). Returns one result per refined vertex;
 /// vertices that do not receive (coarseReceivers) are left zero: carryToRefined fills them.
 /// `evaluations`, when given, receives the number of emitters evaluated by each receiver, in the
-/// order of receiversOf(). `refinement` supplies the faces for the near field.
+/// order of receiversOf(). `refinement` supplies the polygons for the near field. The hierarchy must
+/// be refitted to `disks` (refitGeometry): horizon culling reads the bounds the refit computes.
 std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const Refinement& refinement,
                                              const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                              int pass, std::vector<uint32_t>* evaluations = nullptr);

@@ -226,10 +226,14 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
             for (uint32_t k = range.begin; k < range.begin + range.count; ++k) {
                 const glm::uvec4 face = shader::castPolygon(r.ownedPolygons[k], receiver);
                 if (face.x == DAO_NO_VERTEX) continue;
-                const uint32_t corners = face.w == DAO_NO_VERTEX ? 3u : 4u;
+                uint32_t corners = face.w == DAO_NO_VERTEX ? 3u : 4u;
                 glm::vec3 q[4];
                 for (uint32_t c = 0; c < 4; ++c) q[c] = glm::vec3(disks[face[c < corners ? c : 2]].positionArea);
-                const glm::vec4 sv = shader::polygonShadow(p, n, q, corners, f);
+                uint32_t polygonFacing = f;
+                if (corners == 4 && shader::isJoinedQuad(r.ownedPolygons[k]))
+                    corners = shader::joinedQuadCorners(p, q[0], q[1], q[2], q[3], polygonFacing);
+                if (corners == 0) continue;
+                const glm::vec4 sv = shader::polygonShadow(p, n, q, corners, polygonFacing);
                 if (sv.w > 0.0f) addShadow(glm::vec3(sv), weight * sv.w, true);
             }
         };
