@@ -222,9 +222,10 @@ TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
         const float start = animation >= 0 ? scene.animations[animation].start : 0.0f;
         const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
         const Cage cage = buildCage(scene);
-        // BrainStem (34k cage vertices) once, at levels 0 and 1, with the cheapest occlusion settings.
+        // Only the exported positions are checked: every model renders with the cheapest occlusion
+        // settings, and BrainStem (34k cage vertices) once, at levels 0 and 1.
         const bool big = cage.vertices.size() > 20000;
-        const std::string cheap = big ? " --threshold 1 --near-field 0 --bins 0" : "";
+        const std::string cheap = " --threshold 1 --near-field 0 --bins 0";
         for (float f : big ? std::vector<float>{0.3f} : std::vector<float>{0.0f, 0.5f}) {
             const float t = start + f * (end - start);
             SCOPED_TRACE((path.empty() ? "builtin" : path) + " t=" + std::to_string(t));
