@@ -310,9 +310,11 @@ TEST(Hierarchy, StaysCloseToBruteForce) {
     const std::vector<shader::Disk> disks = builtinDisks(2, &r);
     Hierarchy h = buildHierarchy(disks);
     // One two-pass run each gives both results: its pass 1 is the one-pass result (the slowest
-    // test under the sanitizers, so brute force runs each pass once).
+    // test under the sanitizers, so brute force runs each pass once, for the coarse receivers and
+    // the vertices their carry refines: the walk and brute force receive at the same vertices).
     OcclusionSettings s;
     s.passes = 2;
+    s.coarseReceivers = true;
     OcclusionSettings brute = s;
     brute.brute = true;
     refitGeometry(h, disks);
@@ -332,7 +334,8 @@ TEST(Hierarchy, StaysCloseToBruteForce) {
     occlusionPass(h, r, disks, s, 1, &evaluations);
     double mean = 0.0;
     for (uint32_t e : evaluations) mean += e;
-    EXPECT_LT(mean / disks.size(), 0.25 * disks.size()) << "the walk should skip most disks";
+    ASSERT_FALSE(evaluations.empty());
+    EXPECT_LT(mean / evaluations.size(), 0.25 * disks.size()) << "the walk should skip most disks";
 }
 
 TEST(Hierarchy, BuildScalesToManyDisks) {
