@@ -3,8 +3,9 @@
 # validation on.
 # Usage: scripts/test.sh [release|debug|asan|asan-cpu] [ctest arguments...]
 #   release   the default
-#   asan      every test under AddressSanitizer + UndefinedBehaviorSanitizer (no leak check)
-#   asan-cpu  the CPU-side tests under ASan + UBSan + LeakSanitizer (what CI runs besides release)
+#   asan      every test under AddressSanitizer + UndefinedBehaviorSanitizer, and LeakSanitizer
+#             on every test process that opens no Vulkan device (what CI runs besides release)
+#   asan-cpu  only the CPU-side tests, under the same sanitizers
 set -euo pipefail
 cd "$(dirname "$0")/.."
 preset="${1:-release}"

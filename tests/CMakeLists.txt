@@ -8,7 +8,7 @@ if(NOT TARGET dao-viewer)
   list(REMOVE_ITEM DAO_TEST_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/test_viewer.cpp)
 endif()
 add_executable(dao_tests ${DAO_TEST_SOURCES})
-target_link_libraries(dao_tests PRIVATE dao_tool dao_engine TinyGLTF::TinyGLTF ${OSD_CPU_LIBRARY} GTest::gtest GTest::gtest_main
+target_link_libraries(dao_tests PRIVATE dao_tool dao_engine TinyGLTF::TinyGLTF ${OSD_CPU_LIBRARY} GTest::gtest
                                         nlohmann_json::nlohmann_json ${STB_LIBRARY} draco::draco meshoptimizer::meshoptimizer)
 target_include_directories(dao_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${OSD_INCLUDE_DIR})
 target_compile_definitions(dao_tests PRIVATE

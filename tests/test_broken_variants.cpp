@@ -845,7 +845,7 @@ TEST(BrokenVariants, StructuralDefectsAreRefusedOrRepaired) {
 }
 
 // The CPU half of the same pipeline in this process (loader, cage, OpenSubdiv, hierarchy), so the
-// leak-checked ASan run (DAO_CPU_TESTS_ONLY) covers the loader's refusals and repairs too.
+// leak check of the ASan suite (tests/test_main.cpp: GPU-free test processes) covers the loader's refusals and repairs too.
 TEST(BrokenVariants, CpuPipelineRefusesOrRepairsEveryVariantInProcess) {
     std::vector<Variant> all;
     for (const auto& family :

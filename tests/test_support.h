@@ -40,18 +40,25 @@ inline std::string sharedModel(const std::string& name) {
     return {};
 }
 
-/// DAO_CPU_TESTS_ONLY=1 skips every test that needs a Vulkan device: the leak-checked ASan run
-/// (scripts/test.sh asan-cpu). LeakSanitizer cannot name the frames of drivers and layers that the
-/// Vulkan loader has already unloaded, so GPU tests run under ASan without leak checking; their
-/// Vulkan objects are checked by the validation layer instead.
+/// DAO_CPU_TESTS_ONLY=1 skips every test that needs a Vulkan device (scripts/test.sh asan-cpu).
 inline bool cpuTestsOnly() {
     const char* v = std::getenv("DAO_CPU_TESTS_ONLY");
     return v && *v && std::string(v) != "0";
 }
 
+/// Set by every test that opens a Vulkan device, in its own process or in a tool it runs.
+/// LeakSanitizer cannot name the frames of drivers and layers that the Vulkan loader has already
+/// unloaded, so tests/test_main.cpp leak-checks a test process only when this stayed false; the
+/// GPU tests' Vulkan objects are checked by the validation layer instead.
+inline bool& deviceOpened() {
+    static bool opened = false;
+    return opened;
+}
+
 /// First line of a test that runs a tool (which opens a Vulkan device).
 #define DAO_REQUIRE_DEVICE() \
     do { \
+        ::dao::test::deviceOpened() = true; \
         if (::dao::test::cpuTestsOnly()) GTEST_SKIP() << "needs a Vulkan device (DAO_CPU_TESTS_ONLY is set)"; \
     } while (0)
 
