@@ -385,31 +385,34 @@ DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint ker
 #endif
 
 // Lambert's term of one edge (a, b) of a polygon seen from the origin, projected on n: the signed
-// angle of the edge times the cosine of its plane's normal. The angle as atan(|a x b|, a . b):
-// acos of a dot product near 1 loses half the digits.
+// angle of the edge times the cosine of its plane's normal. The angle as atan(|a x b|, a . b),
+// which needs no normalisation (both grow with |a| |b|): acos of a dot product near 1 would lose
+// half the digits. An edge along a line through the origin (sin < 1e-12) adds 0.
 DAO_FN float lambertEdge(vec3 n, vec3 a, vec3 b) {
-    vec3 an = normalize(a);
-    vec3 bn = normalize(b);
-    vec3 g = cross(an, bn);
-    float s = length(g);
-    return s > 1e-12f ? atan(s, dot(an, bn)) * dot(n, g) / s : 0.0f;
+    vec3 g = cross(a, b);
+    float s2 = dot(g, g);
+    // (s2 below the smallest normal float: |a x b| < 1e-19, as good as a corner.)
+    bool crossed = s2 > max(1e-24f * dot(a, a) * dot(b, b), 1.17549435e-38f);
+    float inverse = inversesqrt(max(s2, 1.17549435e-38f));
+    return crossed ? atan(s2 * inverse, dot(a, b)) * dot(n, g) * inverse : 0.0f;
 }
 
 // A polygon clipped to a receiver's hemisphere, summed one edge at a time (no array: on llvmpipe
 // a dynamically indexed local array goes through memory lane by lane). Each edge of the polygon
-// adds the part of it above the tangent plane; the clipped polygon's edges along the horizon join
-// the point where the boundary goes below to the next point where it comes back. One Lambert term
-// per edge and one per horizon edge, with no branch around them (a GPU runs both sides of a
-// branch anyway, and llvmpipe always does).
+// adds the Lambert term of its part above the tangent plane; the points where the boundary goes
+// below (exits) and comes back (entries) are kept, and the horizon edges that join each exit to
+// the next entry are added at the end (closeClippedPolygon). A triangle or quad crosses the plane
+// at most 4 times, so there are at most 2 horizon edges: 4 + 2 Lambert terms per polygon, with
+// no branch around them (a GPU runs both sides of a branch anyway, and llvmpipe always does).
 struct ClippedPolygon {
-    vec3 middle;     // sum of the clipped polygon's vertices
-    float sum;       // Lambert's sum over its edges so far
-    uint count;      // its vertices so far
-    uint corner;     // 1: a vertex sits on the receiver
-    vec3 exit;       // the latest point where the boundary went below the plane
-    uint hasExit;    // 1: `exit` is waiting for the next point where it comes back
-    vec3 firstEntry; // where it first came back while no exit was waiting (joined at the end)
-    uint hasEntry;
+    vec3 middle;      // sum of the clipped polygon's vertices
+    float sum;        // Lambert's sum over its edges so far
+    uint count;       // its vertices so far
+    uint corner;      // 1: a vertex sits on the receiver
+    vec3 exit0, exit1;    // the first and second exits, in boundary order
+    vec3 entry0, entry1;  // the first and second entries
+    uint exits, entries;  // how many of each so far (0 to 2)
+    uint entryFirst;      // 1: the boundary's first crossing was an entry
 };
 
 // One edge (a, b) of the polygon, relative to the receiver, against the tangent plane of n
@@ -425,18 +428,27 @@ DAO_FN void clipEdge(DAO_INOUT(ClippedPolygon) c, vec3 n, vec3 a, vec3 b) {
     c.count += (aAbove ? 1u : 0u) + (aAbove != bAbove ? 1u : 0u);
     // The edge's part above the plane: a or the crossing point, to b or the crossing point.
     c.sum += aAbove || bAbove ? lambertEdge(n, aAbove ? a : x, bAbove ? b : x) : 0.0f;
-    // Coming back above: the horizon edge from the waiting exit point to here.
-    bool entry = !aAbove && bAbove;
-    c.sum += entry && c.hasExit != 0u ? lambertEdge(n, c.exit, x) : 0.0f;
-    if (entry && c.hasExit == 0u && c.hasEntry == 0u) {
-        c.firstEntry = x;
-        c.hasEntry = 1u;
+    bool exit = aAbove && !bAbove, entry = !aAbove && bAbove;
+    if (entry && c.exits == 0u && c.entries == 0u) c.entryFirst = 1u;
+    if (exit) {
+        if (c.exits == 0u) c.exit0 = x; else c.exit1 = x;
+        c.exits++;
     }
-    if (entry) c.hasExit = 0u;
-    if (aAbove && !bAbove) {
-        c.exit = x;
-        c.hasExit = 1u;
+    if (entry) {
+        if (c.entries == 0u) c.entry0 = x; else c.entry1 = x;
+        c.entries++;
     }
+}
+
+// The horizon edges: each exit to the next entry around the boundary (exits and entries
+// alternate). When the boundary starts below the plane, the first entry comes before the first
+// exit and closes the last exit's edge around the end.
+DAO_FN void closeClippedPolygon(DAO_INOUT(ClippedPolygon) c, vec3 n) {
+    bool two = c.exits == 2u;
+    vec3 after0 = c.entryFirst != 0u && two ? c.entry1 : c.entry0;
+    vec3 after1 = c.entryFirst != 0u ? c.entry0 : c.entry1;
+    c.sum += c.exits != 0u ? lambertEdge(n, c.exit0, after0) : 0.0f;
+    c.sum += two ? lambertEdge(n, c.exit1, after1) : 0.0f;
 }
 
 // Form factor from a receiver point (p, unit normal n) to the polygon q[0 .. count) (count 3 or
@@ -456,17 +468,19 @@ DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
     c.sum = 0.0f;
     c.count = 0u;
     c.corner = 0u;
-    c.exit = vec3(0.0f);
-    c.hasExit = 0u;
-    c.firstEntry = vec3(0.0f);
-    c.hasEntry = 0u;
+    c.exit0 = vec3(0.0f);
+    c.exit1 = vec3(0.0f);
+    c.entry0 = vec3(0.0f);
+    c.entry1 = vec3(0.0f);
+    c.exits = 0u;
+    c.entries = 0u;
+    c.entryFirst = 0u;
     clipEdge(c, n, q[0] - p, q[1] - p);
     clipEdge(c, n, q[1] - p, q[2] - p);
     clipEdge(c, n, q[2] - p, (count == 3u ? q[0] : q[3]) - p);
     if (count == 4u) clipEdge(c, n, q[3] - p, q[0] - p);
     if (c.count < 3u || c.corner != 0u) return vec4(0.0f);
-    // The horizon edge from the last exit round to the first entry.
-    c.sum += c.hasExit != 0u && c.hasEntry != 0u ? lambertEdge(n, c.exit, c.firstEntry) : 0.0f;
+    closeClippedPolygon(c, n);
     float ml = length(c.middle);
     return vec4(ml > 0.0f ? c.middle / ml : n, min(abs(c.sum) / (2.0f * DAO_PI), 1.0f));
 }
