@@ -42,6 +42,13 @@ layout(std430, binding = DAO_OCCLUSION_INDIRECT) buffer Indirect { vec4 indirect
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
+// Which of the three pipelines this is (OcclusionPass creates one per mode): the walk, the
+// brute-force baseline, or the walk of the indirect light's gather. Specialization constants
+// rather than push constants: llvmpipe runs the code of untaken branches too, loads included,
+// so only code the compiler folds away costs nothing (the radiance loads cost the walk 6 %).
+layout(constant_id = 0) const bool bruteForcePipeline = false;
+layout(constant_id = 1) const bool gatherPipeline = false;
+
 float shadow = 0.0;
 vec3 bent;
 uint count = 0u;
@@ -57,7 +64,7 @@ vec4 far0 = vec4(0.0), far1 = vec4(0.0), far2 = vec4(0.0), far3 = vec4(0.0);
 vec4 near0 = vec4(0.0), near1 = vec4(0.0), near2 = vec4(0.0), near3 = vec4(0.0);
 // The gather pass (DAO_PASS_GATHER): the light of the emitter being evaluated, the shadow-weighted
 // sum of the emitters' light, and the plain sum of their shadows.
-#define gather (push.pass == DAO_PASS_GATHER)
+#define gather gatherPipeline
 vec3 emitterLight = vec3(0.0);
 vec3 gathered = vec3(0.0);
 float rawShadow = 0.0;
@@ -345,7 +352,7 @@ void main() {
     // llvmpipe ends any invocation's loops after 65535 iterations in total
     // (LP_MAX_TGSI_LOOP_ITERATIONS); a walk cut short is flagged so the host can refuse the result.
     bool complete = true;
-    if (push.brute != 0u) {
+    if (bruteForcePipeline) {
         if (!hasReceiver) return;
         if ((push.chunkFlags & DAO_CHUNK_FIRST) == 0u) {
             BruteState st = states[v];

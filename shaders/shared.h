@@ -310,7 +310,6 @@ struct OcclusionPush {
     uint facing;
     uint pass;        // 1 or 2, or DAO_PASS_GATHER
     uint passes;      // 1: pass 1 also writes the final result
-    uint brute;       // 1: no hierarchy
     float threshold;  // tau: a cluster with d^2 > tau * area stands in for its subtree
     float blend;      // final = blend * pass2 + (1 - blend) * pass1
     float nearField;  // a leaf with d^2 < nearField * area casts through its exact faces (0: never)

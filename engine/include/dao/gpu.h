@@ -148,7 +148,10 @@ struct Binding {
 /// push constants.
 class ComputePipeline {
 public:
-    ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes, uint32_t bindings, uint32_t pushBytes);
+    /// `specialization`: the values of the shader's specialization constants 0, 1, ... (32-bit
+    /// each: uint, or bool as 0 / 1), which the driver folds into the compiled pipeline.
+    ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes, uint32_t bindings, uint32_t pushBytes,
+                    const std::vector<uint32_t>& specialization = {});
     ~ComputePipeline();
     ComputePipeline(const ComputePipeline&) = delete;
     ComputePipeline& operator=(const ComputePipeline&) = delete;
@@ -165,7 +168,7 @@ public:
     uint32_t pushBytes = 0;
 
 private:
-    void create(const uint32_t* spirv, size_t spirvBytes, uint32_t bindings);
+    void create(const uint32_t* spirv, size_t spirvBytes, uint32_t bindings, const std::vector<uint32_t>& specialization);
     void destroy();
     Context& context_;
     uint32_t bindings_ = 0;

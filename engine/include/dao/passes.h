@@ -91,8 +91,15 @@ public:
     void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined = false);
 
 private:
-    gpu::ComputePipeline pipeline_;
-    VkDescriptorSet set_;
+    /// The pipeline of one mode (shaders/occlusion.comp's specialization constants), created at
+    /// its first use but for the walk's: most runs never use brute force or the gather, and each
+    /// pipeline costs a shader compile on lavapipe.
+    enum Mode { Walk, BruteForce, Gather, ModeCount };
+    gpu::ComputePipeline& pipeline(Mode mode);
+    gpu::Context& context_;
+    std::vector<gpu::Binding> bindings_;
+    std::unique_ptr<gpu::ComputePipeline> pipelines_[ModeCount];
+    VkDescriptorSet sets_[ModeCount] = {};
     uint32_t receivers_, coarseReceivers_, carried_, root_, leaves_;
 };
 

@@ -130,17 +130,18 @@ void writeStorageSet(Context& context, VkDescriptorSet set, uint32_t bindings, c
 }
 
 ComputePipeline::ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes, uint32_t bindings,
-                                 uint32_t pushBytes_)
+                                 uint32_t pushBytes_, const std::vector<uint32_t>& specialization)
     : pushBytes(pushBytes_), context_(context) {
     try {
-        create(spirv, spirvBytes, bindings);
+        create(spirv, spirvBytes, bindings, specialization);
     } catch (...) {
         destroy();  // what was created before the failure
         throw;
     }
 }
 
-void ComputePipeline::create(const uint32_t* spirv, size_t spirvBytes, uint32_t bindings) {
+void ComputePipeline::create(const uint32_t* spirv, size_t spirvBytes, uint32_t bindings,
+                             const std::vector<uint32_t>& specialization) {
     Context& context = context_;
     bindings_ = bindings;
     setLayout = createStorageSetLayout(context, bindings, VK_SHADER_STAGE_COMPUTE_BIT);
@@ -158,6 +159,11 @@ void ComputePipeline::create(const uint32_t* spirv, size_t spirvBytes, uint32_t 
     info.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
     info.stage.module = module;
     info.stage.pName = "main";
+    std::vector<VkSpecializationMapEntry> entries(specialization.size());
+    for (uint32_t i = 0; i < entries.size(); ++i) entries[i] = {i, i * uint32_t(sizeof(uint32_t)), sizeof(uint32_t)};
+    VkSpecializationInfo constants{uint32_t(entries.size()), entries.data(), specialization.size() * sizeof(uint32_t),
+                                   specialization.data()};
+    if (!specialization.empty()) info.stage.pSpecializationInfo = &constants;
     info.layout = layout;
     VkResult r = vkCreateComputePipelines(context.device, VK_NULL_HANDLE, 1, &info, nullptr, &pipeline);
     vkDestroyShaderModule(context.device, module, nullptr);

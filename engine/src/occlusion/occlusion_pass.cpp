@@ -13,19 +13,31 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
                              const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount,
                              const gpu::Buffer& refineList, uint32_t carriedCount, const gpu::Buffer& radiance,
                              const gpu::Buffer& indirect, const Hierarchy& hierarchy)
-    : pipeline_(context, occlusion_comp_spv, sizeof(occlusion_comp_spv), DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush)),
-      set_(pipeline_.makeSet({{DAO_OCCLUSION_DISKS, &disks}, {DAO_OCCLUSION_NODES, &nodes}, {DAO_OCCLUSION_PASS1, &pass1},
-                              {DAO_OCCLUSION_FINAL, &final}, {DAO_OCCLUSION_EVALUATIONS, &evaluations},
-                              {DAO_OCCLUSION_OWNED_RANGES, &ownedRanges},
-                              {DAO_OCCLUSION_OWNED_POLYGONS, &ownedPolygons}, {DAO_OCCLUSION_BRUTE_STATES, &bruteStates},
-                              {DAO_OCCLUSION_RECEIVER_LEAVES, &receiverLeaves},
-                              {DAO_OCCLUSION_REFINE_LIST, &refineList}, {DAO_OCCLUSION_RADIANCE, &radiance},
-                              {DAO_OCCLUSION_INDIRECT, &indirect}})),
+    : context_(context),
+      bindings_({{DAO_OCCLUSION_DISKS, &disks}, {DAO_OCCLUSION_NODES, &nodes}, {DAO_OCCLUSION_PASS1, &pass1},
+                 {DAO_OCCLUSION_FINAL, &final}, {DAO_OCCLUSION_EVALUATIONS, &evaluations},
+                 {DAO_OCCLUSION_OWNED_RANGES, &ownedRanges}, {DAO_OCCLUSION_OWNED_POLYGONS, &ownedPolygons},
+                 {DAO_OCCLUSION_BRUTE_STATES, &bruteStates}, {DAO_OCCLUSION_RECEIVER_LEAVES, &receiverLeaves},
+                 {DAO_OCCLUSION_REFINE_LIST, &refineList}, {DAO_OCCLUSION_RADIANCE, &radiance},
+                 {DAO_OCCLUSION_INDIRECT, &indirect}}),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
       coarseReceivers_(coarseReceiverCount),
       carried_(carriedCount),
       root_(hierarchy.root),
-      leaves_(hierarchy.leafCount()) {}
+      leaves_(hierarchy.leafCount()) {
+    pipeline(Walk);  // a device that cannot build the pass fails here, not in the first frame
+}
+
+gpu::ComputePipeline& OcclusionPass::pipeline(Mode mode) {
+    if (!pipelines_[mode]) {
+        const std::vector<uint32_t> constants = {mode == BruteForce ? 1u : 0u, mode == Gather ? 1u : 0u};
+        pipelines_[mode] = std::make_unique<gpu::ComputePipeline>(context_, occlusion_comp_spv, sizeof(occlusion_comp_spv),
+                                                                  DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush),
+                                                                  constants);
+        sets_[mode] = pipelines_[mode]->makeSet(bindings_);
+    }
+    return *pipelines_[mode];
+}
 
 void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined) {
     OcclusionSettings s = settings;
@@ -44,7 +56,6 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.facing = static_cast<uint32_t>(s.facing);
     push.pass = pass;
     push.passes = static_cast<uint32_t>(s.passes);
-    push.brute = s.brute ? 1u : 0u;
     push.threshold = s.threshold;
     push.blend = s.blend;
     push.nearField = s.nearField;
@@ -52,9 +63,11 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.directional = s.directional ? 1u : 0u;
     push.horizonCull = s.horizonCull ? 1u : 0u;
     push.iterationLimit = s.iterationLimit;
-    if (!s.brute) {
+    const Mode mode = pass == DAO_PASS_GATHER ? Gather : s.brute ? BruteForce : Walk;
+    gpu::ComputePipeline& chosen = pipeline(mode);
+    if (mode != BruteForce) {
         push.chunkFlags = DAO_CHUNK_FIRST | DAO_CHUNK_LAST;
-        pipeline_.dispatch(cmd, set_, &push, push.receiverCount);
+        chosen.dispatch(cmd, sets_[mode], &push, push.receiverCount);
         return;
     }
     for (uint32_t begin = 0; begin < leaves_ || begin == 0; begin += DAO_BRUTE_CHUNK) {
@@ -65,7 +78,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
             gpu::memoryBarrier(cmd, VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
                                VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT,
                                VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT);
-        pipeline_.dispatch(cmd, set_, &push, push.receiverCount);
+        chosen.dispatch(cmd, sets_[mode], &push, push.receiverCount);
         if (push.emitterEnd == leaves_) break;
     }
 }
