@@ -42,12 +42,15 @@ layout(std430, binding = DAO_OCCLUSION_INDIRECT) buffer Indirect { vec4 indirect
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
-// Which of the three pipelines this is (OcclusionPass creates one per mode): the walk, the
-// brute-force baseline, or the walk of the indirect light's gather. Specialization constants
+// Which pipeline this is (OcclusionPass creates one per mode): the walk or the brute-force
+// baseline, for pass 1 or 2, or the walk of the indirect light's gather. Specialization constants
 // rather than push constants: llvmpipe runs the code of untaken branches too, loads included,
-// so only code the compiler folds away costs nothing (the radiance loads cost the walk 6 %).
+// so only code the compiler folds away costs nothing (the gather's radiance loads, pass 2's
+// accessibility loads and the brute force's state in the walk).
 layout(constant_id = 0) const bool bruteForcePipeline = false;
 layout(constant_id = 1) const bool gatherPipeline = false;
+layout(constant_id = 2) const bool secondPass = false;
+const uint pass = gatherPipeline ? DAO_PASS_GATHER : secondPass ? 2u : 1u;
 
 float shadow = 0.0;
 vec3 bent;
@@ -96,7 +99,7 @@ void addShadow(vec3 n, vec3 v, float s, bool near) {
 
 // Shadow of leaf e, scaled by `scale`, through the exact polygons its vertex owns (the near field).
 void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e, float scale) {
-    float weight = scale * passWeight(push.pass, e);
+    float weight = scale * passWeight(pass, e);
     uint facing = emitterFacing(push.facing, e.links);
     AdjacencyRange r = ownedRanges[nodeVertex(e.links)];
     for (uint k = r.begin; k < r.begin + r.count; ++k) {
@@ -150,7 +153,7 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
             vec4 leafPositionArea = nodes[leaf].positionArea;
             vec3 d = leafPositionArea.xyz - p;
             float faceShare = 1.0 - diskShare(dot(d, d), leafPositionArea.w, push.nearField, push.lodBand);
-            weight = blockScale * faceShare * (push.pass == 2u ? nodes[leaf].normalAccessibility.w : 1.0);
+            weight = blockScale * faceShare * (secondPass ? nodes[leaf].normalAccessibility.w : 1.0);
             if (gather) emitterLight = radiance[leaf].rgb;
             facing = emitterFacing(push.facing, leafLinks);
             AdjacencyRange r = ownedRanges[nodeVertex(leafLinks)];
@@ -180,7 +183,7 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
 // Shadow of emitter node e through its disk, scaled by `scale`.
 void diskShadow(vec3 p, vec3 n, DiskNode e, float scale) {
     vec4 s = nodeShadow(p, n, e, push.kernel, push.facing);
-    if (s.w > 0.0) addShadow(n, s.xyz, scale * passWeight(push.pass, e) * s.w, false);
+    if (s.w > 0.0) addShadow(n, s.xyz, scale * passWeight(pass, e) * s.w, false);
 }
 
 // Partial cluster blends of the walk, innermost first: the node where each blended subtree ends
@@ -252,8 +255,10 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         // node's next is the node after it (a last child's next lies on a higher level).
         uint mine = min(node + lane, nodeCount - 1u);
         vec4 runPositionArea = nodes[mine].positionArea;
-        vec4 runNormalAccessibility = nodes[mine].normalAccessibility;
-        uvec4 runLinks = nodes[mine].links;
+        // (each component is a load of its own per lane on llvmpipe: the child count is left out, and
+        // pass 1 leaves out the accessibility)
+        vec4 runNormalAccessibility = vec4(nodes[mine].normalAccessibility.xyz, secondPass ? nodes[mine].normalAccessibility.w : 1.0);
+        uvec4 runLinks = uvec4(nodes[mine].links.xy, 0u, nodes[mine].links.w);
         float runRadius = nodes[mine].bounds.x;
         vec4 runRadiance = gather ? radiance[mine] : vec4(0.0);
         uint previousNext = subgroupShuffleUp(runLinks.y, 1u);
@@ -400,7 +405,7 @@ void main() {
     o.bentAccessibility = vec4(len > 0.0 ? bent / len : n, 1.0 - clamp(shadow, 0.0, 1.0));
     // A refined vertex mixes its own result into the carried one (refineWeight).
     float refineMix = refined ? uintBitsToFloat(refineWords[2u * index + 1u]) : 1.0;
-    if (push.pass == 1u) {
+    if (pass == 1u) {
         if (refined) o.bentAccessibility = mixRefined(pass1[v].bentAccessibility, o.bentAccessibility, refineMix);
         pass1[v] = o;
         if (push.passes == 1u) final[v] = o;

@@ -308,7 +308,6 @@ struct OcclusionPush {
     uint leafCount;   // for brute force: every leaf is an emitter
     uint kernel;
     uint facing;
-    uint pass;        // 1 or 2, or DAO_PASS_GATHER
     uint passes;      // 1: pass 1 also writes the final result
     float threshold;  // tau: a cluster with d^2 > tau * area stands in for its subtree
     float blend;      // final = blend * pass2 + (1 - blend) * pass1

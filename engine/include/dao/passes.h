@@ -91,11 +91,11 @@ public:
     void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined = false);
 
 private:
-    /// The pipeline of one mode (shaders/occlusion.comp's specialization constants), created at
-    /// its first use but for the walk's: most runs never use brute force or the gather, and each
-    /// pipeline costs a shader compile on lavapipe.
-    enum Mode { Walk, BruteForce, Gather, ModeCount };
-    gpu::ComputePipeline& pipeline(Mode mode);
+    /// The pipeline of one mode (shaders/occlusion.comp's specialization constants: brute force,
+    /// gather, second pass), created at its first use but for pass 1's walk: most runs use no
+    /// other, and each pipeline costs a shader compile on lavapipe.
+    enum ModeBits { BruteForce = 1, Gather = 2, SecondPass = 4, ModeCount = 8 };
+    gpu::ComputePipeline& pipeline(uint32_t mode);
     gpu::Context& context_;
     std::vector<gpu::Binding> bindings_;
     std::unique_ptr<gpu::ComputePipeline> pipelines_[ModeCount];

@@ -25,12 +25,13 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
       carried_(carriedCount),
       root_(hierarchy.root),
       leaves_(hierarchy.leafCount()) {
-    pipeline(Walk);  // a device that cannot build the pass fails here, not in the first frame
+    pipeline(0);  // a device that cannot build the pass fails here, not in the first frame
 }
 
-gpu::ComputePipeline& OcclusionPass::pipeline(Mode mode) {
+gpu::ComputePipeline& OcclusionPass::pipeline(uint32_t mode) {
     if (!pipelines_[mode]) {
-        const std::vector<uint32_t> constants = {mode == BruteForce ? 1u : 0u, mode == Gather ? 1u : 0u};
+        const std::vector<uint32_t> constants = {(mode & BruteForce) ? 1u : 0u, (mode & Gather) ? 1u : 0u,
+                                                 (mode & SecondPass) ? 1u : 0u};
         pipelines_[mode] = std::make_unique<gpu::ComputePipeline>(context_, occlusion_comp_spv, sizeof(occlusion_comp_spv),
                                                                   DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush),
                                                                   constants);
@@ -54,7 +55,6 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.leafCount = leaves_;
     push.kernel = static_cast<uint32_t>(s.kernel);
     push.facing = static_cast<uint32_t>(s.facing);
-    push.pass = pass;
     push.passes = static_cast<uint32_t>(s.passes);
     push.threshold = s.threshold;
     push.blend = s.blend;
@@ -63,9 +63,9 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.directional = s.directional ? 1u : 0u;
     push.horizonCull = s.horizonCull ? 1u : 0u;
     push.iterationLimit = s.iterationLimit;
-    const Mode mode = pass == DAO_PASS_GATHER ? Gather : s.brute ? BruteForce : Walk;
+    const uint32_t mode = pass == DAO_PASS_GATHER ? Gather : (s.brute ? BruteForce : 0u) | (pass == 2 ? SecondPass : 0u);
     gpu::ComputePipeline& chosen = pipeline(mode);
-    if (mode != BruteForce) {
+    if (!s.brute) {
         push.chunkFlags = DAO_CHUNK_FIRST | DAO_CHUNK_LAST;
         chosen.dispatch(cmd, sets_[mode], &push, push.receiverCount);
         return;
