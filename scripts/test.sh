@@ -4,7 +4,7 @@
 # Usage: scripts/test.sh [release|debug|asan|asan-cpu] [ctest arguments...]
 #   release   the default
 #   asan      every test under AddressSanitizer + UndefinedBehaviorSanitizer, and LeakSanitizer
-#             on every test process that opens no Vulkan device (what CI runs besides release)
+#             on every CPU-side test process (what CI runs besides release)
 #   asan-cpu  only the CPU-side tests, under the same sanitizers
 set -euo pipefail
 cd "$(dirname "$0")/.."

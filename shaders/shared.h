@@ -296,7 +296,7 @@ DAO_FN vec3 reflectedLight(vec3 albedo, float accessibility, float bentY, float 
     return albedo * (directIrradiance(accessibility, bentY, lightCosine) + indirect);
 }
 
-// The indirect light's gather pass (OcclusionPush.pass): the walk of pass 1, where each emitter's
+// The indirect light's gather pass (OcclusionPass's gather pipeline): the walk of pass 1, where each emitter's
 // shadow s (its form factor) brings s times the light it reflects (the radiance buffer, refitted).
 // The sum is scaled by the shadow the direction bins resolve over the plain sum of s, so that
 // stacked emitters, which the bins clamp, do not add their light twice either.

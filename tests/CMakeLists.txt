@@ -22,4 +22,7 @@ if(TARGET dao-viewer)
   add_dependencies(dao_tests dao-viewer)
 endif()
 target_compile_options(dao_tests PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+if(DAO_SANITIZE)  # tests/test_main.cpp refuses to build a sanitized binary without its leak check
+  target_compile_definitions(dao_tests PRIVATE DAO_SANITIZED_BUILD)
+endif()
 gtest_discover_tests(dao_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -144,7 +144,7 @@ TEST(Polygons, ClippedToTheHemisphereLikeAnIndependentClipper) {
         state = state * 1664525u + 1013904223u;
         return float(state >> 8) / float(1u << 24) * 2.0f - 1.0f;
     };
-    int crossing = 0;
+    int crossing = 0, fourExitFirst = 0, fourEntryFirst = 0;
     for (int i = 0; i < 4000; ++i) {
         const glm::vec3 n = glm::normalize(glm::vec3(uniform(), uniform(), uniform()) + glm::vec3(0, 0.01f, 0));
         const glm::vec3 p(uniform(), uniform(), uniform());
@@ -155,10 +155,21 @@ TEST(Polygons, ClippedToTheHemisphereLikeAnIndependentClipper) {
         bool above = false, below = false;
         for (const glm::vec3& q : polygon) (glm::dot(n, q - p) >= 0.0f ? above : below) = true;
         crossing += above && below;
+        // Quads whose boundary crosses the plane four times, by the first crossing after corner 0:
+        // the clipper pairs each exit with the next entry, around the end when an entry comes first.
+        int crossings = 0, first = 0;
+        for (size_t k = 0; k < polygon.size(); ++k) {
+            const bool a = glm::dot(n, polygon[k] - p) >= 0.0f, b = glm::dot(n, polygon[(k + 1) % polygon.size()] - p) >= 0.0f;
+            if (a != b && crossings++ == 0) first = a ? 1 : 2;
+        }
+        fourExitFirst += crossings == 4 && first == 1;
+        fourEntryFirst += crossings == 4 && first == 2;
         const double expected = clippedFormFactor(p, n, reference);
         EXPECT_NEAR(polygonFormFactor(p, n, polygon), expected, 2e-4 + 1e-3 * expected) << "polygon " << i;
     }
     EXPECT_GT(crossing, 1000) << "the cases must exercise the clipping";
+    EXPECT_GT(fourExitFirst, 10) << "quads crossing four times, starting above";
+    EXPECT_GT(fourEntryFirst, 10) << "quads crossing four times, starting below";
 }
 
 TEST(Hierarchy, StructureIsAForestWithContiguousChildren) {

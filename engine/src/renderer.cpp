@@ -359,6 +359,7 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
         }
         depthMaps_->prepare(in.occlusion.directions, in.boundingSphere);
     }
+    occlusion_->prepare(in.occlusion);  // (shader compiles before any timed pass)
     if (timing == Timing::Isolated) {
         IsolatedRecorder recorder(context_);
         recordFrame(recorder, in);

@@ -89,6 +89,9 @@ public:
     /// largest size. pass DAO_PASS_GATHER: the indirect light, walking the hierarchy whatever
     /// settings.brute says, with light from the emitters' front faces.
     void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined = false);
+    /// Builds the pipelines a frame with these settings records (brute force, pass 2, the gather),
+    /// so that no shader compile falls inside a timed pass.
+    void prepare(const OcclusionSettings& settings);
 
 private:
     /// The pipeline of one mode (shaders/occlusion.comp's specialization constants: brute force,

@@ -29,15 +29,22 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
 }
 
 gpu::ComputePipeline& OcclusionPass::pipeline(uint32_t mode) {
-    if (!pipelines_[mode]) {
+    if (!pipelines_[mode]) {  // (kept only once both the pipeline and its set exist)
         const std::vector<uint32_t> constants = {(mode & BruteForce) ? 1u : 0u, (mode & Gather) ? 1u : 0u,
                                                  (mode & SecondPass) ? 1u : 0u};
-        pipelines_[mode] = std::make_unique<gpu::ComputePipeline>(context_, occlusion_comp_spv, sizeof(occlusion_comp_spv),
-                                                                  DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush),
-                                                                  constants);
-        sets_[mode] = pipelines_[mode]->makeSet(bindings_);
+        auto made = std::make_unique<gpu::ComputePipeline>(context_, occlusion_comp_spv, sizeof(occlusion_comp_spv),
+                                                           DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush), constants);
+        sets_[mode] = made->makeSet(bindings_);
+        pipelines_[mode] = std::move(made);
     }
     return *pipelines_[mode];
+}
+
+void OcclusionPass::prepare(const OcclusionSettings& settings) {
+    const uint32_t brute = settings.brute ? BruteForce : 0u;
+    if (settings.method == Method::Disks) pipeline(brute);
+    if (settings.method == Method::Disks && settings.passes == 2) pipeline(brute | SecondPass);
+    if (settings.indirect > 0) pipeline(Gather);
 }
 
 void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined) {
