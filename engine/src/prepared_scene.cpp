@@ -17,6 +17,8 @@ PreparedScene::PreparedScene(Scene loaded, const SceneOptions& options) : scene(
     }
     cage = buildCage(scene);
     refinement = buildRefinement(cage, options.subdiv);
+    // Closed bodies are drawn with back faces culled (their orientation judged in the first pose).
+    splitClosedDraws(refinement, applyStencils(refinement, posedCage(scene, cage, animation, start())));
     animationBounds(scene, cage, animation, kBoundsPoses, lo, hi);
     const auto t0 = std::chrono::steady_clock::now();
     hierarchy = buildSceneHierarchy(scene, cage, refinement, animation, options.hierarchy);

@@ -127,6 +127,9 @@ enum class Scheme { Loop, CatmullClark };
 struct SurfaceDraw {
     uint32_t firstIndex = 0, indexCount = 0;
     int texture = -1;  ///< index into Cage::textures; -1 for none
+    /// The triangles are closed, outward-wound surfaces (splitClosedDraws): the raster pass culls
+    /// their back faces, which only the inside of the body could see. Otherwise both sides are drawn.
+    bool cullBackFaces = false;
 };
 
 struct RefinedPart {
@@ -203,6 +206,21 @@ constexpr float kNearPairCosine = 0.9f;
 /// boundary, so a joined quad casts what its two triangles cast wherever both face the receiver
 /// the same way.
 void buildNearPolygons(Refinement& refinement, const std::vector<glm::vec3>& rest);
+
+/// Per triangle (three vertex indices each) whether its connected component (triangles joined by
+/// shared edges) is closed and wound outwards: every edge is used by exactly two of its triangles,
+/// once in each direction, and its signed volume at `positions` is positive. From outside such a
+/// body its back faces are always hidden behind its front faces. An open sheet, a tube, a
+/// non-manifold edge, inconsistent or inward winding (a mirrored instance) or a non-finite
+/// position give 0.
+std::vector<uint8_t> closedOutwardTriangles(const std::vector<uint32_t>& triangleVertices,
+                                            const std::vector<glm::vec3>& positions);
+
+/// Splits every draw of the refinement into the triangles of closedOutwardTriangles (first, with
+/// SurfaceDraw::cullBackFaces) and the others, reordering surfaceTriangles within each draw.
+/// `positions`: the refined vertices in a pose (PreparedScene uses the clip's start). On llvmpipe
+/// a culled triangle skips the triangle setup, which is most of the raster pass's cost.
+void splitClosedDraws(Refinement& refinement, const std::vector<glm::vec3>& positions);
 
 /// Applies the stencils on the CPU (same sum as shaders/stencil.comp).
 std::vector<glm::vec3> applyStencils(const Refinement& refinement, const std::vector<glm::vec3>& cagePositions);

@@ -196,6 +196,7 @@ struct GraphicsPipelineDesc {
     VkPipelineLayout layout = VK_NULL_HANDLE;
     VkFormat colorFormat = VK_FORMAT_UNDEFINED;  ///< the one colour attachment's; UNDEFINED: none
     VkFormat depthFormat = VK_FORMAT_UNDEFINED;
+    VkCullModeFlags cullMode = VK_CULL_MODE_NONE;  ///< front faces wind counter-clockwise
 };
 VkPipeline createGraphicsPipeline(Context& context, const GraphicsPipelineDesc& desc);
 

@@ -97,7 +97,8 @@ private:
     /// The pipeline of one mode (shaders/occlusion.comp's specialization constants: brute force,
     /// gather, second pass), created at its first use but for pass 1's walk: most runs use no
     /// other, and each pipeline costs a shader compile on lavapipe.
-    enum ModeBits { BruteForce = 1, Gather = 2, SecondPass = 4, ModeCount = 8 };
+    // (plain constants: they combine with | and ?: as uint32_t)
+    static constexpr uint32_t BruteForce = 1, Gather = 2, SecondPass = 4, ModeCount = 8;
     gpu::ComputePipeline& pipeline(uint32_t mode);
     gpu::Context& context_;
     std::vector<gpu::Binding> bindings_;

@@ -93,7 +93,8 @@ private:
 
 /// Shade (raster): draws the refined surface from the storage buffers (surface points, positions,
 /// disk normals, accessibility and bent normals, cluster ids), index buffer = surface triangles,
-/// one draw per run of triangles with the same base colour texture.
+/// one draw per run of triangles with the same base colour texture and culling
+/// (SurfaceDraw::cullBackFaces: closed bodies cull their back faces, open surfaces show both).
 class ShadePass {
 public:
     ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, const gpu::Buffer& positions,
@@ -114,7 +115,8 @@ private:
     const BaseColorTextures& textures_;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
-    VkPipeline pipeline_ = VK_NULL_HANDLE;
+    VkPipeline pipeline_ = VK_NULL_HANDLE;        ///< both sides drawn
+    VkPipeline cullingPipeline_ = VK_NULL_HANDLE; ///< back faces culled
     VkDescriptorSet set_ = VK_NULL_HANDLE;
     VkBuffer indexBuffer_;
     std::vector<SurfaceDraw> draws_;

@@ -30,6 +30,8 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, co
         desc.colorFormat = OffscreenTarget::colorFormat;
         desc.depthFormat = OffscreenTarget::depthFormat;
         pipeline_ = gpu::createGraphicsPipeline(context, desc);
+        desc.cullMode = VK_CULL_MODE_BACK_BIT;
+        cullingPipeline_ = gpu::createGraphicsPipeline(context, desc);
 
         set_ = context.allocateDescriptorSet(setLayout_);
         gpu::writeStorageSet(context, set_, DAO_SHADE_BINDINGS,
@@ -49,17 +51,22 @@ ShadePass::~ShadePass() {
 void ShadePass::destroy() {
     if (set_) vkFreeDescriptorSets(context_.device, context_.descriptorPool, 1, &set_);
     vkDestroyPipeline(context_.device, pipeline_, nullptr);
+    vkDestroyPipeline(context_.device, cullingPipeline_, nullptr);
     vkDestroyPipelineLayout(context_.device, layout_, nullptr);
     vkDestroyDescriptorSetLayout(context_.device, setLayout_, nullptr);
 }
 
 void ShadePass::record(VkCommandBuffer cmd, const shader::ShadePush& push, bool textured) {
-    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, pipeline_);
+    // (Pipelines share the layout, so the sets and push constants stay bound across a switch.)
+    VkPipeline bound = pipeline_;
+    vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
     vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                        sizeof(shader::ShadePush), &push);
     vkCmdBindIndexBuffer(cmd, indexBuffer_, 0, VK_INDEX_TYPE_UINT32);
     for (const SurfaceDraw& draw : draws_) {
+        const VkPipeline pipeline = draw.cullBackFaces ? cullingPipeline_ : pipeline_;
+        if (pipeline != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = pipeline);
         const VkDescriptorSet set = textures_.set(textured ? draw.texture : -1);
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 1, 1, &set, 0, nullptr);
         vkCmdDrawIndexed(cmd, draw.indexCount, 1, draw.firstIndex, 0, 0);
