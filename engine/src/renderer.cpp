@@ -211,34 +211,37 @@ Renderer::Renderer(gpu::Context& context, const PreparedScene& scene, uint32_t w
 
 Renderer::~Renderer() = default;
 
-void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in) {
+void Renderer::recordFrame(PassRecorder& recorder, const FrameInputs& in, bool shadeOnly) {
     // Each pass's closing timestamp comes after the barrier that waits for the pass: on a GPU the
     // barrier costs nothing extra, and it keeps a pass's work inside its own scope.
     // The palette was written by the host before submission; vkQueueSubmit orders host writes.
-    VkCommandBuffer cmd = recorder.begin("skin");
-    skin_->record(cmd);
-    gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
-    recorder.end();
-
-    cmd = recorder.begin("refine");
-    refine_->record(cmd);
-    gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
-    recorder.end();
-
-    cmd = recorder.begin("disks");
-    disksPass_->record(cmd);
-    gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
-    recorder.end();
-
-    if (in.occlusion.method == Method::DepthMaps) {
-        cmd = recorder.begin("depthmaps");
-        depthMaps_->record(cmd);
-        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+    VkCommandBuffer cmd = VK_NULL_HANDLE;
+    if (!shadeOnly) {  // (FrameInputs::reuseOcclusion: the last frame's results stand)
+        cmd = recorder.begin("skin");
+        skin_->record(cmd);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
         recorder.end();
-    } else {
-        recordDiskOcclusion(recorder, in);
+
+        cmd = recorder.begin("refine");
+        refine_->record(cmd);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
+        recorder.end();
+
+        cmd = recorder.begin("disks");
+        disksPass_->record(cmd);
+        gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead);
+        recorder.end();
+
+        if (in.occlusion.method == Method::DepthMaps) {
+            cmd = recorder.begin("depthmaps");
+            depthMaps_->record(cmd);
+            gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT, kRead | kWrite);
+            recorder.end();
+        } else {
+            recordDiskOcclusion(recorder, in);
+        }
+        if (in.occlusion.indirect > 0) recordIndirect(recorder, in);
     }
-    if (in.occlusion.indirect > 0) recordIndirect(recorder, in);
 
     cmd = recorder.begin("shade");
     target_.beginRendering(cmd, glm::vec4(0.92f, 0.93f, 0.95f, 1.0f));
@@ -348,6 +351,14 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
     if (in.morphWeights.size() != morphTargetCount_)
         throw InputError("the morph weights do not match the scene (" + std::to_string(in.morphWeights.size()) + " for " +
                          std::to_string(morphTargetCount_) + " targets)");
+    const bool shadeOnly = in.reuseOcclusion && occlusionValid_ && in.palette == lastPalette_ &&
+                           in.morphWeights == lastMorphWeights_ && in.occlusion == lastOcclusion_ &&
+                           in.boundingSphere == lastBoundingSphere_;
+    if (shadeOnly) {
+        record(in, timing, true);
+        return;
+    }
+    occlusionValid_ = false;  // (until this frame has computed them)
     if (morphTargetCount_ > 0) morphWeights_.upload(in.morphWeights.data(), in.morphWeights.size() * sizeof(float));
     lastCoarse_ = in.occlusion.coarseReceivers && in.occlusion.method == Method::Disks;
     lastIndirect_ = in.occlusion.indirect > 0;
@@ -360,15 +371,24 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
         depthMaps_->prepare(in.occlusion.directions, in.boundingSphere);
     }
     occlusion_->prepare(in.occlusion);  // (shader compiles before any timed pass)
+    record(in, timing, false);
+    occlusionValid_ = true;
+    lastPalette_ = in.palette;
+    lastMorphWeights_ = in.morphWeights;
+    lastOcclusion_ = in.occlusion;
+    lastBoundingSphere_ = in.boundingSphere;
+}
+
+void Renderer::record(const FrameInputs& in, Timing timing, bool shadeOnly) {
     if (timing == Timing::Isolated) {
         IsolatedRecorder recorder(context_);
-        recordFrame(recorder, in);
+        recordFrame(recorder, in, shadeOnly);
         passTimes_ = recorder.scopes;
         return;
     }
     context_.submitAndWait([&](VkCommandBuffer cmd) {
         TimestampRecorder recorder(cmd, timestamps_);
-        recordFrame(recorder, in);
+        recordFrame(recorder, in, shadeOnly);
     });
     passTimes_ = timestamps_.read();
 }

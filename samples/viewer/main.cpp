@@ -326,6 +326,7 @@ int run(const Options& o) {
             in.occlusion.coarseReceivers = coarseReceiversFor(receiverModes[receivers], l.p().refinement);
             in.clusterLevel = uint32_t(clusterLevel);
             in.textures = textures;
+            in.reuseOcclusion = true;  // paused or orbiting: only the shade pass runs
             return in;
         };
         const auto tryRender = [&]() {

@@ -110,6 +110,10 @@ struct OcclusionSettings {
     uint32_t indirect = 0;
 };
 
+/// Every field equal (floats compared exactly).
+bool operator==(const OcclusionSettings& a, const OcclusionSettings& b);
+inline bool operator!=(const OcclusionSettings& a, const OcclusionSettings& b) { return !(a == b); }
+
 /// The most depth maps a frame may render (OcclusionSettings::directions).
 constexpr uint32_t kMaxDepthMapDirections = 16384;
 

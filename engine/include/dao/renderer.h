@@ -40,6 +40,12 @@ struct FrameInputs {
     /// A sphere around the posed surface (xyz centre, w radius): what Method::DepthMaps frames in
     /// its maps. PreparedScene::frameAt sets it; it must be valid with depth maps.
     glm::vec4 boundingSphere{0.0f};
+    /// Keep the last frame's occlusion when nothing it depends on changed: with the same palette,
+    /// morph weights, occlusion settings and bounding sphere as the last frame, which computed
+    /// them, only the shade pass runs, and every result is exactly the last frame's. The viewer
+    /// sets it, so a paused or orbited model redraws at the speed of the raster pass; the timing
+    /// tools leave it off, so every frame they time does the whole work.
+    bool reuseOcclusion = false;
 };
 
 struct PreparedScene;
@@ -86,7 +92,10 @@ public:
     uint32_t refinedVertexCount() const { return refinedCount_; }
 
 private:
-    void recordFrame(PassRecorder& recorder, const FrameInputs& inputs);
+    /// The whole frame, or (shadeOnly) only the shade pass over the last frame's results.
+    void recordFrame(PassRecorder& recorder, const FrameInputs& inputs, bool shadeOnly);
+    /// Records and runs recordFrame with the given timing, and keeps its pass times.
+    void record(const FrameInputs& inputs, Timing timing, bool shadeOnly);
     /// The disks' part of the frame: refit, occlusion 1 (and 2), with the carry for coarse receivers.
     void recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& inputs);
     /// The indirect light's bounces: per bounce the reflected light refitted, then the gather.
@@ -109,6 +118,12 @@ private:
     gpu::Buffer surfacePoints_, surfaceTriangles_, clusters_;
     gpu::Buffer albedo_, radiance_, indirect_;  ///< indirect light: per vertex, per node, per vertex
     bool lastIndirect_ = false;
+    /// What the last complete frame's occlusion was computed from (FrameInputs::reuseOcclusion).
+    bool occlusionValid_ = false;
+    std::vector<glm::mat4> lastPalette_;
+    std::vector<float> lastMorphWeights_;
+    OcclusionSettings lastOcclusion_;
+    glm::vec4 lastBoundingSphere_{0.0f};
     OffscreenTarget target_;
     gpu::Timestamps timestamps_;
     std::unique_ptr<SkinPass> skin_;

@@ -77,6 +77,17 @@ struct Blends {
 
 }  // namespace
 
+bool operator==(const OcclusionSettings& a, const OcclusionSettings& b) {
+    // A field added to OcclusionSettings changes its size: add it here too (a frame that keeps the
+    // last occlusion compares every setting, FrameInputs::reuseOcclusion).
+    static_assert(sizeof(OcclusionSettings) == 60, "compare every field of OcclusionSettings");
+    return a.method == b.method && a.directions == b.directions && a.depthMapResolution == b.depthMapResolution &&
+           a.kernel == b.kernel && a.facing == b.facing && a.threshold == b.threshold && a.passes == b.passes &&
+           a.blend == b.blend && a.brute == b.brute && a.nearField == b.nearField && a.lodBand == b.lodBand &&
+           a.directional == b.directional && a.horizonCull == b.horizonCull && a.coarseReceivers == b.coarseReceivers &&
+           a.coarseTolerance == b.coarseTolerance && a.iterationLimit == b.iterationLimit && a.indirect == b.indirect;
+}
+
 bool coarseReceiversFor(Receivers receivers, const Refinement& r) {
     if (receivers != Receivers::Auto) return receivers == Receivers::Coarse;
     return r.level >= 2 || (r.level == 1 && r.vertexCount() >= kCoarseReceiversFrom);
