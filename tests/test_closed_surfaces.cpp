@@ -68,10 +68,15 @@ TEST(ClosedSurfaces, AnOutwardClosedBodyIsCulledAndNothingElse) {
     finned.insert(finned.end(), {0u, 2u, 6u});
     EXPECT_EQ(flags(finned, fin), std::vector<uint8_t>(9, 0));
 
-    // A non-finite position: not judged closed.
+    // A non-finite position: not judged closed; one elsewhere, in no triangle, changes nothing.
     std::vector<glm::vec3> broken = p;
     broken[4].z = NAN;
     EXPECT_EQ(flags(t, broken), std::vector<uint8_t>(8, 0));
+    broken[4].z = INFINITY;
+    EXPECT_EQ(flags(t, broken), std::vector<uint8_t>(8, 0));
+    std::vector<glm::vec3> unused = p;
+    unused.push_back(glm::vec3(NAN));
+    EXPECT_EQ(flags(t, unused), std::vector<uint8_t>(8, 1));
 }
 
 TEST(ClosedSurfaces, ComponentsAreJudgedApart) {
@@ -160,14 +165,15 @@ protected:
         ASSERT_GT(culledDraws, 0u) << "nothing is culled: the test would prove nothing";
         const std::vector<uint8_t> a = shaded(culled, t), b = shaded(unculled, t);
         ASSERT_EQ(a.size(), b.size());
-        size_t differing = 0, covered = 0;
+        size_t differing = 0, covered = 0;  // covered: not the background (the corner pixel's colour)
         for (size_t i = 0; i < a.size(); i += 4) {
             int d = 0;
             for (int c = 0; c < 3; ++c) d = std::max(d, std::abs(int(a[i + c]) - int(b[i + c])));
             differing += d > 2 ? 1 : 0;
-            covered += a[i] + a[i + 1] + a[i + 2] > 0 ? 1 : 0;
+            covered += a[i] != a[0] || a[i + 1] != a[1] || a[i + 2] != a[2] ? 1 : 0;
         }
-        EXPECT_GT(covered, a.size() / 4 / 10) << "the picture is nearly empty";
+        // (The corner shows the background or the floor: the bodies must cover a few per cent.)
+        EXPECT_GT(covered, a.size() / 4 / 50) << "the picture is nearly empty";
         // Only silhouette pixels, where a back face and a front face meet at equal depth, may differ.
         EXPECT_LE(differing, a.size() / 4 / 500) << differing << " pixels differ";
     }

@@ -93,3 +93,29 @@ TEST_F(ReuseOcclusion, OnlyAnUnchangedFrameKeepsTheLastResults) {
     fresh.render(later, Timing::Isolated);
     EXPECT_TRUE(ran(fresh, "occlusion1"));
 }
+
+// The same with GPU timestamps (the viewer's timing on a GPU), and with the depth maps, which also
+// read the bounding sphere: a new sphere at the same pose computes them again.
+TEST_F(ReuseOcclusion, TimestampsAndDepthMapsReuseOnlyWhatDidNotChange) {
+    const PreparedScene prepared(builtinScene("sphere-plane"), SceneOptions{});
+    Renderer reusing(*context, prepared, kWidth, kHeight);
+    FrameInputs in = prepared.frameAt(0.0f, float(kWidth) / float(kHeight));
+    in.reuseOcclusion = true;
+    reusing.render(in);
+    EXPECT_TRUE(ran(reusing, "occlusion1"));
+    reusing.render(in);
+    EXPECT_EQ(passNames(reusing), std::vector<std::string>{"shade"});
+
+    in.occlusion.method = Method::DepthMaps;
+    in.occlusion.directions = 32;
+    in.occlusion.depthMapResolution = 64;
+    reusing.render(in, Timing::Isolated);
+    EXPECT_TRUE(ran(reusing, "depthmaps"));
+    const std::vector<shader::Occlusion> maps = reusing.occlusion();
+    reusing.render(in, Timing::Isolated);
+    EXPECT_EQ(passNames(reusing), std::vector<std::string>{"shade"});
+    expectSame(reusing.occlusion(), maps);
+    in.boundingSphere.w *= 1.5f;
+    reusing.render(in, Timing::Isolated);
+    EXPECT_TRUE(ran(reusing, "depthmaps"));
+}

@@ -173,7 +173,7 @@ struct Refinement {
     /// What the raster pass draws: a refined vertex with one of its surface values (a vertex on a
     /// UV seam has one per side). A part without values has one per vertex, its base colour.
     std::vector<shader::SurfacePoint> surfacePoints;
-    std::vector<uint32_t> surfaceTriangles;           ///< triangles over surfacePoints, as `triangles` over vertices
+    std::vector<uint32_t> surfaceTriangles;           ///< triangles over surfacePoints (as `triangles` over vertices, until splitClosedDraws reorders them within each draw)
     std::vector<SurfaceDraw> draws;                   ///< runs of surfaceTriangles with one texture
     std::vector<uint8_t> openSheet;                   ///< per refined vertex: openSheetVertices() of its cage vertex
     std::vector<RefinedPart> parts;                   ///< one per cage part

@@ -78,9 +78,11 @@ struct Blends {
 }  // namespace
 
 bool operator==(const OcclusionSettings& a, const OcclusionSettings& b) {
-    // A field added to OcclusionSettings changes its size: add it here too (a frame that keeps the
-    // last occlusion compares every setting, FrameInputs::reuseOcclusion).
-    static_assert(sizeof(OcclusionSettings) == 60, "compare every field of OcclusionSettings");
+    // A frame that keeps the last occlusion compares every setting (FrameInputs::reuseOcclusion).
+    // The binding names every field and stops compiling when one is added: add it below too.
+    [[maybe_unused]] const auto& [method, directions, depthMapResolution, kernel, facing, threshold, passes, blend,
+                                  brute, nearField, lodBand, directional, horizonCull, coarseReceivers,
+                                  coarseTolerance, iterationLimit, indirect] = a;
     return a.method == b.method && a.directions == b.directions && a.depthMapResolution == b.depthMapResolution &&
            a.kernel == b.kernel && a.facing == b.facing && a.threshold == b.threshold && a.passes == b.passes &&
            a.blend == b.blend && a.brute == b.brute && a.nearField == b.nearField && a.lodBand == b.lodBand &&

@@ -1,12 +1,15 @@
 // Closed surfaces for the raster pass: the triangles whose back faces nobody outside can see
 // (closedOutwardTriangles), and the draws split by it (splitClosedDraws).
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 
 #include "dao/geometry.h"
 
 namespace dao {
 namespace {
+
+bool finite(const glm::vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
 
 uint32_t findRoot(std::vector<uint32_t>& parent, uint32_t x) {
     while (parent[x] != x) {
@@ -35,7 +38,7 @@ std::vector<uint8_t> closedOutwardTriangles(const std::vector<uint32_t>& triangl
     for (uint32_t t = 0; t < count; ++t) {
         for (int k = 0; k < 3; ++k) {
             const uint32_t a = triangleVertices[3 * t + k], b = triangleVertices[3 * t + (k + 1) % 3];
-            if (a == b || a >= positions.size() || b >= positions.size()) broken[t] = 1;
+            if (a == b || a >= positions.size() || b >= positions.size() || !finite(positions[a])) broken[t] = 1;
             edges.push_back({std::min(a, b), std::max(a, b), t, a < b});
         }
     }
@@ -52,9 +55,14 @@ std::vector<uint8_t> closedOutwardTriangles(const std::vector<uint32_t>& triangl
         i = j;
     }
     // Per component: open or not, and its signed volume (positive when the faces wind outwards).
-    glm::dvec3 centre(0.0);
-    for (const glm::vec3& p : positions) centre += glm::dvec3(p);
-    if (!positions.empty()) centre /= double(positions.size());
+    glm::dvec3 centre(0.0);  // (of the finite positions: the volume does not depend on it, its rounding does)
+    size_t finiteCount = 0;
+    for (const glm::vec3& p : positions)
+        if (finite(p)) {
+            centre += glm::dvec3(p);
+            ++finiteCount;
+        }
+    if (finiteCount > 0) centre /= double(finiteCount);
     std::vector<uint8_t> open(count, 0);
     std::vector<double> volume(count, 0.0);
     for (uint32_t t = 0; t < count; ++t) {
@@ -69,7 +77,7 @@ std::vector<uint8_t> closedOutwardTriangles(const std::vector<uint32_t>& triangl
     std::vector<uint8_t> out(count, 0);
     for (uint32_t t = 0; t < count; ++t) {
         const uint32_t root = findRoot(parent, t);
-        out[t] = !open[root] && volume[root] > 0.0 ? 1 : 0;  // (a NaN volume is not > 0)
+        out[t] = !open[root] && volume[root] > 0.0 ? 1 : 0;
     }
     return out;
 }
