@@ -184,3 +184,43 @@ TEST_F(ClosedSurfacesOnScreen, CullingBackFacesOfClosedBodiesChangesNoPixel) {
     const std::string cesium = test::sharedModel("CesiumMan");
     if (!cesium.empty()) expectSamePicture(loadGltf(cesium), 1, 1.0f);
 }
+
+// glTF: a node whose world matrix has a negative determinant mirrors its mesh, and its triangles
+// wind clockwise. The cage winds them back, so a mirrored body's disk normals point out of it and
+// it counts as a closed body wound outwards, like its unmirrored twin.
+TEST(ClosedSurfaces, AMirroredInstanceWindsOutwards) {
+    Primitive octahedron;
+    std::vector<uint32_t> t;
+    addOctahedron(t, octahedron.positions, glm::vec3(0.0f));
+    octahedron.normals = octahedron.positions;
+    octahedron.faceVertexCounts.assign(8, 3u);
+    octahedron.faceVertexIndices = t;
+    Scene scene;
+    scene.name = "mirrored twins";
+    scene.meshes.push_back(Mesh{"octahedron", {octahedron}});
+    scene.nodes.resize(3);
+    scene.nodes[0].children = {1, 2};
+    for (int k = 1; k <= 2; ++k) {
+        scene.nodes[k].parent = 0;
+        scene.nodes[k].mesh = 0;
+    }
+    scene.nodes[1].translation = glm::vec3(-3.0f, 0.0f, 0.0f);
+    scene.nodes[2].translation = glm::vec3(3.0f, 0.0f, 0.0f);
+    scene.nodes[2].scale = glm::vec3(-1.0f, 1.0f, 2.0f);  // mirrored in x, stretched in z
+    scene.roots = {0};
+    const PreparedScene prepared(scene, SceneOptions{});  // subdiv 1
+    const Refinement& r = prepared.refinement;
+    const std::vector<glm::vec3> pos = applyStencils(r, prepared.cageAt(prepared.start()));
+    const std::vector<shader::Disk> disks = computeDisks(r, pos);
+    ASSERT_EQ(r.parts.size(), 2u);
+    for (const RefinedPart& part : r.parts) {
+        glm::vec3 centre(0.0f);
+        for (uint32_t v = part.firstVertex; v < part.firstVertex + part.vertexCount; ++v) centre += pos[v];
+        centre /= float(part.vertexCount);
+        for (uint32_t v = part.firstVertex; v < part.firstVertex + part.vertexCount; ++v)
+            EXPECT_GT(glm::dot(glm::vec3(disks[v].normal), pos[v] - centre), 0.0f) << "vertex " << v << " of the instance at x = " << centre.x;
+    }
+    size_t culled = 0;
+    for (const SurfaceDraw& d : r.draws) culled += d.cullBackFaces ? d.indexCount : 0;
+    EXPECT_EQ(culled, r.surfaceTriangles.size()) << "both bodies are closed and wound outwards";
+}

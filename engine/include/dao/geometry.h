@@ -30,6 +30,7 @@ struct CagePart {
     /// texture coordinates and vertex colours has none (valueCount 0): its colour is baseColor.
     uint32_t firstValue = 0, valueCount = 0;
     int texture = -1;  ///< index into Cage::textures of its base colour texture; -1 for none
+    bool mirrored = false;  ///< its instance mirrors (buildCage): the faces are wound the other way round
 };
 
 /// What a surface carries beside its position, per face corner: a UV seam or a colour seam splits
@@ -78,8 +79,10 @@ struct Cage {
 };
 
 /// Welds and concatenates every primitive of every instance. Degenerate faces (a vertex repeated
-/// after welding) are dropped and unreferenced vertices removed. Throws InputError when nothing
-/// is left to draw.
+/// after welding) are dropped and unreferenced vertices removed. A static instance whose node's
+/// world matrix at the rest pose has a negative determinant (a mirror) gets its faces' winding
+/// reversed, so front faces stay counter-clockwise in world space, as glTF specifies. Throws
+/// InputError when nothing is left to draw.
 Cage buildCage(const Scene& scene);
 
 /// The scene-wide joint palette at a pose: instancePalette() of each instance, concatenated.

@@ -61,9 +61,11 @@ ValueKey valueKeyOf(uint32_t vertex, const SurfaceValue& v) {
     return k;
 }
 
-// Welds one primitive into `cage` as a new part.
+// Welds one primitive into `cage` as a new part. `mirrored`: the instance's transform turns
+// space inside out, so its faces are wound the other way round (glTF: a negative determinant
+// makes the winding clockwise).
 void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int primitive, uint32_t paletteBase,
-             bool skinned, int texture, uint32_t morphBase) {
+             bool skinned, int texture, uint32_t morphBase, bool mirrored) {
     // 0. Coordinates whose squares overflow a float make every area and distance infinite.
     for (const glm::vec3& p : prim.positions)
         if (!(std::abs(p.x) <= 1e15f && std::abs(p.y) <= 1e15f && std::abs(p.z) <= 1e15f))
@@ -134,6 +136,7 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
     part.firstFaceIndex = static_cast<uint32_t>(cage.faceVertexIndices.size());
     part.baseColor = prim.baseColor;
     part.texture = prim.texcoords.empty() ? -1 : texture;
+    part.mirrored = mirrored;
     // Face-varying values: one per distinct (welded vertex, uv, colour) of the part's corners.
     const bool hasValues = !prim.texcoords.empty() || !prim.colors.empty();
     part.firstValue = static_cast<uint32_t>(cage.values.size());
@@ -159,6 +162,14 @@ void addPart(Cage& cage, const Primitive& prim, int instance, int mesh, int prim
         }
     } else {
         valueIndices.assign(indices.size(), 0u);
+    }
+    if (mirrored) {  // counter-clockwise again in world space: each face's corners after the first reversed
+        size_t at = 0;
+        for (uint32_t c : counts) {
+            std::reverse(indices.begin() + at + 1, indices.begin() + at + c);
+            std::reverse(valueIndices.begin() + at + 1, valueIndices.begin() + at + c);
+            at += c;
+        }
     }
     for (uint32_t& v : indices) {
         if (local[v] == DAO_NO_VERTEX) {
@@ -230,6 +241,10 @@ Cage buildCage(const Scene& scene) {
     std::unordered_map<int, int> textureOf;       // scene texture -> cage texture
     std::unordered_map<int, uint32_t> imageOf;  // scene image -> cage image
     cage.instances = sceneInstances(scene);
+    // A static instance sits where its node's world matrix puts it; one that mirrors (negative
+    // determinant, at the rest pose) gets its winding reversed. A skinned instance's joints are
+    // taken as they come.
+    const std::vector<glm::mat4> rest = poseNodes(scene, -1, 0.0f);
     for (size_t i = 0; i < cage.instances.size(); ++i) {
         const Instance& inst = cage.instances[i];
         const uint32_t base = cage.paletteSize;
@@ -240,8 +255,11 @@ Cage buildCage(const Scene& scene) {
         cage.morphBase.push_back(cage.morphTargetCount);
         for (size_t p = 0; p < mesh.primitives.size(); ++p) {
             const Primitive& prim = mesh.primitives[p];
+            const bool mirrored = !skinned && inst.node >= 0 && size_t(inst.node) < rest.size() &&
+                                  glm::determinant(glm::mat3(rest[size_t(inst.node)])) < 0.0f;
             addPart(cage, prim, static_cast<int>(i), inst.mesh, static_cast<int>(p), base, skinned,
-                    prim.texcoords.empty() ? -1 : cageTexture(scene, prim, cage, textureOf, imageOf), cage.morphTargetCount);
+                    prim.texcoords.empty() ? -1 : cageTexture(scene, prim, cage, textureOf, imageOf), cage.morphTargetCount,
+                    mirrored);
         }
         cage.morphTargetCount += static_cast<uint32_t>(mesh.weights.size());
     }

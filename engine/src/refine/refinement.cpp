@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
 #include <memory>
 #include <string>
 
@@ -207,10 +208,11 @@ Refinement buildRefinement(const Cage& cage, int level) {
                          std::to_string(kMaxRefinedFaces) + "); use a lower level");
     Refinement r;
     r.level = level;
-    // Instances of the same primitive share topology: compute stencils once per (mesh, primitive).
-    std::map<std::pair<int, int>, PartStencils> cache;
+    // Instances of the same primitive share topology: compute stencils once per (mesh, primitive),
+    // and once more for its mirrored instances (their faces wind the other way round).
+    std::map<std::tuple<int, int, bool>, PartStencils> cache;
     for (const CagePart& part : cage.parts) {
-        auto key = std::make_pair(part.mesh, part.primitive);
+        auto key = std::make_tuple(part.mesh, part.primitive, part.mirrored);
         auto it = cache.find(key);
         if (it == cache.end()) it = cache.emplace(key, partStencils(cage, part, level)).first;
         const PartStencils& ps = it->second;
