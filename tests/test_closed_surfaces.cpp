@@ -223,4 +223,6 @@ TEST(ClosedSurfaces, AMirroredInstanceWindsOutwards) {
     size_t culled = 0;
     for (const SurfaceDraw& d : r.draws) culled += d.cullBackFaces ? d.indexCount : 0;
     EXPECT_EQ(culled, r.surfaceTriangles.size()) << "both bodies are closed and wound outwards";
+    // Both are bodies for the facing rule too (judged in mesh space, where the mirror is undone).
+    EXPECT_EQ(r.openSheet, std::vector<uint8_t>(r.vertexCount(), 0));
 }

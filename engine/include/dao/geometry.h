@@ -214,8 +214,8 @@ void buildNearPolygons(Refinement& refinement, const std::vector<glm::vec3>& res
 /// shared edges) is closed and wound outwards: every edge is used by exactly two of its triangles,
 /// once in each direction, and its signed volume at `positions` is positive. From outside such a
 /// body its back faces are always hidden behind its front faces. An open sheet, a tube, a
-/// non-manifold edge, inconsistent or inward winding (a mirrored instance) or a non-finite
-/// position give 0.
+/// non-manifold edge, inconsistent or inward winding (a body wound inside out in the given pose)
+/// or a non-finite position give 0.
 std::vector<uint8_t> closedOutwardTriangles(const std::vector<uint32_t>& triangleVertices,
                                             const std::vector<glm::vec3>& positions);
 

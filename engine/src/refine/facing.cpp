@@ -248,6 +248,11 @@ private:
 std::vector<glm::vec3> restPositions(const Cage& cage) {
     std::vector<glm::vec3> p(cage.vertices.size());
     for (size_t v = 0; v < p.size(); ++v) p[v] = glm::vec3(cage.vertices[v].restPosition);
+    // A mirrored part's faces are wound for its mirror image (buildCage): reflect its mesh-space
+    // positions too, so that its faces wind outwards here as they do in the world.
+    for (const CagePart& part : cage.parts)
+        if (part.mirrored)
+            for (uint32_t v = part.firstVertex; v < part.firstVertex + part.vertexCount; ++v) p[v].x = -p[v].x;
     return p;
 }
 
