@@ -340,9 +340,18 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
     return node == DAO_NO_NODE && facesDone;
 }
 
+// This invocation's slot in the refine list (spreadBlock in shared.h: the list's blocks spread
+// evenly over the dispatch, in order), or DAO_NO_VERTEX.
+uint refinedIndex() {
+    uint group = gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x;
+    uint blocks = (refineCount + DAO_GROUP_SIZE - 1u) / DAO_GROUP_SIZE;
+    uint block = spreadBlock(group, gl_NumWorkGroups.x * gl_NumWorkGroups.y, blocks);
+    return block == DAO_NO_VERTEX ? DAO_NO_VERTEX : block * DAO_GROUP_SIZE + gl_LocalInvocationID.x;
+}
+
 void main() {
-    uint index = DAO_INVOCATION_INDEX;
     bool refined = push.listed == DAO_RECEIVERS_REFINED;
+    uint index = refined ? refinedIndex() : DAO_INVOCATION_INDEX;
     bool hasReceiver = index < (refined ? refineCount : push.receiverCount);
     if (subgroupAll(!hasReceiver)) return;  // (a refine list is dispatched at its largest size)
     // Receiver = the vertex of leaf `leaf` (leaves are the first nodes); coarse receivers are a

@@ -701,6 +701,20 @@ DAO_FN vec4 mixRefined(vec4 carried, vec4 direct, float w) {
     return len > 0.0f ? vec4(vec3(m.x, m.y, m.z) / len, m.w) : vec4(direct.x, direct.y, direct.z, m.w);
 }
 
+// The refine list is dispatched at its largest size (the carry counts it on the device), and
+// llvmpipe hands each of its threads one contiguous share of a dispatch's groups: with the list's
+// blocks in the first groups, one thread did all the work while the others ran empty groups. So
+// the `blocks` blocks of DAO_GROUP_SIZE listed receivers spread evenly over the `groups` groups
+// (blocks <= groups): group g takes block floor(g * blocks / groups) when it is the last group with
+// that value, and no block (DAO_NO_VERTEX) otherwise. Every block has one group, in order, and any
+// run of k consecutive groups holds k * blocks / groups blocks, rounded either way. Past 65,536
+// groups the product could overflow 32 bits, and group g takes block g.
+DAO_FN uint spreadBlock(uint group, uint groups, uint blocks) {
+    if (groups > 65536u) return group < blocks ? group : DAO_NO_VERTEX;
+    uint block = group * blocks / groups;
+    return (group + 1u) * blocks / groups == block ? DAO_NO_VERTEX : block;
+}
+
 // Nested partial blends a walk remembers (the subtree weight to restore at each blended cluster's
 // next node). A blend deeper than this becomes the hard switch at its middle (weight >= 0.5).
 #define DAO_BLEND_DEPTH 4u

@@ -467,3 +467,37 @@ TEST(Bins, WeightsAreAPartitionOfUnityThatMovesContinuously) {
         EXPECT_LT(worstStep, 0.02f) << "elevation " << elevation;
     }
 }
+
+// The refine list's blocks over its dispatch (spreadBlock, shaders/occlusion.comp): every block
+// once, in order, and each half (or third) of the groups, which llvmpipe gives to one thread,
+// holds its share of the blocks. Dispatching the blocks in the first groups fails it.
+TEST(RefineList, BlocksSpreadEvenlyOverTheDispatch) {
+    for (uint32_t groups : {1u, 2u, 3u, 7u, 64u, 438u, 1000u, 65536u}) {
+        for (uint32_t blocks : {0u, 1u, 2u, 5u, 54u, 243u, 438u, 999u, 65536u}) {
+            if (blocks > groups) continue;
+            std::vector<uint32_t> taken;
+            std::vector<uint32_t> perShare[2] = {std::vector<uint32_t>(2, 0), std::vector<uint32_t>(3, 0)};
+            for (uint32_t g = 0; g < groups; ++g) {
+                const uint32_t b = shader::spreadBlock(g, groups, blocks);
+                if (b == DAO_NO_VERTEX) continue;
+                taken.push_back(b);
+                for (uint32_t s = 0; s < 2; ++s) {  // llvmpipe's shares for 2 and 3 threads
+                    const uint32_t threads = s + 2, per = groups / threads;
+                    perShare[s][std::min(threads - 1, per ? g / per : threads - 1)]++;
+                }
+            }
+            ASSERT_EQ(taken.size(), blocks) << groups << " groups, " << blocks << " blocks";
+            for (uint32_t b = 0; b < blocks; ++b) ASSERT_EQ(taken[b], b);
+            for (uint32_t s = 0; s < 2; ++s) {
+                const uint32_t threads = s + 2;
+                if (groups < 2 * threads) continue;
+                for (uint32_t count : perShare[s])
+                    EXPECT_NEAR(double(count), double(blocks) / threads, 1.0 + double(groups % threads) * blocks / groups)
+                        << groups << " groups, " << blocks << " blocks, " << threads << " threads";
+            }
+        }
+    }
+    // Past 65,536 groups the blocks are the first groups (the product would overflow 32 bits).
+    EXPECT_EQ(shader::spreadBlock(5u, 70000u, 10u), 5u);
+    EXPECT_EQ(shader::spreadBlock(10u, 70000u, 10u), DAO_NO_VERTEX);
+}
