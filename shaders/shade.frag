@@ -10,7 +10,9 @@ layout(push_constant) uniform Push { ShadePush push; };
 
 layout(location = 0) in vec4 inSurface;  // see shade.vert
 layout(location = 1) in vec4 inColor;
-layout(location = 2) in vec3 inIndirect;
+#ifdef DAO_SHADE_WITH_INDIRECT
+layout(location = 2) in vec3 inIndirect;  // the variant for indirect light only (shade.vert)
+#endif
 // The base colour texture of the draw (sRGB, decoded by the sampler); white for none.
 layout(set = DAO_SHADE_TEXTURE_SET, binding = 0) uniform sampler2D baseColorTexture;
 
@@ -37,7 +39,11 @@ void main() {
         float lightCosine = side * inSurface.z;
         // The environment and the key light (directIrradiance in shared.h), and the indirect light.
         // (The indirect light was gathered for the front side; the back of an open sheet gets none.)
+#ifdef DAO_SHADE_WITH_INDIRECT
         vec3 c = albedo * (directIrradiance(accessibility, bentY, lightCosine) + (side > 0.0 ? inIndirect : vec3(0.0)));
+#else
+        vec3 c = albedo * directIrradiance(accessibility, bentY, lightCosine);
+#endif
         c = c / (1.0 + 0.25 * c);  // gentle roll-off instead of a hard clip
         outColor = vec4(c, 1.0);
     }

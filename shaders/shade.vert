@@ -24,8 +24,13 @@ layout(push_constant) uniform Push { ShadePush push; };
 layout(location = 0) out vec4 outSurface;
 // shaded, albedo: the base colour (factor x COLOR_0) in rgb; w: the texture's v.
 layout(location = 1) out vec4 outColor;
-// shaded: the indirect irradiance (zero without indirect light, ShadePush.indirect).
+#ifdef DAO_SHADE_WITH_INDIRECT
+// shaded: the indirect irradiance. Only the variant for frames with indirect light
+// (ShadePush.indirect, shade_vert_indirect_spv) has it: on llvmpipe this third varying cost as
+// much as the rest of the raster pass (CesiumMan subdiv 2: 32-34 ms with it, 8.5-9 without), even
+// unread (a specialization constant that folds the fragment stage's use away keeps the cost).
 layout(location = 2) out vec3 outIndirect;
+#endif
 
 // A colour per cluster id (the clusters view).
 vec3 clusterColor(uint id) {
@@ -57,6 +62,8 @@ void main() {
         outSurface = vec4(accessibility, bent.y, dot(n, push.lightDirection.xyz), 0.0);
     }
     outSurface.w = point.uv.x;
-    outIndirect = push.indirect != 0u && push.mode == DAO_MODE_SHADED ? indirect[i].rgb : vec3(0.0);
+#ifdef DAO_SHADE_WITH_INDIRECT
+    outIndirect = push.mode == DAO_MODE_SHADED ? indirect[i].rgb : vec3(0.0);
+#endif
     gl_Position = push.viewProjection * vec4(p, 1.0);
 }

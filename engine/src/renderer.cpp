@@ -371,6 +371,7 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
         depthMaps_->prepare(in.occlusion.directions, in.boundingSphere);
     }
     occlusion_->prepare(in.occlusion);  // (shader compiles before any timed pass)
+    shade_->prepare(in.occlusion.indirect > 0);
     record(in, timing, false);
     occlusionValid_ = true;
     lastPalette_ = in.palette;

@@ -106,8 +106,12 @@ public:
     ShadePass& operator=(const ShadePass&) = delete;
 
     /// Draws inside target.beginRendering()/endRenderingAndCopy(); without `textured` every
-    /// surface samples the white texture (its factor and vertex colours stay).
+    /// surface samples the white texture (its factor and vertex colours stay). push.indirect
+    /// picks the pipelines that add the indirect light (created by prepare, or here at first use).
     void record(VkCommandBuffer cmd, const shader::ShadePush& push, bool textured = true);
+    /// Creates the pipelines a frame with (or without) indirect light draws with, so that no
+    /// shader compile falls inside a timed pass.
+    void prepare(bool indirect);
 
 private:
     void destroy();
@@ -115,8 +119,10 @@ private:
     const BaseColorTextures& textures_;
     VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
     VkPipelineLayout layout_ = VK_NULL_HANDLE;
-    VkPipeline pipeline_ = VK_NULL_HANDLE;        ///< both sides drawn
-    VkPipeline cullingPipeline_ = VK_NULL_HANDLE; ///< back faces culled
+    /// [indirect][cull]: without and with the indirect light (the shaders' DAO_SHADE_WITH_INDIRECT
+    /// variant: its varying costs as much as the rest of the pass on llvmpipe, so frames without
+    /// it draw without it); both sides drawn, or back faces culled.
+    VkPipeline pipelines_[2][2] = {};
     VkDescriptorSet set_ = VK_NULL_HANDLE;
     VkBuffer indexBuffer_;
     std::vector<SurfaceDraw> draws_;

@@ -1,7 +1,9 @@
 // Shade pass: shaders/shade.vert + shade.frag, drawing the refined surface with vertex pulling.
 #include "dao/render.h"
 #include "shade_frag.h"
+#include "shade_frag_indirect.h"
 #include "shade_vert.h"
+#include "shade_vert_indirect.h"
 
 namespace dao {
 
@@ -21,17 +23,7 @@ ShadePass::ShadePass(gpu::Context& context, const gpu::Buffer& surfacePoints, co
         layoutInfo.pPushConstantRanges = &range;
         gpu::checkCreate(vkCreatePipelineLayout(context.device, &layoutInfo, nullptr, &layout_), layout_, "vkCreatePipelineLayout");
 
-        gpu::GraphicsPipelineDesc desc;
-        desc.vertex = shade_vert_spv;
-        desc.vertexBytes = sizeof(shade_vert_spv);
-        desc.fragment = shade_frag_spv;
-        desc.fragmentBytes = sizeof(shade_frag_spv);
-        desc.layout = layout_;
-        desc.colorFormat = OffscreenTarget::colorFormat;
-        desc.depthFormat = OffscreenTarget::depthFormat;
-        pipeline_ = gpu::createGraphicsPipeline(context, desc);
-        desc.cullMode = VK_CULL_MODE_BACK_BIT;
-        cullingPipeline_ = gpu::createGraphicsPipeline(context, desc);
+        prepare(false);
 
         set_ = context.allocateDescriptorSet(setLayout_);
         gpu::writeStorageSet(context, set_, DAO_SHADE_BINDINGS,
@@ -50,22 +42,40 @@ ShadePass::~ShadePass() {
 
 void ShadePass::destroy() {
     if (set_) vkFreeDescriptorSets(context_.device, context_.descriptorPool, 1, &set_);
-    vkDestroyPipeline(context_.device, pipeline_, nullptr);
-    vkDestroyPipeline(context_.device, cullingPipeline_, nullptr);
+    for (auto& pair : pipelines_)
+        for (VkPipeline p : pair) vkDestroyPipeline(context_.device, p, nullptr);
     vkDestroyPipelineLayout(context_.device, layout_, nullptr);
     vkDestroyDescriptorSetLayout(context_.device, setLayout_, nullptr);
 }
 
+void ShadePass::prepare(bool indirect) {
+    VkPipeline(&pair)[2] = pipelines_[indirect ? 1 : 0];
+    if (pair[0] && pair[1]) return;
+    gpu::GraphicsPipelineDesc desc;
+    desc.vertex = indirect ? shade_vert_indirect_spv : shade_vert_spv;
+    desc.vertexBytes = indirect ? sizeof(shade_vert_indirect_spv) : sizeof(shade_vert_spv);
+    desc.fragment = indirect ? shade_frag_indirect_spv : shade_frag_spv;
+    desc.fragmentBytes = indirect ? sizeof(shade_frag_indirect_spv) : sizeof(shade_frag_spv);
+    desc.layout = layout_;
+    desc.colorFormat = OffscreenTarget::colorFormat;
+    desc.depthFormat = OffscreenTarget::depthFormat;
+    if (!pair[0]) pair[0] = gpu::createGraphicsPipeline(context_, desc);
+    desc.cullMode = VK_CULL_MODE_BACK_BIT;
+    if (!pair[1]) pair[1] = gpu::createGraphicsPipeline(context_, desc);
+}
+
 void ShadePass::record(VkCommandBuffer cmd, const shader::ShadePush& push, bool textured) {
+    prepare(push.indirect != 0u);
+    const VkPipeline(&pair)[2] = pipelines_[push.indirect != 0u ? 1 : 0];
     // (Pipelines share the layout, so the sets and push constants stay bound across a switch.)
-    VkPipeline bound = pipeline_;
+    VkPipeline bound = pair[0];
     vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound);
     vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 0, 1, &set_, 0, nullptr);
     vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0,
                        sizeof(shader::ShadePush), &push);
     vkCmdBindIndexBuffer(cmd, indexBuffer_, 0, VK_INDEX_TYPE_UINT32);
     for (const SurfaceDraw& draw : draws_) {
-        const VkPipeline pipeline = draw.cullBackFaces ? cullingPipeline_ : pipeline_;
+        const VkPipeline pipeline = pair[draw.cullBackFaces ? 1 : 0];
         if (pipeline != bound) vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, bound = pipeline);
         const VkDescriptorSet set = textures_.set(textured ? draw.texture : -1);
         vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_GRAPHICS, layout_, 1, 1, &set, 0, nullptr);
