@@ -39,6 +39,19 @@ layout(std430, binding = DAO_OCCLUSION_RECEIVER_LEAVES) readonly buffer Receiver
 layout(std430, binding = DAO_OCCLUSION_REFINE_LIST) readonly buffer RefineList { uint refineCount; uint refineWords[]; };
 layout(std430, binding = DAO_OCCLUSION_RADIANCE) readonly buffer Radiance { vec4 radiance[]; };
 layout(std430, binding = DAO_OCCLUSION_INDIRECT) buffer Indirect { vec4 indirect[]; };
+layout(binding = DAO_OCCLUSION_NODE_TEXELS) uniform samplerBuffer nodeTexels;
+layout(binding = DAO_OCCLUSION_NODE_LINK_TEXELS) uniform usamplerBuffer nodeLinkTexels;
+layout(binding = DAO_OCCLUSION_DISK_TEXELS) uniform samplerBuffer diskTexels;
+layout(binding = DAO_OCCLUSION_POLYGON_TEXELS) uniform usamplerBuffer polygonTexels;
+layout(binding = DAO_OCCLUSION_RANGE_TEXELS) uniform usamplerBuffer rangeTexels;
+
+// Loads at per-lane indices go through the texel views (shared.h): vec4 k of node i, its links,
+// disk i's position and area, near polygon k, and vertex v's range of owned polygons.
+vec4 nodeVec(uint i, uint k) { return texelFetch(nodeTexels, int(4u * i + k)); }
+uvec4 nodeLinks(uint i) { return texelFetch(nodeLinkTexels, int(4u * i + 2u)); }
+vec3 diskPosition(uint i) { return texelFetch(diskTexels, int(2u * i)).xyz; }
+uvec4 nearPolygon(uint k) { return texelFetch(polygonTexels, int(k)); }
+uvec2 ownedRange(uint v) { return texelFetch(rangeTexels, int(v)).xy; }
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
@@ -149,28 +162,28 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
             }
             uint leaf = base + uint(findLSB(bits));
             bits &= bits - 1u;
-            uvec4 leafLinks = uvec4(DAO_NO_NODE, DAO_NO_NODE, 0u, nodes[leaf].links.w);  // (one load: the vertex word)
-            vec4 leafPositionArea = nodes[leaf].positionArea;
+            uvec4 leafLinks = uvec4(DAO_NO_NODE, DAO_NO_NODE, 0u, nodeLinks(leaf).w);  // (the vertex word)
+            vec4 leafPositionArea = nodeVec(leaf, 0u);
             vec3 d = leafPositionArea.xyz - p;
             float faceShare = 1.0 - diskShare(dot(d, d), leafPositionArea.w, push.nearField, push.lodBand);
-            weight = blockScale * faceShare * (secondPass ? nodes[leaf].normalAccessibility.w : 1.0);
+            weight = blockScale * faceShare * (secondPass ? nodeVec(leaf, 1u).w : 1.0);
             if (gather) emitterLight = radiance[leaf].rgb;
             facing = emitterFacing(push.facing, leafLinks);
-            AdjacencyRange r = ownedRanges[nodeVertex(leafLinks)];
-            k = r.begin;
-            end = r.begin + r.count;
+            uvec2 r = ownedRange(nodeVertex(leafLinks));
+            k = r.x;
+            end = r.x + r.y;
             if (k == end) continue;
         }
-        uvec4 g = ownedPolygons[k];
+        uvec4 g = nearPolygon(k);
         uvec4 f = castPolygon(g, receiver);
         ++k;
         if (f.x == DAO_NO_VERTEX) continue;
         uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
         vec3 q[4];
-        q[0] = disks[f.x].positionArea.xyz;
-        q[1] = disks[f.y].positionArea.xyz;
-        q[2] = disks[f.z].positionArea.xyz;
-        q[3] = corners == 4u ? disks[f.w].positionArea.xyz : q[2];
+        q[0] = diskPosition(f.x);
+        q[1] = diskPosition(f.y);
+        q[2] = diskPosition(f.z);
+        q[3] = corners == 4u ? diskPosition(f.w) : q[2];
         uint polygonFacing = facing;
         if (corners == 4u && isJoinedQuad(g)) corners = joinedQuadCorners(p, q[0], q[1], q[2], q[3], polygonFacing);
         if (corners == 0u) continue;
@@ -254,12 +267,12 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         // A run of siblings starting at `node`, one per lane: lane l holds node + l while each
         // node's next is the node after it (a last child's next lies on a higher level).
         uint mine = min(node + lane, nodeCount - 1u);
-        vec4 runPositionArea = nodes[mine].positionArea;
-        // (each component is a load of its own per lane on llvmpipe: the child count is left out, and
-        // pass 1 leaves out the accessibility)
-        vec4 runNormalAccessibility = vec4(nodes[mine].normalAccessibility.xyz, secondPass ? nodes[mine].normalAccessibility.w : 1.0);
-        uvec4 runLinks = uvec4(nodes[mine].links.xy, 0u, nodes[mine].links.w);
-        float runRadius = nodes[mine].bounds.x;
+        vec4 runPositionArea = nodeVec(mine, 0u);
+        vec4 runNormalAccessibility = nodeVec(mine, 1u);
+        if (!secondPass) runNormalAccessibility.w = 1.0;  // (pass 1 has no accessibility to pass on)
+        uvec4 runLinks = nodeLinks(mine);
+        runLinks.z = 0u;  // (the child count is not used)
+        float runRadius = nodeVec(mine, 3u).x;
         vec4 runRadiance = gather ? radiance[mine] : vec4(0.0);
         uint previousNext = subgroupShuffleUp(runLinks.y, 1u);
         bool inRun = lane == 0u || (node + lane < nodeCount && previousNext == node + lane);

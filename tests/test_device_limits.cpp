@@ -97,6 +97,18 @@ TEST_F(DeviceLimits, BufferOverStorageRangeIsRefused) {
     for (VkDeviceSize bytes : context->heapBytesInUse) EXPECT_EQ(bytes, 0u) << "memory left allocated";
 }
 
+// The occlusion pass reads the nodes, disks and near polygons through texel views too: a view over
+// more texels than the device allows is refused like a buffer over the storage range.
+TEST_F(DeviceLimits, TexelViewOverTheDeviceLimitIsRefused) {
+    const TubeFrame s(2);
+    context->properties.limits.maxTexelBufferElements = 4096;
+    const std::string e = limitErrorOf([&] { Renderer renderer(*context, s.prepared, 32, 32); });
+    std::printf("[          ] %s\n", e.c_str());
+    EXPECT_NE(e.find("exceeds the device's texel buffer limit (4096 texels)"), std::string::npos) << e;
+    EXPECT_NE(e.find("does not fit " + context->deviceName() + "; a lower subdivision level does"), std::string::npos) << e;
+    for (VkDeviceSize bytes : context->heapBytesInUse) EXPECT_EQ(bytes, 0u) << "memory left allocated";
+}
+
 TEST_F(DeviceLimits, BufferOverAllocationLimitIsRefused) {
     const TubeFrame s(2);
     context->maxAllocationSize = 100 * 1024;

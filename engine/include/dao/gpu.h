@@ -138,25 +138,32 @@ private:
 /// Zero-sized requests get 16 bytes, so empty scenes parts still bind something valid.
 Buffer storageBuffer(Context& context, VkDeviceSize bytes, MemoryUse use = MemoryUse::Device);
 
-/// A storage buffer at a binding of a pass's descriptor set (the binding names are in shared.h).
+/// A buffer at a binding of a pass's descriptor set (the binding names are in shared.h): a storage
+/// buffer, or with a texel format a uniform texel buffer, the whole buffer seen as texels of that
+/// format (VK_FORMAT_R32G32B32A32_SFLOAT, _UINT or R32G32_UINT) for the shader's texelFetch. On
+/// llvmpipe a fetch at per-lane indices is one vector gather, where a storage-buffer load at
+/// per-lane indices is a loop over the lanes with a bounds check per lane and component.
 struct Binding {
     uint32_t binding;
     const Buffer* buffer;
+    VkFormat texelFormat = VK_FORMAT_UNDEFINED;
 };
 
-/// A compute pipeline whose set 0 is `bindings` storage buffers and which takes `pushBytes` of
-/// push constants.
+/// A compute pipeline whose set 0 is `bindings` buffers (storage buffers, and uniform texel buffers
+/// at the bindings whose bit is set in `texelBindings`) and which takes `pushBytes` of push
+/// constants.
 class ComputePipeline {
 public:
     /// `specialization`: the values of the shader's specialization constants 0, 1, ... (32-bit
     /// each: uint, or bool as 0 / 1), which the driver folds into the compiled pipeline.
     ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes, uint32_t bindings, uint32_t pushBytes,
-                    const std::vector<uint32_t>& specialization = {});
+                    const std::vector<uint32_t>& specialization = {}, uint32_t texelBindings = 0);
     ~ComputePipeline();
     ComputePipeline(const ComputePipeline&) = delete;
     ComputePipeline& operator=(const ComputePipeline&) = delete;
 
-    /// A descriptor set with each buffer at its binding; every binding 0 .. n-1 must be given once.
+    /// A descriptor set with each buffer at its binding; every binding 0 .. n-1 must be given once,
+    /// with a texel format exactly at the texel bindings. The pipeline owns the texel views.
     VkDescriptorSet makeSet(const std::vector<Binding>& buffers);
     /// Binds, pushes constants and dispatches ceil(count / DAO_GROUP_SIZE) groups, as a 2-D grid
     /// (groupGrid) when they exceed the device's maxComputeWorkGroupCount[0].
@@ -172,7 +179,9 @@ private:
     void destroy();
     Context& context_;
     uint32_t bindings_ = 0;
+    uint32_t texelBindings_ = 0;
     std::vector<VkDescriptorSet> sets_;  ///< freed with the pipeline
+    std::vector<VkBufferView> views_;    ///< the texel bindings' views, destroyed with the pipeline
 };
 
 /// Workgroup counts of a 1-D pass over `count` items: one row of ceil(count / DAO_GROUP_SIZE)
@@ -200,10 +209,16 @@ struct GraphicsPipelineDesc {
 };
 VkPipeline createGraphicsPipeline(Context& context, const GraphicsPipelineDesc& desc);
 
-VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings, VkShaderStageFlags stages);
+/// Bindings 0 .. n-1: storage buffers, and uniform texel buffers where `texelBindings` has the bit.
+VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings, VkShaderStageFlags stages,
+                                             uint32_t texelBindings = 0);
 /// Writes each buffer at its binding; the set's `bindings` bindings must each be given once
 /// (std::logic_error otherwise: a programming error).
-void writeStorageSet(Context& context, VkDescriptorSet set, uint32_t bindings, const std::vector<Binding>& buffers);
+/// Texel bindings get a view each, appended to `views` (which the caller destroys; std::logic_error
+/// without it); a view over more texels than the device's maxTexelBufferElements throws
+/// DeviceLimitError.
+void writeStorageSet(Context& context, VkDescriptorSet set, uint32_t bindings, const std::vector<Binding>& buffers,
+                     std::vector<VkBufferView>* views = nullptr);
 
 /// Makes writes of `src` stages visible to reads of `dst` stages (a global memory barrier).
 void memoryBarrier(VkCommandBuffer cmd, VkPipelineStageFlags2 srcStage, VkAccessFlags2 srcAccess,

@@ -2,6 +2,7 @@
 #include "dao/gpu.h"
 
 #include <algorithm>
+#include <iterator>
 #include <cctype>
 #include <cstdio>
 #include <cstring>
@@ -273,11 +274,12 @@ Context::Context(const ContextOptions& options) : printMessages_(options.printMe
         checkCreate(vkCreateCommandPool(device, &poolInfo, nullptr, &commandPool), commandPool, "vkCreateCommandPool");
 
         VkDescriptorPoolSize sizes[] = {{VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, 1024},
-                                        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 64}};
+                                        {VK_DESCRIPTOR_TYPE_COMBINED_IMAGE_SAMPLER, 64},
+                                        {VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, 256}};
         VkDescriptorPoolCreateInfo dpInfo{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
         dpInfo.flags = VK_DESCRIPTOR_POOL_CREATE_FREE_DESCRIPTOR_SET_BIT;
         dpInfo.maxSets = 256;
-        dpInfo.poolSizeCount = 2;
+        dpInfo.poolSizeCount = uint32_t(std::size(sizes));
         dpInfo.pPoolSizes = sizes;
         checkCreate(vkCreateDescriptorPool(device, &dpInfo, nullptr, &descriptorPool), descriptorPool, "vkCreateDescriptorPool");
     } catch (...) {

@@ -90,11 +90,12 @@ VkPipeline createGraphicsPipeline(Context& context, const GraphicsPipelineDesc& 
     return pipeline;
 }
 
-VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings, VkShaderStageFlags stages) {
+VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings, VkShaderStageFlags stages,
+                                             uint32_t texelBindings) {
     std::vector<VkDescriptorSetLayoutBinding> b(bindings);
     for (uint32_t i = 0; i < bindings; ++i) {
         b[i].binding = i;
-        b[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        b[i].descriptorType = (texelBindings >> i) & 1u ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         b[i].descriptorCount = 1;
         b[i].stageFlags = stages;
     }
@@ -106,7 +107,21 @@ VkDescriptorSetLayout createStorageSetLayout(Context& context, uint32_t bindings
     return layout;
 }
 
-void writeStorageSet(Context& context, VkDescriptorSet set, uint32_t bindings, const std::vector<Binding>& buffers) {
+namespace {
+
+VkDeviceSize texelBytes(VkFormat format) {
+    switch (format) {
+        case VK_FORMAT_R32G32B32A32_SFLOAT:
+        case VK_FORMAT_R32G32B32A32_UINT: return 16;
+        case VK_FORMAT_R32G32_UINT: return 8;
+        default: throw std::logic_error("a texel binding's format must be RGBA32 float or uint, or RG32 uint");
+    }
+}
+
+}  // namespace
+
+void writeStorageSet(Context& context, VkDescriptorSet set, uint32_t bindings, const std::vector<Binding>& buffers,
+                     std::vector<VkBufferView>* views) {
     // Every binding 0 .. n-1 exactly once (a pass that forgets one would read garbage).
     if (buffers.size() != bindings) throw std::logic_error("a descriptor set's bindings must be 0 .. n-1, each once");
     std::vector<bool> given(buffers.size(), false);
@@ -116,22 +131,42 @@ void writeStorageSet(Context& context, VkDescriptorSet set, uint32_t bindings, c
         given[b.binding] = true;
     }
     std::vector<VkDescriptorBufferInfo> infos(buffers.size());
+    std::vector<VkBufferView> texels(buffers.size(), VK_NULL_HANDLE);
     std::vector<VkWriteDescriptorSet> writes(buffers.size());
     for (size_t i = 0; i < buffers.size(); ++i) {
-        infos[i] = {buffers[i].buffer->handle(), 0, VK_WHOLE_SIZE};
+        const Binding& b = buffers[i];
         writes[i] = {VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
         writes[i].dstSet = set;
-        writes[i].dstBinding = buffers[i].binding;
+        writes[i].dstBinding = b.binding;
         writes[i].descriptorCount = 1;
-        writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
-        writes[i].pBufferInfo = &infos[i];
+        if (b.texelFormat == VK_FORMAT_UNDEFINED) {
+            infos[i] = {b.buffer->handle(), 0, VK_WHOLE_SIZE};
+            writes[i].descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+            writes[i].pBufferInfo = &infos[i];
+            continue;
+        }
+        if (!views) throw std::logic_error("a texel binding needs somewhere to keep its view");
+        const VkDeviceSize count = b.buffer->size() / texelBytes(b.texelFormat);
+        if (count > context.properties.limits.maxTexelBufferElements)
+            throw DeviceLimitError("a buffer of " + std::to_string(count) + " texels exceeds the device's texel buffer limit (" +
+                                   std::to_string(context.properties.limits.maxTexelBufferElements) + " texels)");
+        VkBufferViewCreateInfo viewInfo{VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO};
+        viewInfo.buffer = b.buffer->handle();
+        viewInfo.format = b.texelFormat;
+        viewInfo.range = count * texelBytes(b.texelFormat);
+        VkBufferView view = VK_NULL_HANDLE;
+        checkCreate(vkCreateBufferView(context.device, &viewInfo, nullptr, &view), view, "vkCreateBufferView");
+        views->push_back(view);
+        texels[i] = view;
+        writes[i].descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+        writes[i].pTexelBufferView = &texels[i];
     }
     vkUpdateDescriptorSets(context.device, static_cast<uint32_t>(writes.size()), writes.data(), 0, nullptr);
 }
 
 ComputePipeline::ComputePipeline(Context& context, const uint32_t* spirv, size_t spirvBytes, uint32_t bindings,
-                                 uint32_t pushBytes_, const std::vector<uint32_t>& specialization)
-    : pushBytes(pushBytes_), context_(context) {
+                                 uint32_t pushBytes_, const std::vector<uint32_t>& specialization, uint32_t texelBindings)
+    : pushBytes(pushBytes_), context_(context), texelBindings_(texelBindings) {
     try {
         create(spirv, spirvBytes, bindings, specialization);
     } catch (...) {
@@ -144,7 +179,7 @@ void ComputePipeline::create(const uint32_t* spirv, size_t spirvBytes, uint32_t 
                              const std::vector<uint32_t>& specialization) {
     Context& context = context_;
     bindings_ = bindings;
-    setLayout = createStorageSetLayout(context, bindings, VK_SHADER_STAGE_COMPUTE_BIT);
+    setLayout = createStorageSetLayout(context, bindings, VK_SHADER_STAGE_COMPUTE_BIT, texelBindings_);
     VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes};
     VkPipelineLayoutCreateInfo layoutInfo{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
     layoutInfo.setLayoutCount = 1;
@@ -178,6 +213,7 @@ void ComputePipeline::destroy() {
     if (!sets_.empty())
         vkFreeDescriptorSets(context_.device, context_.descriptorPool, static_cast<uint32_t>(sets_.size()),
                              sets_.data());
+    for (VkBufferView view : views_) vkDestroyBufferView(context_.device, view, nullptr);
     vkDestroyPipeline(context_.device, pipeline, nullptr);
     vkDestroyPipelineLayout(context_.device, layout, nullptr);
     vkDestroyDescriptorSetLayout(context_.device, setLayout, nullptr);
@@ -186,7 +222,10 @@ void ComputePipeline::destroy() {
 VkDescriptorSet ComputePipeline::makeSet(const std::vector<Binding>& buffers) {
     VkDescriptorSet set = context_.allocateDescriptorSet(setLayout);
     sets_.push_back(set);
-    writeStorageSet(context_, set, bindings_, buffers);
+    for (const Binding& b : buffers)
+        if (((texelBindings_ >> b.binding) & 1u) != (b.texelFormat != VK_FORMAT_UNDEFINED ? 1u : 0u))
+            throw std::logic_error("a texel binding must have a texel format, and only a texel binding");
+    writeStorageSet(context_, set, bindings_, buffers, &views_);
     return set;
 }
 

@@ -6,6 +6,14 @@
 
 namespace dao {
 
+namespace {
+
+constexpr uint32_t kTexelBindings = 1u << DAO_OCCLUSION_NODE_TEXELS | 1u << DAO_OCCLUSION_NODE_LINK_TEXELS |
+                                    1u << DAO_OCCLUSION_DISK_TEXELS | 1u << DAO_OCCLUSION_POLYGON_TEXELS |
+                                    1u << DAO_OCCLUSION_RANGE_TEXELS;
+
+}  // namespace
+
 OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes,
                              const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& evaluations,
                              const gpu::Buffer& ownedRanges, const gpu::Buffer& ownedPolygons,
@@ -19,7 +27,12 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
                  {DAO_OCCLUSION_OWNED_RANGES, &ownedRanges}, {DAO_OCCLUSION_OWNED_POLYGONS, &ownedPolygons},
                  {DAO_OCCLUSION_BRUTE_STATES, &bruteStates}, {DAO_OCCLUSION_RECEIVER_LEAVES, &receiverLeaves},
                  {DAO_OCCLUSION_REFINE_LIST, &refineList}, {DAO_OCCLUSION_RADIANCE, &radiance},
-                 {DAO_OCCLUSION_INDIRECT, &indirect}}),
+                 {DAO_OCCLUSION_INDIRECT, &indirect},
+                 {DAO_OCCLUSION_NODE_TEXELS, &nodes, VK_FORMAT_R32G32B32A32_SFLOAT},
+                 {DAO_OCCLUSION_NODE_LINK_TEXELS, &nodes, VK_FORMAT_R32G32B32A32_UINT},
+                 {DAO_OCCLUSION_DISK_TEXELS, &disks, VK_FORMAT_R32G32B32A32_SFLOAT},
+                 {DAO_OCCLUSION_POLYGON_TEXELS, &ownedPolygons, VK_FORMAT_R32G32B32A32_UINT},
+                 {DAO_OCCLUSION_RANGE_TEXELS, &ownedRanges, VK_FORMAT_R32G32_UINT}}),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
       coarseReceivers_(coarseReceiverCount),
       carried_(carriedCount),
@@ -33,7 +46,8 @@ gpu::ComputePipeline& OcclusionPass::pipeline(uint32_t mode) {
         const std::vector<uint32_t> constants = {(mode & BruteForce) ? 1u : 0u, (mode & Gather) ? 1u : 0u,
                                                  (mode & SecondPass) ? 1u : 0u};
         auto made = std::make_unique<gpu::ComputePipeline>(context_, occlusion_comp_spv, sizeof(occlusion_comp_spv),
-                                                           DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush), constants);
+                                                           DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush), constants,
+                                                           kTexelBindings);
         sets_[mode] = made->makeSet(bindings_);
         pipelines_[mode] = std::move(made);
     }
