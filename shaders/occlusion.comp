@@ -32,8 +32,6 @@ layout(std430, binding = DAO_OCCLUSION_NODES) readonly buffer Nodes { DiskNode n
 layout(std430, binding = DAO_OCCLUSION_PASS1) buffer Pass1 { Occlusion pass1[]; };
 layout(std430, binding = DAO_OCCLUSION_FINAL) buffer Final { Occlusion final[]; };
 layout(std430, binding = DAO_OCCLUSION_EVALUATIONS) writeonly buffer Evaluations { uint evaluations[]; };
-layout(std430, binding = DAO_OCCLUSION_OWNED_RANGES) readonly buffer OwnedRanges { AdjacencyRange ownedRanges[]; };
-layout(std430, binding = DAO_OCCLUSION_OWNED_POLYGONS) readonly buffer OwnedPolygons { uvec4 ownedPolygons[]; };
 layout(std430, binding = DAO_OCCLUSION_BRUTE_STATES) buffer BruteStates { BruteState states[]; };
 layout(std430, binding = DAO_OCCLUSION_RECEIVER_LEAVES) readonly buffer ReceiverLeaves { uint receiverLeaves[]; };
 layout(std430, binding = DAO_OCCLUSION_REFINE_LIST) readonly buffer RefineList { uint refineCount; uint refineWords[]; };
@@ -42,16 +40,16 @@ layout(std430, binding = DAO_OCCLUSION_INDIRECT) buffer Indirect { vec4 indirect
 layout(binding = DAO_OCCLUSION_NODE_TEXELS) uniform samplerBuffer nodeTexels;
 layout(binding = DAO_OCCLUSION_NODE_LINK_TEXELS) uniform usamplerBuffer nodeLinkTexels;
 layout(binding = DAO_OCCLUSION_DISK_TEXELS) uniform samplerBuffer diskTexels;
-layout(binding = DAO_OCCLUSION_POLYGON_TEXELS) uniform usamplerBuffer polygonTexels;
-layout(binding = DAO_OCCLUSION_RANGE_TEXELS) uniform usamplerBuffer rangeTexels;
+layout(binding = DAO_OCCLUSION_OWNED_RANGES) uniform usamplerBuffer ownedRanges;      // AdjacencyRange, RG32UI
+layout(binding = DAO_OCCLUSION_OWNED_POLYGONS) uniform usamplerBuffer ownedPolygons;  // RGBA32UI
 
 // Loads at per-lane indices go through the texel views (shared.h): vec4 k of node i, its links,
 // disk i's position and area, near polygon k, and vertex v's range of owned polygons.
 vec4 nodeVec(uint i, uint k) { return texelFetch(nodeTexels, int(4u * i + k)); }
 uvec4 nodeLinks(uint i) { return texelFetch(nodeLinkTexels, int(4u * i + 2u)); }
 vec3 diskPosition(uint i) { return texelFetch(diskTexels, int(2u * i)).xyz; }
-uvec4 nearPolygon(uint k) { return texelFetch(polygonTexels, int(k)); }
-uvec2 ownedRange(uint v) { return texelFetch(rangeTexels, int(v)).xy; }
+uvec4 nearPolygon(uint k) { return texelFetch(ownedPolygons, int(k)); }
+uvec2 ownedRange(uint v) { return texelFetch(ownedRanges, int(v)).xy; }
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
@@ -114,17 +112,17 @@ void addShadow(vec3 n, vec3 v, float s, bool near) {
 void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e, float scale) {
     float weight = scale * passWeight(pass, e);
     uint facing = emitterFacing(push.facing, e.links);
-    AdjacencyRange r = ownedRanges[nodeVertex(e.links)];
-    for (uint k = r.begin; k < r.begin + r.count; ++k) {
-        uvec4 g = ownedPolygons[k];
+    uvec2 r = ownedRange(nodeVertex(e.links));
+    for (uint k = r.x; k < r.x + r.y; ++k) {
+        uvec4 g = nearPolygon(k);
         uvec4 f = castPolygon(g, receiver);
         if (f.x == DAO_NO_VERTEX) continue;
         uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
         vec3 q[4];
-        q[0] = disks[f.x].positionArea.xyz;
-        q[1] = disks[f.y].positionArea.xyz;
-        q[2] = disks[f.z].positionArea.xyz;
-        q[3] = corners == 4u ? disks[f.w].positionArea.xyz : q[2];
+        q[0] = diskPosition(f.x);
+        q[1] = diskPosition(f.y);
+        q[2] = diskPosition(f.z);
+        q[3] = corners == 4u ? diskPosition(f.w) : q[2];
         uint polygonFacing = facing;
         if (corners == 4u && isJoinedQuad(g)) corners = joinedQuadCorners(p, q[0], q[1], q[2], q[3], polygonFacing);
         if (corners == 0u) continue;
@@ -143,7 +141,7 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
     uint i = 0u;            // next block
     uint base = 0u, bits = 0u;  // leaves of the current block still to do
     float blockScale = 1.0;
-    uint k = 0u, end = 0u;  // polygons ownedPolygons[k .. end) of the current leaf
+    uint k = 0u, end = 0u;  // near polygons k .. end - 1 of the current leaf
     float weight = 1.0;
     uint facing = 0u;
     bool done = false;

@@ -102,16 +102,14 @@ using glm::normalize;
 #define DAO_OCCLUSION_REFINE_LIST 9
 #define DAO_OCCLUSION_RADIANCE 10
 #define DAO_OCCLUSION_INDIRECT 11
-// The same nodes, disks and near polygons again as uniform texel buffers, for the loads at per-lane
-// indices in the walk (gpu::Binding says why): nodes as RGBA32F texels, four per node (texel 4i + k
-// is the node's k-th vec4), and the same as RGBA32UI for the links (texel 4i + 2); disks as RGBA32F,
-// two per disk; the owned polygons as RGBA32UI; the owned ranges as RG32UI.
+// Uniform texel buffers, for the loads at per-lane indices (gpu::Binding says why): the owned
+// ranges as RG32UI texels and the owned polygons as RGBA32UI (bindings 5 and 6 above), and the
+// nodes and disks again: nodes as RGBA32F texels, four per node (texel 4i + k is the node's k-th
+// vec4), and the same as RGBA32UI for the links (texel 4i + 2); disks as RGBA32F, two per disk.
 #define DAO_OCCLUSION_NODE_TEXELS 12
 #define DAO_OCCLUSION_NODE_LINK_TEXELS 13
 #define DAO_OCCLUSION_DISK_TEXELS 14
-#define DAO_OCCLUSION_POLYGON_TEXELS 15
-#define DAO_OCCLUSION_RANGE_TEXELS 16
-#define DAO_OCCLUSION_BINDINGS 17
+#define DAO_OCCLUSION_BINDINGS 15
 #define DAO_CARRY_RESULTS 0
 #define DAO_CARRY_CARRIED 1
 #define DAO_CARRY_RANGES 2

@@ -8,9 +8,10 @@ namespace dao {
 
 namespace {
 
-constexpr uint32_t kTexelBindings = 1u << DAO_OCCLUSION_NODE_TEXELS | 1u << DAO_OCCLUSION_NODE_LINK_TEXELS |
-                                    1u << DAO_OCCLUSION_DISK_TEXELS | 1u << DAO_OCCLUSION_POLYGON_TEXELS |
-                                    1u << DAO_OCCLUSION_RANGE_TEXELS;
+// (shared.h: the bindings read through texel views)
+constexpr uint32_t kTexelBindings = 1u << DAO_OCCLUSION_OWNED_RANGES | 1u << DAO_OCCLUSION_OWNED_POLYGONS |
+                                    1u << DAO_OCCLUSION_NODE_TEXELS | 1u << DAO_OCCLUSION_NODE_LINK_TEXELS |
+                                    1u << DAO_OCCLUSION_DISK_TEXELS;
 
 }  // namespace
 
@@ -24,15 +25,14 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
     : context_(context),
       bindings_({{DAO_OCCLUSION_DISKS, &disks}, {DAO_OCCLUSION_NODES, &nodes}, {DAO_OCCLUSION_PASS1, &pass1},
                  {DAO_OCCLUSION_FINAL, &final}, {DAO_OCCLUSION_EVALUATIONS, &evaluations},
-                 {DAO_OCCLUSION_OWNED_RANGES, &ownedRanges}, {DAO_OCCLUSION_OWNED_POLYGONS, &ownedPolygons},
+                 {DAO_OCCLUSION_OWNED_RANGES, &ownedRanges, VK_FORMAT_R32G32_UINT},
+                 {DAO_OCCLUSION_OWNED_POLYGONS, &ownedPolygons, VK_FORMAT_R32G32B32A32_UINT},
                  {DAO_OCCLUSION_BRUTE_STATES, &bruteStates}, {DAO_OCCLUSION_RECEIVER_LEAVES, &receiverLeaves},
                  {DAO_OCCLUSION_REFINE_LIST, &refineList}, {DAO_OCCLUSION_RADIANCE, &radiance},
                  {DAO_OCCLUSION_INDIRECT, &indirect},
                  {DAO_OCCLUSION_NODE_TEXELS, &nodes, VK_FORMAT_R32G32B32A32_SFLOAT},
                  {DAO_OCCLUSION_NODE_LINK_TEXELS, &nodes, VK_FORMAT_R32G32B32A32_UINT},
-                 {DAO_OCCLUSION_DISK_TEXELS, &disks, VK_FORMAT_R32G32B32A32_SFLOAT},
-                 {DAO_OCCLUSION_POLYGON_TEXELS, &ownedPolygons, VK_FORMAT_R32G32B32A32_UINT},
-                 {DAO_OCCLUSION_RANGE_TEXELS, &ownedRanges, VK_FORMAT_R32G32_UINT}}),
+                 {DAO_OCCLUSION_DISK_TEXELS, &disks, VK_FORMAT_R32G32B32A32_SFLOAT}}),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
       coarseReceivers_(coarseReceiverCount),
       carried_(carriedCount),
