@@ -140,7 +140,7 @@ Buffer storageBuffer(Context& context, VkDeviceSize bytes, MemoryUse use = Memor
 
 /// A buffer at a binding of a pass's descriptor set (the binding names are in shared.h): a storage
 /// buffer, or with a texel format a uniform texel buffer, the whole buffer seen as texels of that
-/// format (VK_FORMAT_R32G32B32A32_SFLOAT, _UINT or R32G32_UINT) for the shader's texelFetch. On
+/// format (VK_FORMAT_R32G32B32A32_SFLOAT, _UINT, R32G32_UINT or R32_UINT) for the shader's texelFetch. On
 /// llvmpipe a fetch at per-lane indices is one vector gather, where a storage-buffer load at
 /// per-lane indices is a loop over the lanes with a bounds check per lane and component.
 struct Binding {

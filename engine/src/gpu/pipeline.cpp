@@ -114,7 +114,8 @@ VkDeviceSize texelBytes(VkFormat format) {
         case VK_FORMAT_R32G32B32A32_SFLOAT:
         case VK_FORMAT_R32G32B32A32_UINT: return 16;
         case VK_FORMAT_R32G32_UINT: return 8;
-        default: throw std::logic_error("a texel binding's format must be RGBA32 float or uint, or RG32 uint");
+        case VK_FORMAT_R32_UINT: return 4;
+        default: throw std::logic_error("a texel binding's format must be RGBA32 float or uint, RG32 or R32 uint");
     }
 }
 
