@@ -714,10 +714,10 @@ DAO_FN vec4 mixRefined(vec4 carried, vec4 direct, float w) {
 // the `blocks` blocks of DAO_GROUP_SIZE listed receivers spread evenly over the `groups` groups
 // (blocks <= groups): group g takes block floor(g * blocks / groups) when it is the last group with
 // that value, and no block (DAO_NO_VERTEX) otherwise. Every block has one group, in order, and any
-// run of k consecutive groups holds k * blocks / groups blocks, rounded either way. Past 65,536
-// groups the product could overflow 32 bits, and group g takes block g.
+// run of k consecutive groups holds k * blocks / groups blocks, rounded either way. From 65,536
+// groups on, (group + 1) * blocks could overflow 32 bits, and group g takes block g.
 DAO_FN uint spreadBlock(uint group, uint groups, uint blocks) {
-    if (groups > 65536u) return group < blocks ? group : DAO_NO_VERTEX;
+    if (groups >= 65536u) return group < blocks ? group : DAO_NO_VERTEX;
     uint block = group * blocks / groups;
     return (group + 1u) * blocks / groups == block ? DAO_NO_VERTEX : block;
 }

@@ -97,8 +97,9 @@ TEST_F(DeviceLimits, BufferOverStorageRangeIsRefused) {
     for (VkDeviceSize bytes : context->heapBytesInUse) EXPECT_EQ(bytes, 0u) << "memory left allocated";
 }
 
-// The occlusion pass reads the nodes, disks and near polygons through texel views too: a view over
-// more texels than the device allows is refused like a buffer over the storage range.
+// The disks and occlusion passes read their inputs through texel views (the disks pass, built first,
+// over the refined positions): a view over more texels than the device allows is refused like a
+// buffer over the storage range.
 TEST_F(DeviceLimits, TexelViewOverTheDeviceLimitIsRefused) {
     const TubeFrame s(2);
     context->properties.limits.maxTexelBufferElements = 4096;

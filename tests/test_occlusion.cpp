@@ -488,6 +488,7 @@ TEST(RefineList, BlocksSpreadEvenlyOverTheDispatch) {
             }
             ASSERT_EQ(taken.size(), blocks) << groups << " groups, " << blocks << " blocks";
             for (uint32_t b = 0; b < blocks; ++b) ASSERT_EQ(taken[b], b);
+            if (groups >= 65536u) continue;  // (the fallback below)
             for (uint32_t s = 0; s < 2; ++s) {
                 const uint32_t threads = s + 2;
                 if (groups < 2 * threads) continue;
@@ -497,7 +498,9 @@ TEST(RefineList, BlocksSpreadEvenlyOverTheDispatch) {
             }
         }
     }
-    // Past 65,536 groups the blocks are the first groups (the product would overflow 32 bits).
+    // From 65,536 groups on the blocks are the first groups (the product could overflow 32 bits).
     EXPECT_EQ(shader::spreadBlock(5u, 70000u, 10u), 5u);
     EXPECT_EQ(shader::spreadBlock(10u, 70000u, 10u), DAO_NO_VERTEX);
+    EXPECT_EQ(shader::spreadBlock(65535u, 65536u, 65536u), 65535u);
+    EXPECT_EQ(shader::spreadBlock(1u, 65535u, 2u), DAO_NO_VERTEX);  // (below: spread)
 }

@@ -127,7 +127,7 @@ std::vector<uint32_t> receiverLeaves(const Hierarchy& h, const std::vector<uint3
 constexpr uint32_t kBruteMaxDisks = 262144;
 constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
 constexpr VkAccessFlags2 kWrite = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
-// Shader reads of storage buffers and of the occlusion pass's texel views (sampled reads).
+// Shader reads of storage buffers and of texel views (sampled reads: the disks and occlusion passes).
 constexpr VkAccessFlags2 kRead = VK_ACCESS_2_SHADER_STORAGE_READ_BIT | VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
 
 }  // namespace

@@ -223,9 +223,11 @@ void ComputePipeline::destroy() {
 VkDescriptorSet ComputePipeline::makeSet(const std::vector<Binding>& buffers) {
     VkDescriptorSet set = context_.allocateDescriptorSet(setLayout);
     sets_.push_back(set);
-    for (const Binding& b : buffers)
+    for (const Binding& b : buffers) {
+        if (b.binding >= 32) throw std::logic_error("a descriptor set's bindings must be 0 .. n-1, each once");
         if (((texelBindings_ >> b.binding) & 1u) != (b.texelFormat != VK_FORMAT_UNDEFINED ? 1u : 0u))
             throw std::logic_error("a texel binding must have a texel format, and only a texel binding");
+    }
     writeStorageSet(context_, set, bindings_, buffers, &views_);
     return set;
 }
