@@ -121,7 +121,8 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
                                     std::string("--anim no-such-clip"), std::string("--threshold nan"),
                                     std::string("--blend inf"), std::string("--time 1e30"), std::string("--near-field -1"),
                                     std::string("--cluster-size 0"), std::string("--normal-threshold nan"),
-                                    std::string("--frames 2 --fps 0")}) {
+                                    std::string("--frames 2 --fps 0"), std::string("--coarse-tolerance -1"),
+                                    std::string("--coarse-tolerance 0.2x")}) {
         std::string err;
         EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
         EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;

@@ -150,7 +150,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     // Some carried vertices are computed directly (their parents differ by about the tolerance or
     // more), not all; the weight of their own result varies smoothly with that spread, so CPU and
     // GPU agree there too.
-    const std::vector<RefinedVertex> refined = refineByTolerance(s.refinement.carry, cpuCoarsePass1, coarse.coarseTolerance);
+    const std::vector<RefinedVertex> refined = refineByTolerance(s.refinement.carry, cpuCoarsePass1, carryTolerance(coarse, 2));
     EXPECT_GT(refined.size(), 0u);
     EXPECT_LT(refined.size(), s.refinement.carry.carried.size() / 2);
     EXPECT_TRUE(std::any_of(refined.begin(), refined.end(), [](const RefinedVertex& r) { return r.weight < 1.0f; }));

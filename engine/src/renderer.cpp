@@ -139,6 +139,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       refinedCount_(refinement.vertexCount()),
       paletteSize_(cage.paletteSize),
       levelCount_(static_cast<uint32_t>(hierarchy.levels.size())),
+      refinementLevel_(refinement.level),
       cage_(makeStorage(context, cage.vertices)),
       palette_(gpu::storageBuffer(context, cage.paletteSize * sizeof(glm::mat4), gpu::MemoryUse::Upload)),
       skinned_(gpu::storageBuffer(context, cageCount_ * sizeof(glm::vec4))),
@@ -282,7 +283,7 @@ void Renderer::recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& in
     occlusion_->record(cmd, in.occlusion, 1);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
     if (carry) {
-        carry_->record(cmd, CarryPass::Target::Pass1, true, in.occlusion.coarseTolerance);
+        carry_->record(cmd, CarryPass::Target::Pass1, true, carryTolerance(in.occlusion, refinementLevel_));
         if (onePass) carry_->record(cmd, CarryPass::Target::Final);  // one pass: its result is also the final one
         gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
         occlusion_->record(cmd, in.occlusion, 1, true);

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
     std::vector<float> nears = {0.0f, 16.0f};
     std::vector<int> directionals = {0, 1};
     float lodBand = OcclusionSettings{}.lodBand;
-    float coarseTolerance = OcclusionSettings{}.coarseTolerance;
+    std::string coarseTolerance = "auto";
     std::string receivers = "auto";
     bool dropBuried = HierarchySettings{}.dropBuriedEmitters;
     CLI::App app{"dao-accuracy: MAE of disk-based accessibility against a ray-traced reference over a grid of settings"};
@@ -60,8 +60,7 @@ int main(int argc, char** argv) {
     app.add_option("--near-fields", nears, "near-field factors to try (0 = disks only)")->capture_default_str();
     app.add_option("--directional", directionals, "directional bins off (0) and/or on (1)")->capture_default_str();
     app.add_option("--lod-band", lodBand, "smooth level of detail band, for every row (0 = hard switches)")->capture_default_str();
-    app.add_option("--coarse-tolerance", coarseTolerance,
-                   "coarse receivers: a carried vertex whose parents differ by about this much is computed directly, for every row")
+    app.add_option("--coarse-tolerance", coarseTolerance, std::string(tool::kCoarseToleranceHelp) + ", for every row")
         ->capture_default_str();
     app.add_option("--receivers", receivers, "auto | fine | coarse, for every row")->capture_default_str();
     app.add_option("--drop-buried", dropBuried, "1: disks inside another closed body cast nothing, 0: every disk casts")
@@ -72,6 +71,7 @@ int main(int argc, char** argv) {
 
     return tool::run([&] {
         const Receivers receiverMode = tool::parseReceivers(receivers);
+        const float tolerance = tool::parseCoarseTolerance(coarseTolerance);
         std::vector<Case> cases;
         for (const std::string& name : builtinSceneNames()) {
             Scene s = builtinScene(name);
@@ -132,7 +132,7 @@ int main(int argc, char** argv) {
                         s.directional = directional != 0;
                         s.lodBand = lodBand;
                         s.coarseReceivers = coarseReceiversFor(receiverMode, r);
-                        s.coarseTolerance = coarseTolerance;
+                        s.coarseTolerance = tolerance;
                         std::vector<shader::Occlusion> p1;
                         const std::vector<shader::Occlusion> p2 = computeOcclusion(h, r, disks, s, &p1);
                         for (float b : blends) {

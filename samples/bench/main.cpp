@@ -36,7 +36,8 @@ struct Options {
     int subdiv = 2, frames = 10, warmup = 3, passes = 1, popping = 0;
     uint32_t indirect = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
-    float lodBand = OcclusionSettings{}.lodBand, coarseTolerance = OcclusionSettings{}.coarseTolerance;
+    float lodBand = OcclusionSettings{}.lodBand;
+    std::string coarseTolerance = "auto";
     bool bins = OcclusionSettings{}.directional;
     bool horizonCull = OcclusionSettings{}.horizonCull;
     bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false, allowExternalFiles = false;
@@ -77,7 +78,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     in.occlusion.nearField = o.nearField;
     in.occlusion.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), refinement);
     in.occlusion.lodBand = o.lodBand;
-    in.occlusion.coarseTolerance = o.coarseTolerance;
+    in.occlusion.coarseTolerance = tool::parseCoarseTolerance(o.coarseTolerance);
     in.occlusion.directional = o.bins;
     in.occlusion.horizonCull = o.horizonCull;
     in.occlusion.indirect = brute ? 0 : o.indirect;  // the gather always walks the hierarchy
@@ -282,7 +283,7 @@ int run(const Options& o) {
         settings.nearField = o.nearField;
         settings.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), prepared.refinement);
         settings.lodBand = o.lodBand;
-        settings.coarseTolerance = o.coarseTolerance;
+        settings.coarseTolerance = tool::parseCoarseTolerance(o.coarseTolerance);
         settings.directional = o.bins;
         settings.horizonCull = o.horizonCull;
         const float time = std::clamp(o.time, prepared.start(), std::max(prepared.start(), prepared.end()));
@@ -339,9 +340,7 @@ int main(int argc, char** argv) {
     app.add_option("--horizon-cull", o.horizonCull, "1: the walk skips subtrees wholly below each receiver's horizon, 0: walks them")
         ->capture_default_str();
     app.add_option("--lod-band", o.lodBand, "smooth level of detail band (0 = hard switches)")->capture_default_str();
-    app.add_option("--coarse-tolerance", o.coarseTolerance,
-                   "coarse receivers: a carried vertex whose parents differ by about this much is computed directly")
-        ->capture_default_str();
+    app.add_option("--coarse-tolerance", o.coarseTolerance, tool::kCoarseToleranceHelp)->capture_default_str();
     app.add_option("--receivers", o.receivers, "auto | fine | coarse (the vertices of subdiv level - 1 receive; auto: from subdiv 2, and at subdiv 1 from 4096 vertices)")
         ->capture_default_str();
     app.add_flag("--brute", o.brute, "also time the O(n^2) brute force in the same run");

@@ -1,8 +1,10 @@
 // The command-line tools' shared plumbing (tool.h).
 #include "tool.h"
 
+#include <cmath>
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "dao/error.h"
 #include "dao/passes.h"
@@ -95,6 +97,24 @@ void checkDepthMaps(uint32_t directions, uint32_t resolution) {
     if (resolution < 16 || resolution > DepthMapPass::kMaxResolution)
         throw InputError("--depth-resolution must be in [16, " + std::to_string(DepthMapPass::kMaxResolution) + "]");
 }
+
+float parseCoarseTolerance(const std::string& text) {
+    if (text == "auto") return kCoarseToleranceAuto;
+    size_t used = 0;
+    float value = -1.0f;
+    try {
+        value = std::stof(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != text.size() || !std::isfinite(value) || value < 0.0f)
+        throw InputError("--coarse-tolerance " + text + ": expected auto or a number >= 0");
+    return value;
+}
+
+const char* const kCoarseToleranceHelp =
+    "coarse receivers: a carried vertex whose parents' accessibility differs by about this much is computed "
+    "directly (auto: 0.15 at subdiv 1, 0.3 from subdiv 2 on, where the carry is twice as accurate)";
 
 Receivers parseReceivers(const std::string& name) {
     if (name == "coarse") return Receivers::Coarse;

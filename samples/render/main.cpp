@@ -29,7 +29,7 @@ namespace {
 
 struct Options {
     std::string model, scene, anim, out, ply, json, device, size = "640x480", mode = "shaded";
-    std::string kernel = "formfactor", facing = "auto", receivers = "auto", method = "disks";
+    std::string kernel = "formfactor", facing = "auto", receivers = "auto", method = "disks", coarseTolerance = "auto";
     float time = -1.0f, fps = 24.0f;
     int frames = 0, subdiv = 1;
     OcclusionSettings occlusion;
@@ -80,6 +80,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     o.occlusion.method = tool::parseMethod(o.method);
     tool::checkDepthMaps(o.occlusion.directions, o.occlusion.depthMapResolution);
     const Receivers receivers = tool::parseReceivers(o.receivers);
+    o.occlusion.coarseTolerance = tool::parseCoarseTolerance(o.coarseTolerance);
     if (o.frames < 0) throw InputError("--frames must be >= 0");
     if (o.frames > 0 && !(o.fps >= 1e-3f && o.fps <= 1e4f)) throw InputError("--fps must be in [0.001, 10000]");
     if (o.frames > 100000) throw InputError("--frames must be at most 100000");
@@ -260,7 +261,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
                            {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
-                           {"coarse_tolerance", o.occlusion.coarseTolerance}, {"lod_band", o.occlusion.lodBand},
+                           {"coarse_tolerance", carryTolerance(o.occlusion, refinement.level)}, {"lod_band", o.occlusion.lodBand},
                            {"horizon_cull", o.occlusion.horizonCull}};
     report["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     report["faces"] = refinement.faces.size();
@@ -334,9 +335,7 @@ int main(int argc, char** argv) {
                    "take their subdivision-weighted results or, where those differ, receive too; auto: coarse from "
                    "subdiv 2, and at subdiv 1 from 4096 vertices")
         ->capture_default_str();
-    app.add_option("--coarse-tolerance", o.occlusion.coarseTolerance,
-                   "coarse receivers: a vertex whose parents' accessibility spans more than this receives itself")
-        ->capture_default_str();
+    app.add_option("--coarse-tolerance", o.coarseTolerance, tool::kCoarseToleranceHelp)->capture_default_str();
     app.add_option("--bins", o.occlusion.directional,
                    "1: clamp shadow per direction bin (fixes layered occluders), 0: plain sum")
         ->capture_default_str();

@@ -60,6 +60,9 @@ enum class Facing : uint32_t { Front = DAO_FACING_FRONT, Back = DAO_FACING_BACK,
 /// is visible in each; DepthMapPass in passes.h).
 enum class Method { Disks, DepthMaps };
 
+/// OcclusionSettings::coarseTolerance: choose by refinement level (carryTolerance).
+constexpr float kCoarseToleranceAuto = -1.0f;
+
 struct OcclusionSettings {
     Method method = Method::Disks;
     /// Method::DepthMaps: maps per frame, along depthMapDirections(directions), each
@@ -94,8 +97,9 @@ struct OcclusionSettings {
     bool coarseReceivers = false;
     /// With coarseReceivers: a carried vertex whose parents' pass-1 accessibility spans more than
     /// this (a contact, a crease) is computed directly instead (refineByTolerance in geometry.h).
-    /// 1 = carry everything. 0.15 measured best for the cost (docs/PERFORMANCE.md, session 5).
-    float coarseTolerance = 0.15f;
+    /// 10 = carry everything. kCoarseToleranceAuto (the default) picks it by level:
+    /// carryTolerance() below.
+    float coarseTolerance = kCoarseToleranceAuto;
     /// Loop iterations one receiver's walk may run (the walk's steps and its near faces, or brute
     /// force's emitters) before it stops and flags itself cut short (DAO_WALK_CUT_SHORT), which
     /// Renderer::checkWalksComplete reports. Devices may impose a lower limit of their own (llvmpipe
@@ -134,6 +138,13 @@ constexpr uint32_t kCoarseReceiversFrom = 4096;
 /// OcclusionSettings::coarseReceivers for `receivers` on `refinement`: Auto is coarse from subdiv 2
 /// on, and at subdiv 1 from kCoarseReceiversFrom refined vertices.
 bool coarseReceiversFor(Receivers receivers, const Refinement& refinement);
+/// The tolerance the carry to refinement level `level` applies (refineByTolerance): the settings'
+/// coarseTolerance when set (>= 0); by default 0.15 at subdiv 1 and 0.3 from subdiv 2 on. From
+/// subdiv 1 to 2 the parents lie half as far apart, and the carried error per unit of their spread
+/// halves with them (measured on CesiumMan: docs/PERFORMANCE.md, session 13), so the doubled
+/// tolerance refines where the carried error is about as large as at subdiv 1. (From 2 to 3 it
+/// halves again only for small spreads, so the tolerance stays 0.3.)
+float carryTolerance(const OcclusionSettings& settings, int level);
 
 /// Disks of a refined surface on the CPU (same gather as shaders/disks.comp).
 std::vector<shader::Disk> computeDisks(const Refinement& refinement, const std::vector<glm::vec3>& positions);
