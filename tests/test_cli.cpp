@@ -224,10 +224,12 @@ TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
         const float end = animation >= 0 ? scene.animations[animation].end : 0.0f;
         const Cage cage = buildCage(scene);
         // Only the exported positions are checked: every model renders with the cheapest occlusion
-        // settings, and BrainStem (34k cage vertices) once, at levels 0 and 1.
+        // settings, once, in mid-clip (a pose away from the bind pose), and BrainStem (34k cage
+        // vertices) at levels 0 and 1 only. (Each level is a process start with validation: under
+        // the sanitizers this test was the slowest of the suite.)
         const bool big = cage.vertices.size() > 20000;
         const std::string cheap = " --threshold 1 --near-field 0 --bins 0";
-        for (float f : big ? std::vector<float>{0.3f} : std::vector<float>{0.0f, 0.5f}) {
+        for (float f : {big ? 0.3f : 0.5f}) {
             const float t = start + f * (end - start);
             SCOPED_TRACE((path.empty() ? "builtin" : path) + " t=" + std::to_string(t));
             const std::vector<glm::vec3> file = posedFileVertices(scene, animation, t);

@@ -150,7 +150,11 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     // Some carried vertices are computed directly (their parents differ by about the tolerance or
     // more), not all; the weight of their own result varies smoothly with that spread, so CPU and
     // GPU agree there too.
-    const std::vector<RefinedVertex> refined = refineByTolerance(s.refinement.carry, cpuCoarsePass1, carryTolerance(coarse, 2));
+    // 7,178 receivers: the default tolerance is the doubled one (carryTolerance), and the GPU's
+    // refine list is as long as the CPU's at that tolerance.
+    ASSERT_EQ(carryTolerance(coarse, 2, s.refinement.carry.receivers.size()), 0.3f);
+    const std::vector<RefinedVertex> refined = refineByTolerance(s.refinement.carry, cpuCoarsePass1, 0.3f);
+    EXPECT_EQ(renderer.refinedEvaluations().size(), refined.size());
     EXPECT_GT(refined.size(), 0u);
     EXPECT_LT(refined.size(), s.refinement.carry.carried.size() / 2);
     EXPECT_TRUE(std::any_of(refined.begin(), refined.end(), [](const RefinedVertex& r) { return r.weight < 1.0f; }));

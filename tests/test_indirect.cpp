@@ -66,7 +66,7 @@ TEST_F(IndirectLight, GpuMatchesTheCpuReference) {
                 refitGeometry(h, disks);
                 const std::vector<glm::vec4> cpu = computeIndirect(h, s.refinement, disks, final, albedo, settings, &pass1);
                 if (variant == 2) {
-                    EXPECT_FALSE(refineByTolerance(s.refinement.carry, pass1, carryTolerance(settings, s.refinement.level)).empty())
+                    EXPECT_FALSE(refineByTolerance(s.refinement.carry, pass1, carryTolerance(settings, s.refinement.level, s.refinement.carry.receivers.size())).empty())
                         << "the refine list is empty: its mix is not tested";
                 }
                 const float scale = std::max(largest(cpu), 1e-6f);

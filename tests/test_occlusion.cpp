@@ -505,36 +505,20 @@ TEST(RefineList, BlocksSpreadEvenlyOverTheDispatch) {
     EXPECT_EQ(shader::spreadBlock(1u, 65535u, 2u), DAO_NO_VERTEX);  // (below: spread)
 }
 
-TEST(CoarseReceivers, CarryToleranceDoublesFromSubdivTwo) {
-    // By default the carry refines at a spread of 0.15 at subdiv 1 and 0.3 from subdiv 2 on, where
-    // the parents are closer and the carry twice as accurate; a tolerance that is set holds at
-    // every level.
+TEST(CoarseReceivers, CarryToleranceDoublesWhereTheReceiversAreDense) {
+    // By default the carry refines at a spread of 0.15, and 0.3 where the receivers are a
+    // subdivided level of kDenseReceiversFrom vertices or more, whose carry is twice as accurate;
+    // a tolerance that is set holds everywhere.
     OcclusionSettings s;
-    EXPECT_EQ(carryTolerance(s, 1), 0.15f);
-    EXPECT_EQ(carryTolerance(s, 2), 0.3f);
-    EXPECT_EQ(carryTolerance(s, 3), 0.3f);
+    EXPECT_EQ(carryTolerance(s, 2, 1154), 0.15f);                    // Fox at subdiv 2
+    EXPECT_EQ(carryTolerance(s, 2, kDenseReceiversFrom - 1), 0.15f);
+    EXPECT_EQ(carryTolerance(s, 2, kDenseReceiversFrom), 0.3f);
+    EXPECT_EQ(carryTolerance(s, 3, 37378), 0.3f);                    // CesiumMan at subdiv 3
+    EXPECT_EQ(carryTolerance(s, 1, 34088), 0.15f);                   // BrainStem's cage at subdiv 1
     OcclusionSettings set = s;
     set.coarseTolerance = 0.2f;
-    for (int level : {1, 2, 3}) EXPECT_EQ(carryTolerance(set, level), 0.2f);
-    // The CPU reference applies it (the GPU's is compared with it in GpuOcclusion.*LevelTwo).
-    Refinement r;
-    const std::vector<shader::Disk> disks = builtinDisks(2, &r);
-    ASSERT_EQ(r.level, 2);
-    Hierarchy h = buildHierarchy(disks);
-    s.coarseReceivers = true;
-    auto run = [&](float tolerance) {
-        OcclusionSettings t = s;
-        t.coarseTolerance = tolerance;
-        std::vector<shader::Occlusion> pass1;
-        computeOcclusion(h, r, disks, t, &pass1);
-        return pass1;
-    };
-    const auto automatic = run(kCoarseToleranceAuto), doubled = run(0.3f), single = run(0.15f);
-    size_t same = 0, differ = 0;
-    for (size_t v = 0; v < disks.size(); ++v) {
-        same += automatic[v].bentAccessibility == doubled[v].bentAccessibility;
-        differ += automatic[v].bentAccessibility != single[v].bentAccessibility;
-    }
-    EXPECT_EQ(same, disks.size());
-    EXPECT_GT(differ, 0u) << "0.15 refines more vertices than 0.3 here";
+    for (int level : {1, 2, 3})
+        for (size_t receivers : {size_t(10), kDenseReceiversFrom, size_t(100000)})
+            EXPECT_EQ(carryTolerance(set, level, receivers), 0.2f);
+    // GpuOcclusion.MatchesCpuReferenceOnTheHandAtLevelTwo checks that both pipelines apply it.
 }

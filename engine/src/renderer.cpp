@@ -283,7 +283,7 @@ void Renderer::recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& in
     occlusion_->record(cmd, in.occlusion, 1);
     gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
     if (carry) {
-        carry_->record(cmd, CarryPass::Target::Pass1, true, carryTolerance(in.occlusion, refinementLevel_));
+        carry_->record(cmd, CarryPass::Target::Pass1, true, carryTolerance(in.occlusion, refinementLevel_, coarseReceivers_.size()));
         if (onePass) carry_->record(cmd, CarryPass::Target::Final);  // one pass: its result is also the final one
         gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
         occlusion_->record(cmd, in.occlusion, 1, true);

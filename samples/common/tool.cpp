@@ -114,7 +114,7 @@ float parseCoarseTolerance(const std::string& text) {
 
 const char* const kCoarseToleranceHelp =
     "coarse receivers: a carried vertex whose parents' accessibility differs by about this much is computed "
-    "directly (auto: 0.15 at subdiv 1, 0.3 from subdiv 2 on, where the carry is twice as accurate)";
+    "directly (auto: 0.15, and 0.3 where the receivers are a subdivided level of 4096 vertices or more, whose carry is twice as accurate)";
 
 Receivers parseReceivers(const std::string& name) {
     if (name == "coarse") return Receivers::Coarse;

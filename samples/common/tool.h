@@ -37,7 +37,7 @@ Kernel parseKernel(const std::string& name);        ///< --kernel: "formfactor" 
 Facing parseFacing(const std::string& name);        ///< --facing: "auto" | "back" | "front" | "both"
 Receivers parseReceivers(const std::string& name);  ///< --receivers: "auto" | "fine" | "coarse"
 Method parseMethod(const std::string& name);        ///< --method: "disks" | "depthmaps"
-/// --coarse-tolerance: "auto" (kCoarseToleranceAuto: carryTolerance picks it by level) or a number
+/// --coarse-tolerance: "auto" (kCoarseToleranceAuto: carryTolerance picks it) or a number
 /// >= 0. Throws InputError on anything else.
 float parseCoarseTolerance(const std::string& text);
 /// The help text of --coarse-tolerance, the same in every tool.

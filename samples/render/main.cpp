@@ -261,7 +261,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
                            {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
-                           {"coarse_tolerance", carryTolerance(o.occlusion, refinement.level)}, {"lod_band", o.occlusion.lodBand},
+                           {"coarse_tolerance", carryTolerance(o.occlusion, refinement.level, refinement.carry.receivers.size())}, {"lod_band", o.occlusion.lodBand},
                            {"horizon_cull", o.occlusion.horizonCull}};
     report["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     report["faces"] = refinement.faces.size();

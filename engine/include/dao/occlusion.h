@@ -2,6 +2,7 @@
 // per-frame refit, the two occlusion passes, and a CPU reference of exactly the same math.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -60,7 +61,7 @@ enum class Facing : uint32_t { Front = DAO_FACING_FRONT, Back = DAO_FACING_BACK,
 /// is visible in each; DepthMapPass in passes.h).
 enum class Method { Disks, DepthMaps };
 
-/// OcclusionSettings::coarseTolerance: choose by refinement level (carryTolerance).
+/// OcclusionSettings::coarseTolerance: chosen by the number of receivers (carryTolerance).
 constexpr float kCoarseToleranceAuto = -1.0f;
 
 struct OcclusionSettings {
@@ -97,8 +98,8 @@ struct OcclusionSettings {
     bool coarseReceivers = false;
     /// With coarseReceivers: a carried vertex whose parents' pass-1 accessibility spans more than
     /// this (a contact, a crease) is computed directly instead (refineByTolerance in geometry.h).
-    /// 10 = carry everything. kCoarseToleranceAuto (the default) picks it by level:
-    /// carryTolerance() below.
+    /// 10 = carry everything. kCoarseToleranceAuto (the default) picks it by the number of
+    /// receivers: carryTolerance() below.
     float coarseTolerance = kCoarseToleranceAuto;
     /// Loop iterations one receiver's walk may run (the walk's steps and its near faces, or brute
     /// force's emitters) before it stops and flags itself cut short (DAO_WALK_CUT_SHORT), which
@@ -138,13 +139,17 @@ constexpr uint32_t kCoarseReceiversFrom = 4096;
 /// OcclusionSettings::coarseReceivers for `receivers` on `refinement`: Auto is coarse from subdiv 2
 /// on, and at subdiv 1 from kCoarseReceiversFrom refined vertices.
 bool coarseReceiversFor(Receivers receivers, const Refinement& refinement);
-/// The tolerance the carry to refinement level `level` applies (refineByTolerance): the settings'
-/// coarseTolerance when set (>= 0); by default 0.15 at subdiv 1 and 0.3 from subdiv 2 on. From
-/// subdiv 1 to 2 the parents lie half as far apart, and the carried error per unit of their spread
-/// halves with them (measured on CesiumMan: docs/PERFORMANCE.md, session 13), so the doubled
-/// tolerance refines where the carried error is about as large as at subdiv 1. (From 2 to 3 it
-/// halves again only for small spreads, so the tolerance stays 0.3.)
-float carryTolerance(const OcclusionSettings& settings, int level);
+/// The default carry is twice as tolerant from this many receivers on (carryTolerance).
+constexpr size_t kDenseReceiversFrom = 4096;
+/// The tolerance the carry to refinement level `level` from `receivers` coarse receivers applies
+/// (refineByTolerance): the settings' coarseTolerance when set (>= 0); by default 0.15, and 0.3
+/// where the receivers are a subdivided level (level >= 2) of at least kDenseReceiversFrom
+/// vertices. There the carried error per unit of the parents' spread is about half as large: on
+/// CesiumMan it halves from subdiv 1 (the cage's 2,338 vertices receive) to subdiv 2 (9,346), so
+/// the doubled tolerance refines where the carried error is about as large as at subdiv 1. Small
+/// models at subdiv 2 (Fox, RiggedFigure: 500-1,200 receivers) and BrainStem's dense cage at
+/// subdiv 1 lose accuracy with it (docs/PERFORMANCE.md, session 13).
+float carryTolerance(const OcclusionSettings& settings, int level, size_t receivers);
 
 /// Disks of a refined surface on the CPU (same gather as shaders/disks.comp).
 std::vector<shader::Disk> computeDisks(const Refinement& refinement, const std::vector<glm::vec3>& positions);

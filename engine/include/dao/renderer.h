@@ -107,7 +107,7 @@ private:
 
     gpu::Context& context_;
     uint32_t cageCount_, refinedCount_, paletteSize_, levelCount_;
-    int refinementLevel_;  // the carry's tolerance depends on it (carryTolerance)
+    int refinementLevel_;  // the carry's default tolerance depends on it (carryTolerance)
     gpu::Buffer cage_, palette_, skinned_, influenceRanges_, influences_, morphRanges_, morphDeltas_, morphWeights_;
     uint32_t morphTargetCount_ = 0;
     gpu::Buffer stencilRanges_, stencilSources_, stencilWeights_, refined_;

@@ -95,9 +95,9 @@ bool coarseReceiversFor(Receivers receivers, const Refinement& r) {
     return r.level >= 2 || (r.level == 1 && r.vertexCount() >= kCoarseReceiversFrom);
 }
 
-float carryTolerance(const OcclusionSettings& s, int level) {
+float carryTolerance(const OcclusionSettings& s, int level, size_t receivers) {
     if (s.coarseTolerance >= 0.0f) return s.coarseTolerance;
-    return level >= 2 ? 0.3f : 0.15f;
+    return level >= 2 && receivers >= kDenseReceiversFrom ? 0.3f : 0.15f;
 }
 
 std::vector<shader::Disk> computeDisks(const Refinement& r, const std::vector<glm::vec3>& positions) {
@@ -355,7 +355,7 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& 
     std::vector<shader::Occlusion> pass1 = occlusionPass(h, r, disks, s, 1);
     std::vector<RefinedVertex> refined;
     if (s.coarseReceivers) {
-        refined = refineByTolerance(r.carry, pass1, carryTolerance(s, r.level));  // (reads the receivers only)
+        refined = refineByTolerance(r.carry, pass1, carryTolerance(s, r.level, r.carry.receivers.size()));  // (reads the receivers only)
         const std::vector<shader::Occlusion> none;
         carryAndRefine(h, r, disks, s, 1, refined, none, pass1);
     }
@@ -383,7 +383,7 @@ std::vector<glm::vec4> computeIndirect(const Hierarchy& h, const Refinement& r, 
     if (s.coarseReceivers && !pass1) throw std::logic_error("computeIndirect: coarse receivers need pass 1");
     const std::vector<uint32_t> receivers = receiverList(r, s, disks.size());
     const std::vector<RefinedVertex> refined =
-        s.coarseReceivers ? refineByTolerance(r.carry, *pass1, carryTolerance(s, r.level)) : std::vector<RefinedVertex>{};
+        s.coarseReceivers ? refineByTolerance(r.carry, *pass1, carryTolerance(s, r.level, r.carry.receivers.size())) : std::vector<RefinedVertex>{};
     std::vector<uint32_t> refinedVertices;
     for (const RefinedVertex& rv : refined) refinedVertices.push_back(rv.vertex);
     std::vector<glm::vec4> radiance(h.nodes.size(), glm::vec4(0.0f)), indirect(disks.size(), glm::vec4(0.0f));
