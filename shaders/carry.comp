@@ -4,6 +4,10 @@
 // bent normal summed and normalised. Reads only receivers and writes only carried vertices, so it
 // works in place. After pass 1 it also lists the carried vertices where the carry is unreliable.
 // For the indirect light (push.plain) the weighted sum of the parents' vectors, as it is.
+// Every per-lane read goes through a texel view (on llvmpipe a storage-buffer load at per-lane
+// indices is a loop over the lanes; a texel fetch is one gather): the receivers' results as
+// RGBA32F, the carried vertices, sources and weights (their float bits) as R32UI, the ranges as
+// RG32UI. Only the carried vertices' results are written, through the storage buffer.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_ballot : require
@@ -11,11 +15,12 @@
 
 layout(local_size_x = DAO_GROUP_SIZE) in;
 
-layout(std430, binding = DAO_CARRY_RESULTS) buffer Results { Occlusion results[]; };
-layout(std430, binding = DAO_CARRY_CARRIED) readonly buffer Carried { uint carried[]; };
-layout(std430, binding = DAO_CARRY_RANGES) readonly buffer Ranges { StencilRange ranges[]; };
-layout(std430, binding = DAO_CARRY_SOURCES) readonly buffer Sources { uint sources[]; };
-layout(std430, binding = DAO_CARRY_WEIGHTS) readonly buffer Weights { float weights[]; };
+layout(std430, binding = DAO_CARRY_RESULTS) writeonly buffer Results { Occlusion results[]; };
+layout(binding = DAO_CARRY_RESULT_TEXELS) uniform samplerBuffer resultTexels;  // Occlusion
+layout(binding = DAO_CARRY_CARRIED) uniform usamplerBuffer carriedTexels;
+layout(binding = DAO_CARRY_RANGES) uniform usamplerBuffer ranges;    // StencilRange
+layout(binding = DAO_CARRY_SOURCES) uniform usamplerBuffer sources;
+layout(binding = DAO_CARRY_WEIGHTS) uniform usamplerBuffer weights;  // float bits
 // Carried vertices whose parents' accessibility spans about push.tolerance or more, with their
 // refineWeight: the occlusion pass then computes them directly and mixes (DAO_RECEIVERS_REFINED).
 // The host zeroes refineCount each frame.
@@ -26,12 +31,13 @@ layout(push_constant) uniform Push { CarryPush push; };
 void main() {
     uint i = DAO_INVOCATION_INDEX;
     if (i >= push.carriedCount) return;
-    StencilRange r = ranges[i];
+    uvec2 r = texelFetch(ranges, int(i)).xy;  // (begin, count)
+    uint carried = texelFetch(carriedTexels, int(i)).x;
     vec4 sum = vec4(0.0);
     float lo = 2.0, hi = -1.0;
-    for (uint k = r.begin; k < r.begin + r.count; ++k) {
-        vec4 source = results[sources[k]].bentAccessibility;
-        sum += weights[k] * source;
+    for (uint k = r.x; k < r.x + r.y; ++k) {
+        vec4 source = texelFetch(resultTexels, int(texelFetch(sources, int(k)).x));
+        sum += uintBitsToFloat(texelFetch(weights, int(k)).x) * source;
         lo = min(lo, source.w);
         hi = max(hi, source.w);
     }
@@ -46,14 +52,14 @@ void main() {
     base = subgroupBroadcastFirst(base);
     if (refine) {
         uint slot = base + subgroupBallotExclusiveBitCount(ballot);
-        refineWords[2u * slot] = carried[i];
+        refineWords[2u * slot] = carried;
         refineWords[2u * slot + 1u] = floatBitsToUint(weight);
     }
     if (push.plain != 0u) {  // the indirect light: the weighted sum itself
-        results[carried[i]].bentAccessibility = sum;
+        results[carried].bentAccessibility = sum;
         return;
     }
     float len = length(sum.xyz);
-    vec3 bent = len > 0.0 ? sum.xyz / len : results[sources[r.begin]].bentAccessibility.xyz;
-    results[carried[i]].bentAccessibility = vec4(bent, sum.w);
+    vec3 bent = len > 0.0 ? sum.xyz / len : texelFetch(resultTexels, int(texelFetch(sources, int(r.x)).x)).xyz;
+    results[carried].bentAccessibility = vec4(bent, sum.w);
 }

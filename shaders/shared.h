@@ -116,7 +116,8 @@ using glm::normalize;
 #define DAO_CARRY_SOURCES 3
 #define DAO_CARRY_WEIGHTS 4
 #define DAO_CARRY_REFINE_LIST 5
-#define DAO_CARRY_BINDINGS 6
+#define DAO_CARRY_RESULT_TEXELS 6  // the results again, as a texel view to read the receivers' from
+#define DAO_CARRY_BINDINGS 7
 #define DAO_SHADE_SURFACE 0
 #define DAO_SHADE_POSITIONS 1
 #define DAO_SHADE_DISKS 2
