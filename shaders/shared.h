@@ -341,7 +341,7 @@ struct RooflinePush {
 struct CarryPush {
     uint carriedCount;
     uint collect;     // 1: list the carried vertices whose parents differ by more than tolerance
-    float tolerance;  // OcclusionSettings::coarseTolerance
+    float tolerance;  // carryTolerance() in occlusion.h
     uint plain;       // 1: the results are plain vectors (indirect light): the weighted sum, as it is
 };
 

@@ -122,7 +122,8 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
                                     std::string("--blend inf"), std::string("--time 1e30"), std::string("--near-field -1"),
                                     std::string("--cluster-size 0"), std::string("--normal-threshold nan"),
                                     std::string("--frames 2 --fps 0"), std::string("--coarse-tolerance -1"),
-                                    std::string("--coarse-tolerance 0.2x")}) {
+                                    std::string("--coarse-tolerance 0.2x"), std::string("--coarse-tolerance nan"),
+                                    std::string("--coarse-tolerance inf"), std::string("--coarse-tolerance ' 0.2'")}) {
         std::string err;
         EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
         EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;

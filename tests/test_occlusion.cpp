@@ -517,8 +517,11 @@ TEST(CoarseReceivers, CarryToleranceDoublesWhereTheReceiversAreDense) {
     EXPECT_EQ(carryTolerance(s, 1, 34088), 0.15f);                   // BrainStem's cage at subdiv 1
     OcclusionSettings set = s;
     set.coarseTolerance = 0.2f;
-    for (int level : {1, 2, 3})
-        for (size_t receivers : {size_t(10), kDenseReceiversFrom, size_t(100000)})
-            EXPECT_EQ(carryTolerance(set, level, receivers), 0.2f);
+    for (float tolerance : {0.0f, 0.2f})
+        for (int level : {1, 2, 3})
+            for (size_t receivers : {size_t(10), kDenseReceiversFrom, size_t(100000)}) {
+                set.coarseTolerance = tolerance;
+                EXPECT_EQ(carryTolerance(set, level, receivers), tolerance);
+            }
     // GpuOcclusion.MatchesCpuReferenceOnTheHandAtLevelTwo checks that both pipelines apply it.
 }

@@ -3,6 +3,7 @@
 #include "dao/renderer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <chrono>
 
 #include "dao/error.h"
@@ -346,6 +347,8 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
     if (in.occlusion.indirect > 2)
         throw InputError("indirect light has 0, 1 or 2 bounces (not " + std::to_string(in.occlusion.indirect) + ")");
     if (in.occlusion.passes != 1 && in.occlusion.passes != 2) throw InputError("occlusion passes must be 1 or 2 (not " + std::to_string(in.occlusion.passes) + ")");
+    if (in.occlusion.coarseTolerance != kCoarseToleranceAuto && !(in.occlusion.coarseTolerance >= 0.0f && std::isfinite(in.occlusion.coarseTolerance)))
+        throw InputError("the coarse tolerance must be auto or a finite number >= 0");
     if (in.occlusion.brute && refinedCount_ > kBruteMaxDisks)
         throw InputError("brute force is limited to " + std::to_string(kBruteMaxDisks) + " disks (this scene has " +
                          std::to_string(refinedCount_) + "): it is the O(n^2) baseline");

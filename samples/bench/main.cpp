@@ -215,6 +215,7 @@ int run(const Options& o) {
     if (!(o.nearField >= 0.0f && o.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.lodBand >= 0.0f && o.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
     tool::parseReceivers(o.receivers);  // a bad name is refused before any work
+    tool::parseCoarseTolerance(o.coarseTolerance);
     if (o.popping < 0 || !(o.dt > 0.0f && o.dt < 1e3f)) throw InputError("--popping must be >= 0 and --dt > 0");
     if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
     const bool depthMaps = tool::parseMethod(o.method) == Method::DepthMaps;

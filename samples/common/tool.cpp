@@ -1,6 +1,7 @@
 // The command-line tools' shared plumbing (tool.h).
 #include "tool.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -102,12 +103,14 @@ float parseCoarseTolerance(const std::string& text) {
     if (text == "auto") return kCoarseToleranceAuto;
     size_t used = 0;
     float value = -1.0f;
-    try {
-        value = std::stof(text, &used);
-    } catch (const std::exception&) {
-        used = 0;
+    if (!text.empty() && (std::isdigit(static_cast<unsigned char>(text[0])) || text[0] == '.')) {
+        try {
+            value = std::stof(text, &used);
+        } catch (const std::exception&) {
+            used = 0;
+        }
     }
-    if (used != text.size() || !std::isfinite(value) || value < 0.0f)
+    if (used == 0 || used != text.size() || !std::isfinite(value) || value < 0.0f)
         throw InputError("--coarse-tolerance " + text + ": expected auto or a number >= 0");
     return value;
 }

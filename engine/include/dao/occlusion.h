@@ -142,7 +142,7 @@ bool coarseReceiversFor(Receivers receivers, const Refinement& refinement);
 /// The default carry is twice as tolerant from this many receivers on (carryTolerance).
 constexpr size_t kDenseReceiversFrom = 4096;
 /// The tolerance the carry to refinement level `level` from `receivers` coarse receivers applies
-/// (refineByTolerance): the settings' coarseTolerance when set (>= 0); by default 0.15, and 0.3
+/// (refineByTolerance): the settings' coarseTolerance unless it is kCoarseToleranceAuto; by default 0.15, and 0.3
 /// where the receivers are a subdivided level (level >= 2) of at least kDenseReceiversFrom
 /// vertices. There the carried error per unit of the parents' spread is about half as large: on
 /// CesiumMan it halves from subdiv 1 (the cage's 2,338 vertices receive) to subdiv 2 (9,346), so

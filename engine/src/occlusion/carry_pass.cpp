@@ -1,4 +1,6 @@
 // Carry pass: shaders/carry.comp.
+#include <stdexcept>
+
 #include "dao/passes.h"
 #include "carry_comp.h"
 
@@ -34,6 +36,7 @@ CarryPass::CarryPass(gpu::Context& context, const gpu::Buffer& pass1, const gpu:
 
 void CarryPass::record(VkCommandBuffer cmd, Target target, bool collect, float tolerance) {
     if (push_.carriedCount == 0) return;
+    if (collect && !(tolerance >= 0.0f)) throw std::logic_error("CarryPass: the tolerance must be >= 0 (see carryTolerance)");
     shader::CarryPush push = push_;
     push.collect = collect ? 1u : 0u;
     push.tolerance = tolerance;

@@ -96,7 +96,7 @@ bool coarseReceiversFor(Receivers receivers, const Refinement& r) {
 }
 
 float carryTolerance(const OcclusionSettings& s, int level, size_t receivers) {
-    if (s.coarseTolerance >= 0.0f) return s.coarseTolerance;
+    if (s.coarseTolerance != kCoarseToleranceAuto) return s.coarseTolerance;
     return level >= 2 && receivers >= kDenseReceiversFrom ? 0.3f : 0.15f;
 }
 
