@@ -9,14 +9,19 @@
 // (d^2 < nearField * area) a leaf casts through the exact faces its vertex owns (polygonShadow;
 // Refinement::ownedPolygons gives every near polygon to one of its corners), not through its disk.
 //
-// Coherent walk: invocation i is the receiver of leaf i (or of the i-th listed leaf), so a subgroup holds neighbouring
-// receivers (the leaves of a cluster are contiguous). The subgroup walks the hierarchy once, in
-// lockstep: it loads a run of sibling nodes with one load per lane and passes each node to every
-// lane with subgroupShuffle (on llvmpipe the per-lane storage-buffer load is what costs, not the
-// arithmetic). It descends into a cluster when any of its receivers needs the children; a receiver
-// that accepts that cluster evaluates it and waits, idle, until the walk reaches the cluster's next
-// node. Each receiver therefore evaluates exactly the nodes of its own stackless walk, in the same
-// order, as the CPU reference does.
+// Two forms of the same walk (WalkPass in passes.h picks one; OcclusionSettings::walk), with
+// identical results: each receiver evaluates exactly the nodes of its own stackless walk, in the
+// same order, as the CPU reference does. Invocation i is the receiver of leaf i (or of the i-th
+// listed leaf), so a subgroup holds neighbouring receivers (the leaves of a cluster are contiguous).
+// - The receiver walk: every invocation walks on its own, loading each node through the texel
+//   views (one vector gather per texel on llvmpipe). The subgroup runs until its longest walk ends.
+// - The subgroup walk: the subgroup walks the hierarchy once, in lockstep. It loads a run of
+//   sibling nodes with one load per lane and passes each node to every lane with
+//   subgroupShuffle. It descends into a cluster when any of its receivers needs the children; a
+//   receiver that accepts that cluster evaluates it and waits, idle, until the walk reaches the
+//   cluster's next node. Every lane steps through the union of the subgroup's walks.
+// On llvmpipe the receiver walk is faster since the texel views (measured: docs/PERFORMANCE.md,
+// session 14): a subgroup's longest walk is about a third shorter than the union of its walks.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_vote : require
@@ -54,13 +59,15 @@ uvec2 ownedRange(uint v) { return texelFetch(ownedRanges, int(v)).xy; }
 layout(push_constant) uniform Push { OcclusionPush push; };
 
 // Which pipeline this is (OcclusionPass creates one per mode): the walk or the brute-force
-// baseline, for pass 1 or 2, or the walk of the indirect light's gather. Specialization constants
+// baseline, for pass 1 or 2, or the walk of the indirect light's gather, and the walk's form.
+// Specialization constants
 // rather than push constants: llvmpipe runs the code of untaken branches too, loads included,
 // so only code the compiler folds away costs nothing (the gather's radiance loads, pass 2's
 // accessibility loads and the brute force's state in the walk).
 layout(constant_id = 0) const bool bruteForcePipeline = false;
 layout(constant_id = 1) const bool gatherPipeline = false;
 layout(constant_id = 2) const bool secondPass = false;
+layout(constant_id = 3) const bool receiverWalkPipeline = false;
 const uint pass = gatherPipeline ? DAO_PASS_GATHER : secondPass ? 2u : 1u;
 
 float shadow = 0.0;
@@ -131,13 +138,20 @@ void faceShadow(vec3 p, vec3 n, uint receiver, DiskNode e, float scale) {
     }
 }
 
+// The near-field list (DAO_NEAR_BLOCKS in shared.h): the stored blocks, and the open block.
+uint nearBlocks[DAO_NEAR_BLOCKS];
+uint nearMasks[DAO_NEAR_BLOCKS];
+float nearScales[DAO_NEAR_BLOCKS];  // the subtree weight of the block's leaves
+uint nearCount = 0u;
+uint openBlock = 0u, openMask = 0u;
+float openScale = 1.0;
+
 // The faces of the listed near-field leaves, in one flat loop over (leaf, face) pairs: on llvmpipe
 // every loop runs its body at least once (masked), so a loop over faces nested in a loop over
 // leaves would pay for an empty face loop per leaf. Returns false when the device ended the loop
 // early (llvmpipe's loop limit counts every loop of the invocation together).
 // Each leaf's faces count with its block's subtree weight times (1 - the weight of its disk).
-bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint masks[DAO_NEAR_BLOCKS],
-               float scales[DAO_NEAR_BLOCKS], uint blockCount) {
+bool nearFaces(vec3 p, vec3 n, uint receiver) {
     uint i = 0u;            // next block
     uint base = 0u, bits = 0u;  // leaves of the current block still to do
     float blockScale = 1.0;
@@ -149,13 +163,13 @@ bool nearFaces(vec3 p, vec3 n, uint receiver, uint blocks[DAO_NEAR_BLOCKS], uint
         iterations++;
         if (k == end) {  // the next leaf
             if (bits == 0u) {
-                if (i == blockCount) {
+                if (i == nearCount) {
                     done = true;
                     break;
                 }
-                base = blocks[i] << 5u;
-                bits = masks[i];
-                blockScale = scales[i];
+                base = nearBlocks[i] << 5u;
+                bits = nearMasks[i];
+                blockScale = nearScales[i];
                 i++;
             }
             uint leaf = base + uint(findLSB(bits));
@@ -243,24 +257,85 @@ bool bruteForce(vec3 p, vec3 n, uint receiver) {
     return i == push.emitterEnd;
 }
 
-// The subgroup's lockstep walk (see the top of the file). `hasReceiver` is false for lanes past
-// the last receiver; they take part in the subgroup operations and evaluate nothing. Near-field
-// leaves are listed during the walk and their faces evaluated after it: llvmpipe runs the code of
-// an untaken branch too (masked), so face code inside the walk would cost on every step. Returns
-// false when the device ended the walk early.
-bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
+void closeNearBlock() {
+    if (openMask == 0u) return;
+    nearBlocks[nearCount] = openBlock;
+    nearMasks[nearCount] = openMask;
+    nearScales[nearCount] = openScale;
+    nearCount++;
+}
+
+// Lists leaf `index` for its faces at the current subtree weight; false when the list is full.
+bool listNearLeaf(uint index) {
+    uint block = index >> 5u;
+    uint bit = 1u << (index & 31u);
+    if (openMask != 0u && block == openBlock && scale == openScale) {
+        openMask |= bit;
+        return true;
+    }
+    if (openMask != 0u && nearCount + 1u >= DAO_NEAR_BLOCKS) return false;
+    closeNearBlock();
+    openBlock = block;
+    openMask = bit;
+    openScale = scale;
+    return true;
+}
+
+// One step of either walk at node `index` (e): returns the node's weight against its children (1
+// for a node below the horizon, which is passed over whole, unevaluated). When `evaluating`, the receiver
+// evaluates it: through its disk, or for a near-field leaf listed for its faces, through the
+// disk's share of it only.
+float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating) {
+    leaveBlend(index);
+    vec3 d = e.positionArea.xyz - p;
+    float d2 = dot(d, d);
+    bool below = nodeBelowHorizon(n, d, e, push.horizonCull);
+    float w = below ? 1.0 : nodeWeight(e, d2, push.threshold, push.lodBand, blendEnd3 != DAO_NO_NODE);
+    if (evaluating && w > 0.0 && !below) {
+        count++;
+        float share = w;  // of the disk
+        if (nodeIsLeaf(e.links)) {
+            float disk = diskShare(d2, e.positionArea.w, push.nearField, push.lodBand);
+            if (disk < 1.0 && listNearLeaf(index)) share = disk;
+        }
+        if (share > 0.0) diskShadow(p, n, e, scale * share);
+    }
+    return w;
+}
+
+// The receiver walk (see the top of the file). Returns false when the device ended it early.
+bool receiverWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
+    uint node = hasReceiver ? push.root : DAO_NO_NODE;
+    while (node != DAO_NO_NODE && iterations < push.iterationLimit) {
+        iterations++;
+        DiskNode e;
+        e.positionArea = nodeVec(node, 0u);
+        e.normalAccessibility = secondPass ? nodeVec(node, 1u) : vec4(nodeVec(node, 1u).xyz, 1.0);
+        e.links = nodeLinks(node);
+        e.bounds = vec4(nodeVec(node, 3u).x, 0.0, 0.0, 0.0);
+        if (gather) emitterLight = radiance[node].rgb;
+        float w = walkStep(p, n, e, node, true);
+        if (w < 1.0) {
+            if (w > 0.0) enterBlend(nodeNext(e.links), w);
+            node = nodeFirstChild(e.links);
+        } else {
+            node = nodeNext(e.links);
+        }
+    }
+    closeNearBlock();
+    bool facesDone = nearFaces(p, n, receiver);
+    return node == DAO_NO_NODE && facesDone;
+}
+
+// The subgroup walk (see the top of the file). `hasReceiver` is false for lanes past the last
+// receiver; they take part in the subgroup operations and evaluate nothing. Returns false when the
+// device ended the walk early.
+bool subgroupWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
     uint nodeCount = uint(nodes.length());
     uint lane = gl_SubgroupInvocationID;
     bool waiting = !hasReceiver;  // idle until the walk reaches node `resume`
     uint resume = DAO_NO_NODE;  // never reached: a lane past the end stays idle
     uint node = push.root;        // the same in every lane
-    // The near-field list (DAO_NEAR_BLOCKS in shared.h): stored blocks, and the open block.
-    uint nearBlocks[DAO_NEAR_BLOCKS];
-    uint nearMasks[DAO_NEAR_BLOCKS];
-    float nearScales[DAO_NEAR_BLOCKS];  // the subtree weight of the block's leaves
-    uint nearCount = 0u;
-    uint openBlock = 0u, openMask = 0u;
-    float openScale = 1.0;
     while (node != DAO_NO_NODE && iterations < push.iterationLimit) {
         // A run of siblings starting at `node`, one per lane: lane l holds node + l while each
         // node's next is the node after it (a last child's next lies on a higher level).
@@ -276,8 +351,8 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         bool inRun = lane == 0u || (node + lane < nodeCount && previousNext == node + lane);
         uvec4 breaks = subgroupBallot(!inRun);
         uint run = breaks == uvec4(0u) ? gl_SubgroupSize : subgroupBallotFindLSB(breaks);
-    // A partly filled subgroup: only the lanes that exist hold nodes.
-    run = min(run, subgroupBallotBitCount(subgroupBallot(true)));
+        // A partly filled subgroup: only the lanes that exist hold nodes.
+        run = min(run, subgroupBallotBitCount(subgroupBallot(true)));
         uint following = DAO_NO_NODE;
         for (uint c = 0u; c < run; ++c) {
             iterations++;
@@ -286,44 +361,10 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             e.normalAccessibility = subgroupShuffle(runNormalAccessibility, c);
             e.links = subgroupShuffle(runLinks, c);
             e.bounds = vec4(subgroupShuffle(runRadius, c), 0.0, 0.0, 0.0);
-            vec3 light = gather ? subgroupShuffle(runRadiance, c).rgb : vec3(0.0);
+            emitterLight = gather ? subgroupShuffle(runRadiance, c).rgb : vec3(0.0);
             uint index = node + c;
             if (waiting && index == resume) waiting = false;
-            leaveBlend(index);
-            vec3 d = e.positionArea.xyz - p;
-            float d2 = dot(d, d);
-            // w: the weight of this node against its children (a leaf stands for itself); a node
-            // below the horizon is passed over whole, unevaluated.
-            bool below = nodeBelowHorizon(n, d, e, push.horizonCull);
-            float w = below ? 1.0 : nodeWeight(e, d2, push.threshold, push.lodBand, blendEnd3 != DAO_NO_NODE);
-            if (!waiting && w > 0.0 && !below) {
-                count++;
-                float share = w;  // of the disk
-                if (nodeIsLeaf(e.links)) {
-                    float disk = diskShare(d2, e.positionArea.w, push.nearField, push.lodBand);
-                    if (disk < 1.0) {  // list the leaf for its faces
-                        uint block = index >> 5u;
-                        uint bit = 1u << (index & 31u);
-                        if (openMask != 0u && block == openBlock && scale == openScale) {
-                            openMask |= bit;
-                            share = disk;
-                        } else if (openMask == 0u || nearCount + 1u < DAO_NEAR_BLOCKS) {
-                            if (openMask != 0u) {
-                                nearBlocks[nearCount] = openBlock;
-                                nearMasks[nearCount] = openMask;
-                                nearScales[nearCount] = openScale;
-                                nearCount++;
-                            }
-                            openBlock = block;
-                            openMask = bit;
-                            openScale = scale;
-                            share = disk;
-                        }
-                    }
-                }
-                emitterLight = light;
-                if (share > 0.0) diskShadow(p, n, e, scale * share);
-            }
+            float w = walkStep(p, n, e, index, !waiting);
             bool open = !waiting && w < 1.0;
             if (subgroupAny(open)) {
                 // Some receiver needs the children: those that accepted this cluster whole skip its
@@ -341,13 +382,8 @@ bool coherentWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         }
         node = following;
     }
-    if (openMask != 0u) {
-        nearBlocks[nearCount] = openBlock;
-        nearMasks[nearCount] = openMask;
-        nearScales[nearCount] = openScale;
-        nearCount++;
-    }
-    bool facesDone = nearFaces(p, n, receiver, nearBlocks, nearMasks, nearScales, nearCount);
+    closeNearBlock();
+    bool facesDone = nearFaces(p, n, receiver);
     return node == DAO_NO_NODE && facesDone;
 }
 
@@ -399,7 +435,7 @@ void main() {
             return;
         }
     } else {
-        complete = coherentWalk(p, n, v, hasReceiver);
+        complete = receiverWalkPipeline ? receiverWalk(p, n, v, hasReceiver) : subgroupWalk(p, n, v, hasReceiver);
         if (!hasReceiver) return;
     }
     if (push.directional != 0u) {

@@ -123,7 +123,8 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
                                     std::string("--cluster-size 0"), std::string("--normal-threshold nan"),
                                     std::string("--frames 2 --fps 0"), std::string("--coarse-tolerance -1"),
                                     std::string("--coarse-tolerance 0.2x"), std::string("--coarse-tolerance nan"),
-                                    std::string("--coarse-tolerance inf"), std::string("--coarse-tolerance ' 0.2'")}) {
+                                    std::string("--coarse-tolerance inf"), std::string("--coarse-tolerance ' 0.2'"),
+                                    std::string("--walk lockstep")}) {
         std::string err;
         EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
         EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;
@@ -273,6 +274,9 @@ TEST(BenchTool, ReportsEveryPassAndTheBruteForceBaseline) {
     for (const char* pass : {"skin", "refine", "disks", "refit", "occlusion1", "shade"})
         for (const char* stat : {"median", "min", "max"}) EXPECT_TRUE(r["passes_ms"][pass].contains(stat)) << pass;
     EXPECT_LT(r["evaluations_per_receiver"].get<double>(), r["disks"].get<double>());
+    // --walk auto on a CPU device (lavapipe) is the receiver walk; on a GPU the subgroup walk.
+    const bool cpuDevice = r["device"].get<std::string>().find("llvmpipe") != std::string::npos;
+    if (cpuDevice) EXPECT_EQ(r["walk"], "receiver");
     ASSERT_TRUE(r.contains("brute_force"));
     EXPECT_EQ(r["brute_force"]["evaluations_per_receiver"].get<double>(), r["disks"].get<double>());
 }

@@ -43,16 +43,22 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
     // Variants 6 and 7: coarse receivers, carried to the other vertices after each pass.
     // Variants 8 and 9: hard switches, and a blend band so wide that blends nest past their slots.
     // Variant 10: no horizon culling (the walk visits the subtrees below each receiver's horizon).
-    for (int variant = 0; variant < 11; ++variant) {
+    // Each variant that walks the hierarchy runs both forms of the GPU walk (Walk::Receiver and
+    // Walk::Subgroup; the cases above use Walk::Auto).
+    for (int variant = 0; variant < 22; ++variant) {
+        const bool brute = variant % 11 == 1 || variant % 11 == 4;
+        if (brute && variant >= 11) continue;
         OcclusionSettings c;
-        c.horizonCull = variant != 10;
-        c.coarseReceivers = variant == 6 || variant == 7;
-        c.lodBand = variant == 8 ? 0.0f : variant == 9 ? 0.6f : c.lodBand;
-        c.passes = variant == 0 || variant == 4 || variant == 7 ? 2 : 1;
+        c.walk = variant < 11 ? Walk::Receiver : Walk::Subgroup;
+        const int v = variant % 11;
+        c.horizonCull = v != 10;
+        c.coarseReceivers = v == 6 || v == 7;
+        c.lodBand = v == 8 ? 0.0f : v == 9 ? 0.6f : c.lodBand;
+        c.passes = v == 0 || v == 4 || v == 7 ? 2 : 1;
         c.blend = 0.6f;
-        c.brute = variant == 1 || variant == 4;
-        c.directional = variant != 2;
-        c.nearField = variant == 3 ? 0.0f : variant == 5 ? 1e4f : c.nearField;
+        c.brute = brute;
+        c.directional = v != 2;
+        c.nearField = v == 3 ? 0.0f : v == 5 ? 1e4f : c.nearField;
         cases.push_back(c);
     }
     for (const OcclusionSettings& settings : cases) {
@@ -60,7 +66,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
                                         << " passes " << settings.passes << " brute " << settings.brute << " bins "
                                         << settings.directional << " near " << settings.nearField << " coarse "
                                         << settings.coarseReceivers << " band " << settings.lodBand << " cull "
-                                        << settings.horizonCull);
+                                        << settings.horizonCull << " walk " << int(settings.walk));
         renderer.render(inputs(s, 1.7f, settings));
         const std::vector<shader::Disk> disks = renderer.disks();
         Hierarchy cpu = s.hierarchy;
@@ -81,7 +87,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         EXPECT_LE(worstFinal, 1e-4f);
         EXPECT_LE(worstBent, 1e-3f);
         if (!settings.brute && !settings.coarseReceivers && settings.passes == 1) {
-            // The lockstep walk evaluates exactly each receiver's own emitters (culled or not).
+            // Either walk evaluates exactly each receiver's own emitters (culled or not).
             std::vector<uint32_t> cpuEvaluations;
             occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations);
             EXPECT_EQ(cpuEvaluations, renderer.evaluations());
@@ -136,7 +142,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     for (size_t v = 0; v < disks.size(); ++v)
         worst = std::max(worst, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
     EXPECT_LE(worst, 1e-4f);
-    // The subgroup's lockstep walk evaluates exactly the emitters of each receiver's own walk.
+    // The walk evaluates exactly the emitters of each receiver's own walk.
     std::vector<uint32_t> cpuEvaluations;
     occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations);
     EXPECT_EQ(cpuEvaluations, renderer.evaluations());
@@ -174,10 +180,12 @@ TEST_F(GpuOcclusion, AWalkCutShortIsFlaggedAndRefused) {
     // imposes 65,535 of its own, which is flagged the same way.
     const PreparedScene s = makeSetup(builtinScene(), 1);
     Renderer renderer(*context, s, 32, 32);
-    for (const bool brute : {false, true}) {
-        SCOPED_TRACE(brute ? "brute force" : "hierarchy");
+    for (const int variant : {0, 1, 2}) {
+        const bool brute = variant == 2;
+        SCOPED_TRACE(brute ? "brute force" : variant == 0 ? "receiver walk" : "subgroup walk");
         OcclusionSettings settings;
         settings.brute = brute;
+        settings.walk = variant == 0 ? Walk::Receiver : Walk::Subgroup;
         renderer.render(inputs(s, 1.0f, settings));
         EXPECT_NO_THROW(renderer.checkWalksComplete());
         const std::vector<uint32_t> full = renderer.evaluations();
@@ -213,4 +221,12 @@ TEST_F(GpuOcclusion, ChunkedBruteForceMatchesCpu) {
         ASSERT_EQ(evaluations[v], s.hierarchy.leafCount());
     }
     EXPECT_LE(worst, 1e-4f);
+}
+
+TEST_F(GpuOcclusion, AutoWalkIsTheReceiverWalkOnCpuDevices) {
+    const bool cpuDevice = context->properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+    EXPECT_EQ(resolvedWalk(*context, Walk::Auto), cpuDevice ? Walk::Receiver : Walk::Subgroup);
+    EXPECT_EQ(resolvedWalk(*context, Walk::Receiver), Walk::Receiver);
+    EXPECT_EQ(resolvedWalk(*context, Walk::Subgroup), Walk::Subgroup);
+    EXPECT_STREQ(walkName(*context, Walk::Subgroup), "subgroup");
 }

@@ -37,7 +37,7 @@ struct Options {
     uint32_t indirect = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand;
-    std::string coarseTolerance = "auto";
+    std::string coarseTolerance = "auto", walk = "auto";
     bool bins = OcclusionSettings{}.directional;
     bool horizonCull = OcclusionSettings{}.horizonCull;
     bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false, allowExternalFiles = false;
@@ -81,6 +81,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     in.occlusion.coarseTolerance = tool::parseCoarseTolerance(o.coarseTolerance);
     in.occlusion.directional = o.bins;
     in.occlusion.horizonCull = o.horizonCull;
+    in.occlusion.walk = tool::parseWalk(o.walk);
     in.occlusion.indirect = brute ? 0 : o.indirect;  // the gather always walks the hierarchy
     const float start = prepared.start(), end = prepared.end();
     std::map<std::string, std::vector<double>> ms;
@@ -131,6 +132,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     r["frames"] = o.frames;
     r["warmup"] = o.warmup;
     r["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
+    if (!brute) r["walk"] = walkName(context, in.occlusion.walk);
     r["hierarchy_build_ms"] = prepared.hierarchyMs;
     r["evaluations_per_receiver"] = evaluations;
     if (in.occlusion.coarseReceivers) {  // last frame: carried vertices computed directly
@@ -216,6 +218,7 @@ int run(const Options& o) {
     if (!(o.lodBand >= 0.0f && o.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
     tool::parseReceivers(o.receivers);  // a bad name is refused before any work
     tool::parseCoarseTolerance(o.coarseTolerance);
+    tool::parseWalk(o.walk);
     if (o.popping < 0 || !(o.dt > 0.0f && o.dt < 1e3f)) throw InputError("--popping must be >= 0 and --dt > 0");
     if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
     const bool depthMaps = tool::parseMethod(o.method) == Method::DepthMaps;
@@ -287,6 +290,7 @@ int run(const Options& o) {
         settings.coarseTolerance = tool::parseCoarseTolerance(o.coarseTolerance);
         settings.directional = o.bins;
         settings.horizonCull = o.horizonCull;
+        settings.walk = tool::parseWalk(o.walk);
         const float time = std::clamp(o.time, prepared.start(), std::max(prepared.start(), prepared.end()));
         if (o.versusRays) versus = bench::versusRays(context, prepared, settings, timing, time, o.frames, o.warmup);
         if (o.popping > 0) popping = bench::popping(context, prepared, settings, time, o.popping, o.dt);
@@ -340,6 +344,7 @@ int main(int argc, char** argv) {
     app.add_option("--bins", o.bins, "1: clamp shadow per direction bin, 0: plain sum")->capture_default_str();
     app.add_option("--horizon-cull", o.horizonCull, "1: the walk skips subtrees wholly below each receiver's horizon, 0: walks them")
         ->capture_default_str();
+    app.add_option("--walk", o.walk, tool::kWalkHelp)->capture_default_str();
     app.add_option("--lod-band", o.lodBand, "smooth level of detail band (0 = hard switches)")->capture_default_str();
     app.add_option("--coarse-tolerance", o.coarseTolerance, tool::kCoarseToleranceHelp)->capture_default_str();
     app.add_option("--receivers", o.receivers, "auto | fine | coarse (the vertices of subdiv level - 1 receive; auto: from subdiv 2, and at subdiv 1 from 4096 vertices)")

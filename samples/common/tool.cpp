@@ -86,6 +86,18 @@ Facing parseFacing(const std::string& name) {
     throw InputError("--facing " + name + ": expected auto, back, front or both");
 }
 
+Walk parseWalk(const std::string& name) {
+    if (name == "auto") return Walk::Auto;
+    if (name == "receiver") return Walk::Receiver;
+    if (name == "subgroup") return Walk::Subgroup;
+    throw InputError("--walk " + name + ": expected auto, receiver or subgroup");
+}
+
+const char* const kWalkHelp =
+    "the GPU walk's form, with the same results: receiver (each invocation walks on its own) | subgroup (the "
+    "subgroup walks its receivers' walks in lockstep, sharing node loads) | auto (receiver on CPU devices such as "
+    "lavapipe, subgroup on GPUs)";
+
 Method parseMethod(const std::string& name) {
     if (name == "disks") return Method::Disks;
     if (name == "depthmaps") return Method::DepthMaps;

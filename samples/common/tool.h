@@ -37,6 +37,9 @@ Kernel parseKernel(const std::string& name);        ///< --kernel: "formfactor" 
 Facing parseFacing(const std::string& name);        ///< --facing: "auto" | "back" | "front" | "both"
 Receivers parseReceivers(const std::string& name);  ///< --receivers: "auto" | "fine" | "coarse"
 Method parseMethod(const std::string& name);        ///< --method: "disks" | "depthmaps"
+Walk parseWalk(const std::string& name);            ///< --walk: "auto" | "receiver" | "subgroup"
+/// The help text of --walk, the same in every tool.
+extern const char* const kWalkHelp;
 /// --coarse-tolerance: "auto" (kCoarseToleranceAuto: carryTolerance picks it) or a number
 /// >= 0. Throws InputError on anything else.
 float parseCoarseTolerance(const std::string& text);

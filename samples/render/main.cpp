@@ -30,6 +30,7 @@ namespace {
 struct Options {
     std::string model, scene, anim, out, ply, json, device, size = "640x480", mode = "shaded";
     std::string kernel = "formfactor", facing = "auto", receivers = "auto", method = "disks", coarseTolerance = "auto";
+    std::string walk = "auto";
     float time = -1.0f, fps = 24.0f;
     int frames = 0, subdiv = 1;
     OcclusionSettings occlusion;
@@ -78,6 +79,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     o.occlusion.kernel = tool::parseKernel(o.kernel);
     o.occlusion.facing = tool::parseFacing(o.facing);
     o.occlusion.method = tool::parseMethod(o.method);
+    o.occlusion.walk = tool::parseWalk(o.walk);
     tool::checkDepthMaps(o.occlusion.directions, o.occlusion.depthMapResolution);
     const Receivers receivers = tool::parseReceivers(o.receivers);
     o.occlusion.coarseTolerance = tool::parseCoarseTolerance(o.coarseTolerance);
@@ -262,7 +264,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
                            {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
                            {"coarse_tolerance", carryTolerance(o.occlusion, refinement.level, refinement.carry.receivers.size())}, {"lod_band", o.occlusion.lodBand},
-                           {"horizon_cull", o.occlusion.horizonCull}};
+                           {"horizon_cull", o.occlusion.horizonCull}, {"walk", walkName(context, o.occlusion.walk)}};
     report["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     report["faces"] = refinement.faces.size();
     report["triangles"] = refinement.triangles.size() / 3;
@@ -342,6 +344,7 @@ int main(int argc, char** argv) {
     app.add_option("--horizon-cull", o.occlusion.horizonCull,
                    "1: the walk skips subtrees wholly below each receiver's horizon (same result, fewer evaluations); 0: walks them")
         ->capture_default_str();
+    app.add_option("--walk", o.walk, tool::kWalkHelp)->capture_default_str();
     app.add_option("--cluster-size", o.hierarchy.childrenPerCluster, "k: children per cluster")->capture_default_str();
     app.add_option("--drop-buried", o.hierarchy.dropBuriedEmitters,
                    "1: disks inside another closed body cast nothing (they still receive); 0: every disk casts")

@@ -30,7 +30,7 @@ using namespace dao;
 namespace {
 
 struct Options {
-    std::string model, scene, screenshot, device, size = "1280x720", anim, method = "disks";
+    std::string model, scene, screenshot, device, size = "1280x720", anim, method = "disks", walk = "auto";
     int subdiv = 1, frames = 0;
     uint32_t directions = OcclusionSettings{}.directions, indirect = 0;
     bool validate = false, noVsync = false, exerciseWindow = false, exerciseFailures = false, allowExternalFiles = false;
@@ -185,13 +185,15 @@ int run(const Options& o) {
     const Kernel kernels[] = {Kernel::FormFactor, Kernel::Bunnell};
     const char* facingNames[] = {"front", "back", "both", "auto"};
     const Facing facings[] = {Facing::Front, Facing::Back, Facing::Both, Facing::Auto};
+    const char* walkNames[] = {"auto", "receiver", "subgroup"};  // the order of enum class Walk
+    int walk = int(tool::parseWalk(o.walk));
     const char* receiverNames[] = {"auto", "fine", "coarse"};
     const Receivers receiverModes[] = {Receivers::Auto, Receivers::Fine, Receivers::Coarse};
     int receivers = 0;
     struct LastGood {
         OcclusionSettings occlusion;
-        int kernel, facing, receivers, method, directions, indirect;
-    } lastGood{occlusion, kernel, facing, 0, method, directions, indirect};  // the settings of the last frame that rendered
+        int kernel, facing, receivers, method, directions, indirect, walk;
+    } lastGood{occlusion, kernel, facing, 0, method, directions, indirect, walk};  // the settings of the last frame that rendered
     bool playing = true;
     float time = l.p().start(), speed = 1.0f;
     std::deque<float> history;
@@ -323,6 +325,7 @@ int run(const Options& o) {
             if (in.occlusion.method == Method::DepthMaps) in.boundingSphere = l.p().boundingSphereAt(time);
             in.occlusion.kernel = kernels[kernel];
             in.occlusion.facing = facings[facing];
+            in.occlusion.walk = Walk(walk);
             in.occlusion.coarseReceivers = coarseReceiversFor(receiverModes[receivers], l.p().refinement);
             in.clusterLevel = uint32_t(clusterLevel);
             in.textures = textures;
@@ -344,11 +347,11 @@ int run(const Options& o) {
             return false;
         };
         if (tryRender()) {
-            lastGood = {occlusion, kernel, facing, receivers, method, directions, indirect};
+            lastGood = {occlusion, kernel, facing, receivers, method, directions, indirect, walk};
         } else {  // back to what worked; should even that fail at this pose, the message stays up
-            std::tie(occlusion, kernel, facing, receivers, method, directions, indirect) =
+            std::tie(occlusion, kernel, facing, receivers, method, directions, indirect, walk) =
                 std::tie(lastGood.occlusion, lastGood.kernel, lastGood.facing, lastGood.receivers, lastGood.method,
-                         lastGood.directions, lastGood.indirect);
+                         lastGood.directions, lastGood.indirect, lastGood.walk);
             tryRender();
         }
         double frameMs = 0.0;
@@ -417,6 +420,7 @@ int run(const Options& o) {
             ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
             ImGui::Checkbox("direction bins", &occlusion.directional);
             ImGui::Checkbox("horizon culling", &occlusion.horizonCull);
+            ImGui::Combo("walk", &walk, walkNames, 3);
             ImGui::SliderFloat("LOD band", &occlusion.lodBand, 0.0f, 0.5f);
             ImGui::Combo("receivers", &receivers, receiverNames, 3);
             ImGui::Checkbox("brute force", &occlusion.brute);
@@ -467,6 +471,7 @@ int main(int argc, char** argv) {
     app.add_option("--method", o.method, "disks | depthmaps (the outside-in baseline; also a choice in the panel)")
         ->capture_default_str();
     app.add_option("--directions", o.directions, "depth maps per frame with --method depthmaps")->capture_default_str();
+    app.add_option("--walk", o.walk, std::string(tool::kWalkHelp) + "; also a choice in the panel")->capture_default_str();
     app.add_option("--indirect", o.indirect, "bounces of indirect light (0, 1 or 2; also in the panel)")
         ->capture_default_str()
         ->check(CLI::Range(0, 2));

@@ -54,6 +54,13 @@ enum class Kernel : uint32_t { FormFactor = DAO_KERNEL_FORMFACTOR, Bunnell = DAO
 /// Which face of an emitter casts shadow. Auto: the back face on closed surfaces (so a receiver
 /// buried inside another closed part is dark, and each closed occluder counts once) and both faces
 /// on open sheets (a ground plane or a cape is a single layer that occludes from either side).
+/// The form of the GPU walk (shaders/occlusion.comp). Both evaluate exactly each receiver's own
+/// stackless walk, so the results are the same; only the speed differs. Receiver: every invocation
+/// walks on its own, loading nodes through texel views. Subgroup: the subgroup walks the union of
+/// its receivers' walks in lockstep, sharing each node load between the lanes. Auto: Receiver on
+/// CPU devices (lavapipe, where it is about a quarter faster: docs/PERFORMANCE.md, session 14),
+/// Subgroup on GPUs (not yet measured there). The CPU reference has one walk.
+enum class Walk : uint32_t { Auto, Receiver, Subgroup };
 enum class Facing : uint32_t { Front = DAO_FACING_FRONT, Back = DAO_FACING_BACK, Both = DAO_FACING_BOTH, Auto = DAO_FACING_AUTO };
 
 /// How accessibility is computed: dao's disks, or the outside-in depth-map baseline that the seed
@@ -92,6 +99,7 @@ struct OcclusionSettings {
     /// (unless the near-field list or the iteration limit was full without it); false walks such
     /// subtrees like any other (the brute force never culls).
     bool horizonCull = true;
+    Walk walk = Walk::Auto;  ///< the GPU walk's form (the same results either way)
     /// Receivers one subdivision level coarser (Refinement::carry): only the vertex children of
     /// level L - 1 receive; the other vertices take the subdivision-weighted sum of their
     /// parents' results. Emitters stay the fine disks and faces. No effect at subdiv 0.

@@ -74,6 +74,12 @@ private:
     std::vector<Hierarchy::Level> levels_;
 };
 
+/// The walk a setting runs on this device: Walk::Auto is the receiver walk on CPU devices
+/// (VK_PHYSICAL_DEVICE_TYPE_CPU, such as lavapipe) and the subgroup walk elsewhere.
+Walk resolvedWalk(const gpu::Context& context, Walk walk);
+/// "receiver" or "subgroup": the walk resolvedWalk runs.
+const char* walkName(const gpu::Context& context, Walk walk);
+
 /// Occlusion (compute): pass 1 or 2 for every receiver over the hierarchy (or brute force).
 /// receiverLeaves: the leaves of the coarse receivers, ascending (used with coarseReceivers).
 class OcclusionPass {
@@ -95,11 +101,13 @@ public:
 
 private:
     /// The pipeline of one mode (shaders/occlusion.comp's specialization constants: brute force,
-    /// gather, second pass), created at its first use but for pass 1's walk: most runs use no
-    /// other, and each pipeline costs a shader compile on lavapipe.
+    /// gather, second pass, the receiver walk), created at its first use but for pass 1's default
+    /// walk: most runs use no other, and each pipeline costs a shader compile on lavapipe.
     // (plain constants: they combine with | and ?: as uint32_t)
-    static constexpr uint32_t BruteForce = 1, Gather = 2, SecondPass = 4, ModeCount = 8;
+    static constexpr uint32_t BruteForce = 1, Gather = 2, SecondPass = 4, ReceiverWalk = 8, ModeCount = 16;
     gpu::ComputePipeline& pipeline(uint32_t mode);
+    /// ReceiverWalk when `walk` resolves to the receiver walk on this device.
+    uint32_t walkMode(Walk walk) const { return resolvedWalk(context_, walk) == Walk::Receiver ? ReceiverWalk : 0u; }
     gpu::Context& context_;
     std::vector<gpu::Binding> bindings_;
     std::unique_ptr<gpu::ComputePipeline> pipelines_[ModeCount];

@@ -212,7 +212,7 @@ Context::Context(const ContextOptions& options) : printMessages_(options.printMe
         p2.pNext = &v11;
         vkGetPhysicalDeviceProperties2(physicalDevice, &p2);
         maxAllocationSize = v11.maxMemoryAllocationSize;
-        // The occlusion walk runs a subgroup of receivers in lockstep (shaders/occlusion.comp).
+        // The occlusion pass's subgroup walk runs a subgroup of receivers in lockstep (shaders/occlusion.comp).
         const VkSubgroupFeatureFlags subgroupNeeds = VK_SUBGROUP_FEATURE_BASIC_BIT | VK_SUBGROUP_FEATURE_VOTE_BIT |
                                                      VK_SUBGROUP_FEATURE_BALLOT_BIT | VK_SUBGROUP_FEATURE_SHUFFLE_BIT |
                                                      VK_SUBGROUP_FEATURE_SHUFFLE_RELATIVE_BIT;

@@ -81,12 +81,13 @@ bool operator==(const OcclusionSettings& a, const OcclusionSettings& b) {
     // A frame that keeps the last occlusion compares every setting (FrameInputs::reuseOcclusion).
     // The binding names every field and stops compiling when one is added: add it below too.
     [[maybe_unused]] const auto& [method, directions, depthMapResolution, kernel, facing, threshold, passes, blend,
-                                  brute, nearField, lodBand, directional, horizonCull, coarseReceivers,
+                                  brute, nearField, lodBand, directional, horizonCull, walk, coarseReceivers,
                                   coarseTolerance, iterationLimit, indirect] = a;
     return a.method == b.method && a.directions == b.directions && a.depthMapResolution == b.depthMapResolution &&
            a.kernel == b.kernel && a.facing == b.facing && a.threshold == b.threshold && a.passes == b.passes &&
            a.blend == b.blend && a.brute == b.brute && a.nearField == b.nearField && a.lodBand == b.lodBand &&
-           a.directional == b.directional && a.horizonCull == b.horizonCull && a.coarseReceivers == b.coarseReceivers &&
+           a.directional == b.directional && a.horizonCull == b.horizonCull && a.walk == b.walk &&
+           a.coarseReceivers == b.coarseReceivers &&
            a.coarseTolerance == b.coarseTolerance && a.iterationLimit == b.iterationLimit && a.indirect == b.indirect;
 }
 

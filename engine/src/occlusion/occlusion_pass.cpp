@@ -38,13 +38,22 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
       carried_(carriedCount),
       root_(hierarchy.root),
       leaves_(hierarchy.leafCount()) {
-    pipeline(0);  // a device that cannot build the pass fails here, not in the first frame
+    pipeline(walkMode(Walk::Auto));  // a device that cannot build the pass fails here, not in the first frame
+}
+
+Walk resolvedWalk(const gpu::Context& context, Walk walk) {
+    if (walk != Walk::Auto) return walk;
+    return context.properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU ? Walk::Receiver : Walk::Subgroup;
+}
+
+const char* walkName(const gpu::Context& context, Walk walk) {
+    return resolvedWalk(context, walk) == Walk::Receiver ? "receiver" : "subgroup";
 }
 
 gpu::ComputePipeline& OcclusionPass::pipeline(uint32_t mode) {
     if (!pipelines_[mode]) {  // (kept only once both the pipeline and its set exist)
         const std::vector<uint32_t> constants = {(mode & BruteForce) ? 1u : 0u, (mode & Gather) ? 1u : 0u,
-                                                 (mode & SecondPass) ? 1u : 0u};
+                                                 (mode & SecondPass) ? 1u : 0u, (mode & ReceiverWalk) ? 1u : 0u};
         auto made = std::make_unique<gpu::ComputePipeline>(context_, occlusion_comp_spv, sizeof(occlusion_comp_spv),
                                                            DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush), constants,
                                                            kTexelBindings);
@@ -55,10 +64,10 @@ gpu::ComputePipeline& OcclusionPass::pipeline(uint32_t mode) {
 }
 
 void OcclusionPass::prepare(const OcclusionSettings& settings) {
-    const uint32_t brute = settings.brute ? BruteForce : 0u;
+    const uint32_t brute = settings.brute ? BruteForce : walkMode(settings.walk);
     if (settings.method == Method::Disks) pipeline(brute);
     if (settings.method == Method::Disks && settings.passes == 2) pipeline(brute | SecondPass);
-    if (settings.indirect > 0) pipeline(Gather);
+    if (settings.indirect > 0) pipeline(Gather | walkMode(settings.walk));
 }
 
 void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined) {
@@ -84,7 +93,8 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.directional = s.directional ? 1u : 0u;
     push.horizonCull = s.horizonCull ? 1u : 0u;
     push.iterationLimit = s.iterationLimit;
-    const uint32_t mode = pass == DAO_PASS_GATHER ? Gather : (s.brute ? BruteForce : 0u) | (pass == 2 ? SecondPass : 0u);
+    const uint32_t mode = (pass == DAO_PASS_GATHER ? Gather : (s.brute ? BruteForce : 0u) | (pass == 2 ? SecondPass : 0u)) |
+                          (s.brute ? 0u : walkMode(s.walk));
     gpu::ComputePipeline& chosen = pipeline(mode);
     if (!s.brute) {
         push.chunkFlags = DAO_CHUNK_FIRST | DAO_CHUNK_LAST;
