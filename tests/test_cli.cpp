@@ -276,7 +276,9 @@ TEST(BenchTool, ReportsEveryPassAndTheBruteForceBaseline) {
     EXPECT_LT(r["evaluations_per_receiver"].get<double>(), r["disks"].get<double>());
     // --walk auto on a CPU device (lavapipe) is the receiver walk; on a GPU the subgroup walk.
     const bool cpuDevice = r["device"].get<std::string>().find("llvmpipe") != std::string::npos;
-    if (cpuDevice) EXPECT_EQ(r["walk"], "receiver");
+    if (cpuDevice) {
+        EXPECT_EQ(r["walk"], "receiver");
+    }
     ASSERT_TRUE(r.contains("brute_force"));
     EXPECT_EQ(r["brute_force"]["evaluations_per_receiver"].get<double>(), r["disks"].get<double>());
 }
