@@ -9,7 +9,7 @@
 // (d^2 < nearField * area) a leaf casts through the exact faces its vertex owns (polygonShadow;
 // Refinement::ownedPolygons gives every near polygon to one of its corners), not through its disk.
 //
-// Two forms of the same walk (WalkPass in passes.h picks one; OcclusionSettings::walk), with
+// Two forms of the same walk (OcclusionSettings::walk; resolvedWalk in passes.h picks one), with
 // identical results: each receiver evaluates exactly the nodes of its own stackless walk, in the
 // same order, as the CPU reference does. Invocation i is the receiver of leaf i (or of the i-th
 // listed leaf), so a subgroup holds neighbouring receivers (the leaves of a cluster are contiguous).
@@ -20,8 +20,10 @@
 //   subgroupShuffle. It descends into a cluster when any of its receivers needs the children; a
 //   receiver that accepts that cluster evaluates it and waits, idle, until the walk reaches the
 //   cluster's next node. Every lane steps through the union of the subgroup's walks.
-// On llvmpipe the receiver walk is faster since the texel views (measured: docs/PERFORMANCE.md,
-// session 14): a subgroup's longest walk is about a third shorter than the union of its walks.
+// On llvmpipe the receiver walk takes a third less time since the texel views (measured:
+// docs/PERFORMANCE.md, session 14): a subgroup's longest walk is about a third shorter than the
+// union of its walks. Both count their loop iterations against push.iterationLimit, the subgroup
+// walk the union's steps, so under a low limit they are cut short at different points.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_vote : require
@@ -257,12 +259,14 @@ bool bruteForce(vec3 p, vec3 n, uint receiver) {
     return i == push.emitterEnd;
 }
 
+// Stores the open block (if any) and leaves none open.
 void closeNearBlock() {
     if (openMask == 0u) return;
     nearBlocks[nearCount] = openBlock;
     nearMasks[nearCount] = openMask;
     nearScales[nearCount] = openScale;
     nearCount++;
+    openMask = 0u;
 }
 
 // Lists leaf `index` for its faces at the current subtree weight; false when the list is full.

@@ -223,6 +223,47 @@ TEST_F(GpuOcclusion, ChunkedBruteForceMatchesCpu) {
     EXPECT_LE(worst, 1e-4f);
 }
 
+TEST_F(GpuOcclusion, BothWalksGiveTheSameBitsAndTheSubgroupWalkStepsThroughTheUnion) {
+    // Each form runs what it says: at the lowest iteration limit under which every receiver walk
+    // completes, the subgroup walk, which steps through the union of its lanes' walks, is cut short.
+    const PreparedScene s = makeSetup(builtinScene(), 1);
+    Renderer renderer(*context, s, 32, 32);
+    OcclusionSettings settings;
+    const auto completes = [&](Walk walk, uint32_t limit) {
+        settings.walk = walk;
+        settings.iterationLimit = limit;
+        renderer.render(inputs(s, 1.0f, settings));
+        try {
+            renderer.checkWalksComplete();
+            return true;
+        } catch (const WalkCutShortError&) {
+            return false;
+        }
+    };
+    uint32_t lo = 1, hi = 1u << 16;  // the receiver walk: cut short at lo, complete at hi
+    ASSERT_FALSE(completes(Walk::Receiver, lo));
+    ASSERT_TRUE(completes(Walk::Receiver, hi));
+    while (hi - lo > 1) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        (completes(Walk::Receiver, mid) ? hi : lo) = mid;
+    }
+    EXPECT_FALSE(completes(Walk::Subgroup, hi)) << "limit " << hi;
+    EXPECT_TRUE(completes(Walk::Subgroup, 2 * hi)) << "limit " << 2 * hi;
+    // Without a limit both forms evaluate the same emitters in the same order: the same bits.
+    settings.iterationLimit = OcclusionSettings{}.iterationLimit;
+    for (const bool coarse : {false, true}) {
+        settings.coarseReceivers = coarse;
+        settings.walk = Walk::Receiver;
+        renderer.render(inputs(s, 1.0f, settings));
+        const std::vector<shader::Occlusion> a = renderer.occlusion();
+        settings.walk = Walk::Subgroup;
+        renderer.render(inputs(s, 1.0f, settings));
+        const std::vector<shader::Occlusion> b = renderer.occlusion();
+        ASSERT_EQ(a.size(), b.size());
+        EXPECT_EQ(0, std::memcmp(a.data(), b.data(), a.size() * sizeof(shader::Occlusion))) << "coarse " << coarse;
+    }
+}
+
 TEST_F(GpuOcclusion, AutoWalkIsTheReceiverWalkOnCpuDevices) {
     const bool cpuDevice = context->properties.deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
     EXPECT_EQ(resolvedWalk(*context, Walk::Auto), cpuDevice ? Walk::Receiver : Walk::Subgroup);

@@ -48,14 +48,17 @@ TEST_F(IndirectLight, GpuMatchesTheCpuReference) {
         const std::vector<glm::vec4> albedo = vertexAlbedo(s.cage, s.refinement);
         for (uint32_t bounces : {1u, 2u})
             // defaults, without bins, coarse receivers, two occlusion passes, depth maps with the
-            // coarse receivers (which then gather at every vertex)
-            for (int variant = 0; variant < 5; ++variant) {
+            // coarse receivers (which then gather at every vertex); 5 and 6: the defaults and the
+            // coarse receivers with the subgroup walk (the others run Walk::Auto, on lavapipe the
+            // receiver walk)
+            for (int variant = 0; variant < 7; ++variant) {
                 if (std::string(scene) == "tube" && variant > 0) continue;  // the animated scene: defaults only
                 SCOPED_TRACE(testing::Message() << scene << ", " << bounces << " bounces, variant " << variant);
                 OcclusionSettings settings;
                 settings.indirect = bounces;
                 settings.directional = variant != 1;
-                settings.coarseReceivers = variant == 2 || variant == 4;
+                settings.coarseReceivers = variant == 2 || variant == 4 || variant == 6;
+                settings.walk = variant >= 5 ? Walk::Subgroup : Walk::Auto;
                 settings.passes = variant == 3 ? 2 : 1;
                 settings.method = variant == 4 ? Method::DepthMaps : Method::Disks;
                 settings.directions = 32;
@@ -65,7 +68,7 @@ TEST_F(IndirectLight, GpuMatchesTheCpuReference) {
                 Hierarchy h = s.hierarchy;
                 refitGeometry(h, disks);
                 const std::vector<glm::vec4> cpu = computeIndirect(h, s.refinement, disks, final, albedo, settings, &pass1);
-                if (variant == 2) {
+                if (variant == 2 || variant == 6) {
                     EXPECT_FALSE(refineByTolerance(s.refinement.carry, pass1, carryTolerance(settings, s.refinement.level, s.refinement.carry.receivers.size())).empty())
                         << "the refine list is empty: its mix is not tested";
                 }

@@ -132,7 +132,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     r["frames"] = o.frames;
     r["warmup"] = o.warmup;
     r["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
-    if (!brute) r["walk"] = walkName(context, in.occlusion.walk);
+    r["walk"] = walkName(context, in.occlusion.walk);  // (the setting; brute force walks nothing)
     r["hierarchy_build_ms"] = prepared.hierarchyMs;
     r["evaluations_per_receiver"] = evaluations;
     if (in.occlusion.coarseReceivers) {  // last frame: carried vertices computed directly

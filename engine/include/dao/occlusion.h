@@ -54,14 +54,14 @@ enum class Kernel : uint32_t { FormFactor = DAO_KERNEL_FORMFACTOR, Bunnell = DAO
 /// Which face of an emitter casts shadow. Auto: the back face on closed surfaces (so a receiver
 /// buried inside another closed part is dark, and each closed occluder counts once) and both faces
 /// on open sheets (a ground plane or a cape is a single layer that occludes from either side).
+enum class Facing : uint32_t { Front = DAO_FACING_FRONT, Back = DAO_FACING_BACK, Both = DAO_FACING_BOTH, Auto = DAO_FACING_AUTO };
 /// The form of the GPU walk (shaders/occlusion.comp). Both evaluate exactly each receiver's own
 /// stackless walk, so the results are the same; only the speed differs. Receiver: every invocation
 /// walks on its own, loading nodes through texel views. Subgroup: the subgroup walks the union of
 /// its receivers' walks in lockstep, sharing each node load between the lanes. Auto: Receiver on
-/// CPU devices (lavapipe, where it is about a quarter faster: docs/PERFORMANCE.md, session 14),
+/// CPU devices (lavapipe, where it takes a third less time: docs/PERFORMANCE.md, session 14),
 /// Subgroup on GPUs (not yet measured there). The CPU reference has one walk.
 enum class Walk : uint32_t { Auto, Receiver, Subgroup };
-enum class Facing : uint32_t { Front = DAO_FACING_FRONT, Back = DAO_FACING_BACK, Both = DAO_FACING_BOTH, Auto = DAO_FACING_AUTO };
 
 /// How accessibility is computed: dao's disks, or the outside-in depth-map baseline that the seed
 /// thesis compares with (depth maps of the scene from many directions, and per vertex whether it
@@ -110,7 +110,9 @@ struct OcclusionSettings {
     /// receivers: carryTolerance() below.
     float coarseTolerance = kCoarseToleranceAuto;
     /// Loop iterations one receiver's walk may run (the walk's steps and its near faces, or brute
-    /// force's emitters) before it stops and flags itself cut short (DAO_WALK_CUT_SHORT), which
+    /// force's emitters; in Walk::Subgroup every step of the subgroup's lockstep walk counts, so
+    /// a low limit cuts the two forms short at different points) before it stops and flags itself
+    /// cut short (DAO_WALK_CUT_SHORT), which
     /// Renderer::checkWalksComplete reports. Devices may impose a lower limit of their own (llvmpipe
     /// ends an invocation after 65,535 iterations): a walk they end is flagged the same way.
     uint32_t iterationLimit = 0xFFFFFFFFu;
