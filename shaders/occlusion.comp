@@ -5,7 +5,7 @@
 // (emitterShadow in shared.h). A cluster with d^2 > tau * area stands in for its subtree; leaves
 // always count. Both switches (cluster or children, disk or faces) blend across a band of d^2
 // (lodWeight in shared.h, push.lodBand), so the result is a continuous function of the pose. Pass 2 scales each emitter's shadow by that emitter's own pass-1 accessibility
-// (normalAccessibility.w, refitted) and blends with the receiver's pass 1. In the near field
+// (accessibility.x, refitted) and blends with the receiver's pass 1. In the near field
 // (d^2 < nearField * area) a leaf casts through the exact faces its vertex owns (polygonShadow;
 // Refinement::ownedPolygons gives every near polygon to one of its corners), not through its disk.
 //
@@ -180,7 +180,7 @@ bool nearFaces(vec3 p, vec3 n, uint receiver) {
             vec4 leafPositionArea = nodeVec(leaf, 0u);
             vec3 d = leafPositionArea.xyz - p;
             float faceShare = 1.0 - diskShare(dot(d, d), leafPositionArea.w, push.nearField, push.lodBand);
-            weight = blockScale * faceShare * (secondPass ? nodeVec(leaf, 1u).w : 1.0);
+            weight = blockScale * faceShare * (secondPass ? nodeVec(leaf, 3u).x : 1.0);
             if (gather) emitterLight = radiance[leaf].rgb;
             facing = emitterFacing(push.facing, leafLinks);
             uvec2 r = ownedRange(nodeVertex(leafLinks));
@@ -314,9 +314,9 @@ bool receiverWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         iterations++;
         DiskNode e;
         e.positionArea = nodeVec(node, 0u);
-        e.normalAccessibility = secondPass ? nodeVec(node, 1u) : vec4(nodeVec(node, 1u).xyz, 1.0);
+        e.normalRadius = nodeVec(node, 1u);
         e.links = nodeLinks(node);
-        e.bounds = vec4(nodeVec(node, 3u).x, 0.0, 0.0, 0.0);
+        e.accessibility = vec4(secondPass ? nodeVec(node, 3u).x : 1.0, 0.0, 0.0, 0.0);  // (pass 1 has none to pass on)
         if (gather) emitterLight = radiance[node].rgb;
         float w = walkStep(p, n, e, node, true);
         if (w < 1.0) {
@@ -345,11 +345,10 @@ bool subgroupWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         // node's next is the node after it (a last child's next lies on a higher level).
         uint mine = min(node + lane, nodeCount - 1u);
         vec4 runPositionArea = nodeVec(mine, 0u);
-        vec4 runNormalAccessibility = nodeVec(mine, 1u);
-        if (!secondPass) runNormalAccessibility.w = 1.0;  // (pass 1 has no accessibility to pass on)
+        vec4 runNormalRadius = nodeVec(mine, 1u);
         uvec4 runLinks = nodeLinks(mine);
         runLinks.z = 0u;  // (the child count is not used)
-        float runRadius = nodeVec(mine, 3u).x;
+        float runAccessibility = secondPass ? nodeVec(mine, 3u).x : 1.0;  // (pass 1 has none to pass on)
         vec4 runRadiance = gather ? radiance[mine] : vec4(0.0);
         uint previousNext = subgroupShuffleUp(runLinks.y, 1u);
         bool inRun = lane == 0u || (node + lane < nodeCount && previousNext == node + lane);
@@ -362,9 +361,9 @@ bool subgroupWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             iterations++;
             DiskNode e;
             e.positionArea = subgroupShuffle(runPositionArea, c);
-            e.normalAccessibility = subgroupShuffle(runNormalAccessibility, c);
+            e.normalRadius = subgroupShuffle(runNormalRadius, c);
             e.links = subgroupShuffle(runLinks, c);
-            e.bounds = vec4(subgroupShuffle(runRadius, c), 0.0, 0.0, 0.0);
+            e.accessibility = vec4(secondPass ? subgroupShuffle(runAccessibility, c) : 1.0, 0.0, 0.0, 0.0);
             emitterLight = gather ? subgroupShuffle(runRadiance, c).rgb : vec3(0.0);
             uint index = node + c;
             if (waiting && index == resume) waiting = false;

@@ -1,6 +1,6 @@
 #version 450
 // Refit pass: one dispatch per level of the disk hierarchy, leaves upward. Mode 0 rebuilds the
-// geometry (level 0 copies each leaf's disk, buried ones with no area, and its reach as the bounds;
+// geometry (level 0 copies each leaf's disk, buried ones with no area, and its reach as the radius;
 // clusters take the area sum and area-weighted means, and a sphere around their children's);
 // mode 1 refits pass-1 accessibility (level 0 copies the receiver's value; clusters average);
 // mode 2 the light each disk reflects, for the indirect light's gather (RefitPush in shared.h).
@@ -47,10 +47,9 @@ void main() {
             Disk d = disks[nodeVertex(links)];
             // A buried disk casts nothing (DAO_BURIED_BIT); its parents' means skip it too.
             nodes[index].positionArea = vec4(d.positionArea.xyz, nodeIsBuried(links) ? 0.0 : d.positionArea.w);
-            nodes[index].normalAccessibility.xyz = d.normal.xyz;
-            nodes[index].bounds = vec4(d.normal.w, 0.0, 0.0, 0.0);  // the disk's reach
+            nodes[index].normalRadius = d.normal;  // the disk's normal and reach
         } else {
-            nodes[index].normalAccessibility.w = pass1[nodeVertex(links)].bentAccessibility.w;
+            nodes[index].accessibility.x = pass1[nodeVertex(links)].bentAccessibility.w;
         }
         return;
     }
@@ -61,22 +60,21 @@ void main() {
             float a = nodes[c].positionArea.w;
             area += a;
             p += a * nodes[c].positionArea.xyz;
-            n += a * nodes[c].normalAccessibility.xyz;
+            n += a * nodes[c].normalRadius.xyz;
         }
         float len = length(n);
         vec3 centre = area > 0.0 ? p / area : nodes[nodeFirstChild(links)].positionArea.xyz;
         nodes[index].positionArea = vec4(centre, area);
-        nodes[index].normalAccessibility.xyz = len > 0.0 ? n / len : nodes[nodeFirstChild(links)].normalAccessibility.xyz;
         float radius = 0.0;
         for (uint c = nodeFirstChild(links); c < nodeFirstChild(links) + nodeChildCount(links); ++c)
-            radius = boundsRadius(radius, centre, nodes[c].positionArea.xyz, nodes[c].bounds.x);
-        nodes[index].bounds = vec4(radius, 0.0, 0.0, 0.0);
+            radius = boundsRadius(radius, centre, nodes[c].positionArea.xyz, nodes[c].normalRadius.w);
+        nodes[index].normalRadius = vec4(len > 0.0 ? n / len : nodes[nodeFirstChild(links)].normalRadius.xyz, radius);
     } else {
         float weighted = 0.0;
         for (uint c = nodeFirstChild(links); c < nodeFirstChild(links) + nodeChildCount(links); ++c) {
             area += nodes[c].positionArea.w;
-            weighted += nodes[c].positionArea.w * nodes[c].normalAccessibility.w;
+            weighted += nodes[c].positionArea.w * nodes[c].accessibility.x;
         }
-        nodes[index].normalAccessibility.w = area > 0.0 ? weighted / area : nodes[nodeFirstChild(links)].normalAccessibility.w;
+        nodes[index].accessibility.x = area > 0.0 ? weighted / area : nodes[nodeFirstChild(links)].accessibility.x;
     }
 }

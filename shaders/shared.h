@@ -217,12 +217,14 @@ struct Disk {
 // child (DAO_NO_NODE for a leaf), the next node of a stackless walk (the next sibling, else the
 // parent's next; DAO_NO_NODE ends the walk), the child count, and a leaf's refined vertex with the
 // node's flags (DAO_OPEN_SHEET_BIT, DAO_BURIED_BIT).
+// A walk's step in pass 1 reads the first three vec4 (three texels), pass 2 the fourth too.
 struct DiskNode {
-    vec4 positionArea;         // xyz area-weighted position, w area
-    vec4 normalAccessibility;  // xyz area-weighted unit normal, w pass-1 accessibility (for pass 2)
-    uvec4 links;               // (first child, next, child count, vertex | flags)
-    vec4 bounds;               // x: radius of a sphere about positionArea.xyz holding every disk centre
-                               // and near polygon of the subtree (refit); yzw unused
+    vec4 positionArea;   // xyz area-weighted position, w area
+    vec4 normalRadius;   // xyz area-weighted unit normal, w the radius of a sphere about
+                         // positionArea.xyz holding every disk centre and near polygon of the
+                         // subtree (refit; a leaf: its disk's reach)
+    uvec4 links;         // (first child, next, child count, vertex | flags)
+    vec4 accessibility;  // x pass-1 accessibility (refitAccessibility, for pass 2), yzw unused
 };
 
 DAO_FN uint nodeFirstChild(uvec4 links) { return links.x; }
@@ -645,7 +647,7 @@ DAO_FN float polygonReach(float reach, vec3 p, vec3 a, vec3 b, vec3 c, vec3 d) {
 // lets later near leaves cast through their polygons, or lets a cut-short walk finish. Needs the
 // bounds of a refit (refitGeometry, refit.comp mode 0). cull 0 turns it off.
 DAO_FN bool nodeBelowHorizon(vec3 n, vec3 d, DiskNode e, uint cull) {
-    return cull != 0u && dot(n, d) < -e.bounds.x;
+    return cull != 0u && dot(n, d) < -e.normalRadius.w;
 }
 
 // The sphere of a cluster about its centre c from its children's (centres ci, radii ri), taken
@@ -663,11 +665,11 @@ DAO_FN float diskShare(float d2, float area, float nearField, float lodBand) {
 
 // What an emitter's shadow is multiplied by beside its subtree weight: its own pass-1
 // accessibility in pass 2 (Bunnell's second pass), 1 in pass 1.
-DAO_FN float passWeight(uint pass, DiskNode e) { return pass == 2u ? e.normalAccessibility.w : 1.0f; }
+DAO_FN float passWeight(uint pass, DiskNode e) { return pass == 2u ? e.accessibility.x : 1.0f; }
 
 // The shadow of node e's disk at receiver (p, n): emitterShadow with the node's facing.
 DAO_FN vec4 nodeShadow(vec3 p, vec3 n, DiskNode e, uint kernel, uint facing) {
-    return emitterShadow(p, n, vec3(e.positionArea), vec3(e.normalAccessibility), e.positionArea.w, kernel,
+    return emitterShadow(p, n, vec3(e.positionArea), vec3(e.normalRadius), e.positionArea.w, kernel,
                          emitterFacing(facing, e.links));
 }
 

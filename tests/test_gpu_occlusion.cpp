@@ -99,10 +99,10 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
             for (size_t i = 0; i < nodes.size(); ++i) {
                 worstNode = std::max(worstNode, glm::length(nodes[i].positionArea - cpu.nodes[i].positionArea) /
                                                     std::max(1.0f, cpu.nodes[i].positionArea.w));
-                worstNode =
-                    std::max(worstNode, glm::length(nodes[i].normalAccessibility - cpu.nodes[i].normalAccessibility));
-                worstNode = std::max(worstNode, std::abs(nodes[i].bounds.x - cpu.nodes[i].bounds.x) /
-                                                    std::max(1.0f, cpu.nodes[i].bounds.x));
+                worstNode = std::max(worstNode, glm::length(glm::vec3(nodes[i].normalRadius - cpu.nodes[i].normalRadius)));
+                worstNode = std::max(worstNode, std::abs(nodes[i].accessibility.x - cpu.nodes[i].accessibility.x));
+                worstNode = std::max(worstNode, std::abs(nodes[i].normalRadius.w - cpu.nodes[i].normalRadius.w) /
+                                                    std::max(1.0f, cpu.nodes[i].normalRadius.w));
             }
             EXPECT_LE(worstNode, 1e-4f);
         }

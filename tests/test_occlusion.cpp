@@ -242,7 +242,7 @@ TEST(Hierarchy, BoundsHoldEveryDiskAndNearPolygonOfTheSubtree) {
                 if (q == DAO_NO_VERTEX) continue;
                 const glm::vec3 corner(disks[q].positionArea);
                 for (uint32_t node = i; node != DAO_NO_NODE; node = parent[node]) {
-                    ASSERT_LE(glm::length(corner - glm::vec3(h.nodes[node].positionArea)), h.nodes[node].bounds.x)
+                    ASSERT_LE(glm::length(corner - glm::vec3(h.nodes[node].positionArea)), h.nodes[node].normalRadius.w)
                         << "node " << node << ", corner " << q << " of leaf " << i;
                     ++checked;
                 }

@@ -176,7 +176,7 @@ std::vector<uint32_t> receiversOf(const Refinement& refinement, const OcclusionS
 
 /// One occlusion pass on the CPU for every receiver (same math and walk as shaders/occlusion.comp).
 /// Pass 2 scales each emitter's shadow by the emitter's own pass-1 accessibility
-/// (normalAccessibility.w, set by refitAccessibility). Returns one result per refined vertex;
+/// (accessibility.x, set by refitAccessibility). Returns one result per refined vertex;
 /// vertices that do not receive (coarseReceivers) are left zero: carryToRefined fills them.
 /// `evaluations`, when given, receives the number of emitters evaluated by each receiver, in the
 /// order of receiversOf(). `refinement` supplies the polygons for the near field. The hierarchy must

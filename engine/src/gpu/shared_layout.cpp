@@ -16,7 +16,8 @@ static_assert(sizeof(BruteState) == 160 && offsetof(BruteState, farBins) == 32 &
 static_assert(DAO_BINS == 16, "BruteState holds 16 bins");
 static_assert(DAO_BLEND_DEPTH == 4, "shaders/occlusion.comp names 4 blend slots");
 static_assert(sizeof(Disk) == 32 && offsetof(Disk, normal) == 16);
-static_assert(sizeof(DiskNode) == 64 && offsetof(DiskNode, links) == 32 && offsetof(DiskNode, bounds) == 48);
+static_assert(sizeof(DiskNode) == 64 && offsetof(DiskNode, normalRadius) == 16 && offsetof(DiskNode, links) == 32 &&
+              offsetof(DiskNode, accessibility) == 48);
 static_assert(sizeof(glm::uvec4) == 16 && sizeof(mat4) == 64);
 static_assert(offsetof(ShadePush, cameraPosition) == 64 && offsetof(ShadePush, lightDirection) == 80 &&
               offsetof(ShadePush, mode) == 96);

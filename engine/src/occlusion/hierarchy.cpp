@@ -196,7 +196,8 @@ Hierarchy buildHierarchy(const std::vector<shader::Disk>& disks, const Hierarchy
             const BuildNode& b = levels[l][i];
             shader::DiskNode& node = h.nodes[h.levels[l].first + i];
             node.positionArea = glm::vec4(b.position, b.area);
-            node.normalAccessibility = glm::vec4(b.normal, 1.0f);
+            node.normalRadius = glm::vec4(b.normal, 0.0f);
+            node.accessibility = glm::vec4(1.0f, 0.0f, 0.0f, 0.0f);
             const uint32_t firstChild = l == 0 ? DAO_NO_NODE : h.levels[l - 1].first + b.childFirst;
             const uint32_t vertex = l == 0 ? b.vertex : DAO_VERTEX_MASK;
             const bool hidden = l == 0 && settings.dropBuriedEmitters && b.vertex < buried.size() && buried[b.vertex];

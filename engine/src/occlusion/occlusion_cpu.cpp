@@ -134,8 +134,7 @@ void refitGeometry(Hierarchy& h, const std::vector<shader::Disk>& disks) {
         shader::DiskNode& leaf = h.nodes[h.levels[0].first + i];
         const shader::Disk& d = disks[shader::nodeVertex(leaf.links)];
         leaf.positionArea = glm::vec4(glm::vec3(d.positionArea), shader::nodeIsBuried(leaf.links) ? 0.0f : d.positionArea.w);
-        leaf.normalAccessibility = glm::vec4(glm::vec3(d.normal), leaf.normalAccessibility.w);
-        leaf.bounds = glm::vec4(d.normal.w, 0.0f, 0.0f, 0.0f);
+        leaf.normalRadius = d.normal;  // the disk's normal and reach
     }
     for (size_t l = 1; l < h.levels.size(); ++l)
         for (uint32_t i = 0; i < h.levels[l].count; ++i) {
@@ -147,24 +146,22 @@ void refitGeometry(Hierarchy& h, const std::vector<shader::Disk>& disks) {
                 const float a = child.positionArea.w;
                 area += a;
                 p += a * glm::vec3(child.positionArea);
-                n += a * glm::vec3(child.normalAccessibility);
+                n += a * glm::vec3(child.normalRadius);
             }
             const shader::DiskNode& first = h.nodes[shader::nodeFirstChild(node.links)];
             const float len = glm::length(n);
             node.positionArea = glm::vec4(area > 0.0f ? p / area : glm::vec3(first.positionArea), area);
-            node.normalAccessibility = glm::vec4(len > 0.0f ? n / len : glm::vec3(first.normalAccessibility),
-                                                 node.normalAccessibility.w);
             float radius = 0.0f;
             for (uint32_t c = shader::nodeFirstChild(node.links); c < shader::nodeFirstChild(node.links) + shader::nodeChildCount(node.links); ++c)
-                radius = shader::boundsRadius(radius, glm::vec3(node.positionArea), glm::vec3(h.nodes[c].positionArea), h.nodes[c].bounds.x);
-            node.bounds = glm::vec4(radius, 0.0f, 0.0f, 0.0f);
+                radius = shader::boundsRadius(radius, glm::vec3(node.positionArea), glm::vec3(h.nodes[c].positionArea), h.nodes[c].normalRadius.w);
+            node.normalRadius = glm::vec4(len > 0.0f ? n / len : glm::vec3(first.normalRadius), radius);
         }
 }
 
 void refitAccessibility(Hierarchy& h, const std::vector<shader::Occlusion>& pass1) {
     for (uint32_t i = 0; i < h.levels[0].count; ++i) {
         shader::DiskNode& leaf = h.nodes[h.levels[0].first + i];
-        leaf.normalAccessibility.w = pass1[shader::nodeVertex(leaf.links)].bentAccessibility.w;
+        leaf.accessibility.x = pass1[shader::nodeVertex(leaf.links)].bentAccessibility.w;
     }
     for (size_t l = 1; l < h.levels.size(); ++l)
         for (uint32_t i = 0; i < h.levels[l].count; ++i) {
@@ -172,9 +169,9 @@ void refitAccessibility(Hierarchy& h, const std::vector<shader::Occlusion>& pass
             float area = 0.0f, weighted = 0.0f;
             for (uint32_t c = shader::nodeFirstChild(node.links); c < shader::nodeFirstChild(node.links) + shader::nodeChildCount(node.links); ++c) {
                 area += h.nodes[c].positionArea.w;
-                weighted += h.nodes[c].positionArea.w * h.nodes[c].normalAccessibility.w;
+                weighted += h.nodes[c].positionArea.w * h.nodes[c].accessibility.x;
             }
-            node.normalAccessibility.w = area > 0.0f ? weighted / area : h.nodes[shader::nodeFirstChild(node.links)].normalAccessibility.w;
+            node.accessibility.x = area > 0.0f ? weighted / area : h.nodes[shader::nodeFirstChild(node.links)].accessibility.x;
         }
 }
 
