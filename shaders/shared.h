@@ -331,6 +331,7 @@ struct OcclusionPush {
     float lodBand;      // smooth level of detail: lodWeight's band (0: hard switches)
     uint iterationLimit;  // loop iterations a receiver's walk may run (OcclusionSettings::iterationLimit)
     uint horizonCull;   // 1: skip subtrees below the receiver's horizon (nodeBelowHorizon)
+    float horizonScale; // clusterLimit's lowest scale for a cluster low over the horizon (1: tau * area everywhere)
 };
 
 // dao-bench --roofline's minimal disk-sum kernels (shaders/roofline.glsl).
@@ -624,11 +625,24 @@ DAO_FN float lodWeight(float d2, float limit, float band) {
 
 // ---- The walk's per-emitter step, shared by shaders/occlusion.comp and occlusion_cpu.cpp ----
 
+// Where cluster e, at d = its centre - the receiver's position (nd = n . d, d2 = d . d), stands in
+// for its subtree: d^2 above this limit. It is tau * area, scaled down for a cluster low over the
+// receiver's horizon by the elevation of its bounding sphere's highest point over the tangent
+// plane, (n . d + r) / |d|, clamped to [horizonScale, 1]. A cluster's error is a share of its
+// shadow, and its shadow is a share of its cosine to the receiver's normal: clusters near the
+// horizon cast little, so they may stand in from closer (docs/ACCURACY.md, "The cluster limit").
+// The limit is a continuous function of the pose, so lodWeight's blends stay continuous too.
+// horizonScale >= 1: tau * area everywhere.
+DAO_FN float clusterLimit(DiskNode e, float nd, float d2, float threshold, float horizonScale) {
+    float top = clamp((nd + e.normalRadius.w) * inversesqrt(max(d2, 1e-30f)), 0.0f, 1.0f);
+    return threshold * e.positionArea.w * (horizonScale >= 1.0f ? 1.0f : max(top, horizonScale));
+}
+
 // The weight of node e against its children at squared distance d2 (a leaf stands for itself):
-// lodWeight at tau * area. With every blend slot taken (slotsFull), a partial weight snaps to the
-// nearer side.
-DAO_FN float nodeWeight(DiskNode e, float d2, float threshold, float lodBand, bool slotsFull) {
-    float w = nodeIsLeaf(e.links) ? 1.0f : lodWeight(d2, threshold * e.positionArea.w, lodBand);
+// lodWeight at `limit` (clusterLimit). With every blend slot taken (slotsFull), a partial weight
+// snaps to the nearer side.
+DAO_FN float nodeWeight(DiskNode e, float d2, float limit, float lodBand, bool slotsFull) {
+    float w = nodeIsLeaf(e.links) ? 1.0f : lodWeight(d2, limit, lodBand);
     if (slotsFull && w > 0.0f && w < 1.0f) w = w >= 0.5f ? 1.0f : 0.0f;
     return w;
 }

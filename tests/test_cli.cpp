@@ -124,7 +124,8 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
                                     std::string("--frames 2 --fps 0"), std::string("--coarse-tolerance -1"),
                                     std::string("--coarse-tolerance 0.2x"), std::string("--coarse-tolerance nan"),
                                     std::string("--coarse-tolerance inf"), std::string("--coarse-tolerance ' 0.2'"),
-                                    std::string("--walk lockstep")}) {
+                                    std::string("--walk lockstep"), std::string("--horizon-scale 1.5"),
+                                    std::string("--horizon-scale nan")}) {
         std::string err;
         EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
         EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;

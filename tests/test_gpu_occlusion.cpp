@@ -43,15 +43,18 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
     // Variants 6 and 7: coarse receivers, carried to the other vertices after each pass.
     // Variants 8 and 9: hard switches, and a blend band so wide that blends nest past their slots.
     // Variant 10: no horizon culling (the walk visits the subtrees below each receiver's horizon).
+    // Variant 11: the plain cluster limit tau * area (horizonScale 1; the others scale it down
+    // for clusters low over the horizon, clusterLimit).
     // Each variant that walks the hierarchy runs both forms of the GPU walk (Walk::Receiver and
     // Walk::Subgroup; the cases above use Walk::Auto).
-    for (int variant = 0; variant < 22; ++variant) {
-        const bool brute = variant % 11 == 1 || variant % 11 == 4;
-        if (brute && variant >= 11) continue;
+    for (int variant = 0; variant < 24; ++variant) {
+        const bool brute = variant % 12 == 1 || variant % 12 == 4;
+        if (brute && variant >= 12) continue;
         OcclusionSettings c;
-        c.walk = variant < 11 ? Walk::Receiver : Walk::Subgroup;
-        const int v = variant % 11;
+        c.walk = variant < 12 ? Walk::Receiver : Walk::Subgroup;
+        const int v = variant % 12;
         c.horizonCull = v != 10;
+        c.horizonScale = v == 11 ? 1.0f : c.horizonScale;
         c.coarseReceivers = v == 6 || v == 7;
         c.lodBand = v == 8 ? 0.0f : v == 9 ? 0.6f : c.lodBand;
         c.passes = v == 0 || v == 4 || v == 7 ? 2 : 1;
@@ -66,7 +69,8 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
                                         << " passes " << settings.passes << " brute " << settings.brute << " bins "
                                         << settings.directional << " near " << settings.nearField << " coarse "
                                         << settings.coarseReceivers << " band " << settings.lodBand << " cull "
-                                        << settings.horizonCull << " walk " << int(settings.walk));
+                                        << settings.horizonCull << " horizon scale " << settings.horizonScale
+                                        << " walk " << int(settings.walk));
         renderer.render(inputs(s, 1.7f, settings));
         const std::vector<shader::Disk> disks = renderer.disks();
         Hierarchy cpu = s.hierarchy;

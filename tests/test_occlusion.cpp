@@ -253,13 +253,17 @@ TEST(Hierarchy, BoundsHoldEveryDiskAndNearPolygonOfTheSubtree) {
 
 TEST(Hierarchy, HorizonCullingSkipsOnlyWhatCastsNothing) {
     // Subtrees wholly below the receiver's tangent plane cast exactly nothing: skipping them
-    // changes the result by rounding only, and saves evaluations.
-    for (int level : {1, 2}) {
+    // changes the result by rounding only, and saves evaluations. With the horizon scale (the
+    // default) the unculled walk takes most such subtrees whole already (clusterLimit), so the
+    // saving is measured with the plain limit tau * area.
+    for (int level : {1, 2})
+    for (float horizonScale : {1.0f, OcclusionSettings{}.horizonScale}) {
         Refinement r;
         const std::vector<shader::Disk> disks = builtinDisks(level, &r, 2.1f);
         Hierarchy h = buildHierarchy(disks);
         refitGeometry(h, disks);
         OcclusionSettings culled;
+        culled.horizonScale = horizonScale;
         OcclusionSettings plain = culled;
         plain.horizonCull = false;
         std::vector<uint32_t> culledCounts, plainCounts;
@@ -270,14 +274,17 @@ TEST(Hierarchy, HorizonCullingSkipsOnlyWhatCastsNothing) {
             worst = std::max(worst, std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w));
             worstBent = std::max(worstBent, glm::length(glm::vec3(a[v].bentAccessibility - b[v].bentAccessibility)));
         }
-        EXPECT_LE(worst, 1e-5f) << "level " << level;
-        EXPECT_LE(worstBent, 1e-4f) << "level " << level;
+        EXPECT_LE(worst, 1e-5f) << "level " << level << " horizon scale " << horizonScale;
+        EXPECT_LE(worstBent, 1e-4f) << "level " << level << " horizon scale " << horizonScale;
         double culledSum = 0, plainSum = 0;
         for (size_t i = 0; i < culledCounts.size(); ++i) {
             culledSum += culledCounts[i];
             plainSum += plainCounts[i];
         }
-        EXPECT_LT(culledSum, 0.8 * plainSum) << "level " << level;
+        if (horizonScale == 1.0f) {
+            EXPECT_LT(culledSum, 0.8 * plainSum) << "level " << level;
+        }
+        EXPECT_LT(culledSum, plainSum) << "level " << level << " horizon scale " << horizonScale;
     }
 }
 
@@ -314,6 +321,47 @@ TEST(Hierarchy, NearFieldListHoldsEveryNearLeafUntilItIsFull) {
             ++differ;
     }
     EXPECT_GT(differ, disks.size() / 2);
+}
+
+TEST(Hierarchy, ClusterLimitScalesWithTheElevationOfTheClustersTop) {
+    // clusterLimit: tau * area times the elevation of the bounding sphere's top over the
+    // receiver's tangent plane, (n . d + r) / |d|, clamped to [horizonScale, 1].
+    shader::DiskNode e{};
+    e.positionArea = glm::vec4(0.0f, 0.0f, 0.0f, 2.0f);  // area 2
+    e.normalRadius = glm::vec4(0.0f, 0.0f, 1.0f, 1.0f);  // bounding radius 1
+    const glm::vec3 n(0.0f, 0.0f, 1.0f);
+    auto limit = [&](glm::vec3 d, float scale) { return shader::clusterLimit(e, glm::dot(n, d), glm::dot(d, d), 8.0f, scale); };
+    EXPECT_EQ(limit({0.0f, 0.0f, 5.0f}, 0.25f), 16.0f);                  // overhead: top elevation clamped to 1
+    EXPECT_EQ(limit({3.0f, 0.0f, 4.0f}, 0.25f), 16.0f);                  // (4 + 1) / 5 = 1
+    EXPECT_NEAR(limit({4.0f, 0.0f, 2.0f}, 0.25f), 16.0f * 3.0f / std::sqrt(20.0f), 1e-5f);
+    EXPECT_NEAR(limit({5.0f, 0.0f, 0.0f}, 0.1f), 16.0f * 0.2f, 1e-5f);   // on the horizon: r / |d|
+    EXPECT_EQ(limit({5.0f, 0.0f, 0.0f}, 0.25f), 16.0f * 0.25f);          // ... not below the scale
+    EXPECT_EQ(limit({4.0f, 0.0f, -1.0f}, 0.25f), 16.0f * 0.25f);         // top on the plane: the scale
+    EXPECT_EQ(limit({0.0f, 0.0f, 0.0f}, 0.25f), 16.0f);                  // the receiver inside the sphere
+    for (glm::vec3 d : {glm::vec3(5, 0, 0), glm::vec3(4, 0, -1), glm::vec3(1, 2, 3)})
+        EXPECT_EQ(limit(d, 1.0f), 16.0f);  // horizonScale 1: tau * area, exactly
+}
+
+TEST(Hierarchy, TheHorizonScaleSavesStepsAndStaysCloseToThePlainLimit) {
+    Refinement r;
+    const std::vector<shader::Disk> disks = builtinDisks(1, &r);
+    Hierarchy h = buildHierarchy(disks);
+    refitGeometry(h, disks);
+    OcclusionSettings scaled, plain;
+    plain.horizonScale = 1.0f;
+    ASSERT_LT(scaled.horizonScale, 1.0f);
+    std::vector<uint32_t> scaledCounts, plainCounts;
+    const auto a = occlusionPass(h, r, disks, scaled, 1, &scaledCounts);
+    const auto b = occlusionPass(h, r, disks, plain, 1, &plainCounts);
+    double diff = 0.0, scaledSum = 0.0, plainSum = 0.0;
+    for (size_t v = 0; v < disks.size(); ++v) diff += std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w);
+    for (size_t i = 0; i < scaledCounts.size(); ++i) {
+        scaledSum += scaledCounts[i];
+        plainSum += plainCounts[i];
+    }
+    EXPECT_LE(diff / disks.size(), 0.003);
+    EXPECT_GT(diff, 0.0) << "the scale should change which clusters stand in";
+    EXPECT_LT(scaledSum, 0.9 * plainSum);
 }
 
 TEST(Hierarchy, StaysCloseToBruteForce) {

@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
     std::vector<float> taus = {0.0f, 4.0f, 8.0f, 16.0f};  // 0 = brute force
     std::vector<float> nears = {0.0f, 16.0f};
     std::vector<int> directionals = {0, 1};
-    float lodBand = OcclusionSettings{}.lodBand;
+    float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
     std::string coarseTolerance = "auto";
     std::string receivers = "auto";
     bool dropBuried = HierarchySettings{}.dropBuriedEmitters;
@@ -59,6 +59,8 @@ int main(int argc, char** argv) {
     app.add_option("--taus", taus, "thresholds to try (0 = brute force)")->capture_default_str();
     app.add_option("--near-fields", nears, "near-field factors to try (0 = disks only)")->capture_default_str();
     app.add_option("--directional", directionals, "directional bins off (0) and/or on (1)")->capture_default_str();
+    app.add_option("--horizon-scale", horizonScale, std::string(tool::kHorizonScaleHelp) + ", for every row")
+        ->capture_default_str();
     app.add_option("--lod-band", lodBand, "smooth level of detail band, for every row (0 = hard switches)")->capture_default_str();
     app.add_option("--coarse-tolerance", coarseTolerance, std::string(tool::kCoarseToleranceHelp) + ", for every row")
         ->capture_default_str();
@@ -72,6 +74,7 @@ int main(int argc, char** argv) {
     return tool::run([&] {
         const Receivers receiverMode = tool::parseReceivers(receivers);
         const float tolerance = tool::parseCoarseTolerance(coarseTolerance);
+        tool::checkHorizonScale(horizonScale);
         std::vector<Case> cases;
         for (const std::string& name : builtinSceneNames()) {
             Scene s = builtinScene(name);
@@ -131,6 +134,7 @@ int main(int argc, char** argv) {
                         s.nearField = nearField;
                         s.directional = directional != 0;
                         s.lodBand = lodBand;
+                        s.horizonScale = horizonScale;
                         s.coarseReceivers = coarseReceiversFor(receiverMode, r);
                         s.coarseTolerance = tolerance;
                         std::vector<shader::Occlusion> p1;

@@ -98,6 +98,14 @@ const char* const kWalkHelp =
     "subgroup walks its receivers' walks in lockstep, sharing node loads) | auto (receiver on CPU devices such as "
     "lavapipe, subgroup on GPUs)";
 
+const char* const kHorizonScaleHelp =
+    "a cluster low over the receiver's horizon stands in for its subtree from closer: tau * area is scaled by the "
+    "elevation of the cluster's bounding sphere top, (n . d + r) / |d|, clamped to [scale, 1] (1 = tau * area everywhere)";
+
+void checkHorizonScale(float scale) {
+    if (!(scale >= 0.0f && scale <= 1.0f)) throw InputError("--horizon-scale must be in [0, 1]");
+}
+
 Method parseMethod(const std::string& name) {
     if (name == "disks") return Method::Disks;
     if (name == "depthmaps") return Method::DepthMaps;

@@ -87,6 +87,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.facing = static_cast<uint32_t>(s.facing);
     push.passes = static_cast<uint32_t>(s.passes);
     push.threshold = s.threshold;
+    push.horizonScale = s.horizonScale;
     push.blend = s.blend;
     push.nearField = s.nearField;
     push.lodBand = s.lodBand;
