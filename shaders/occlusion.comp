@@ -148,63 +148,103 @@ uint nearCount = 0u;
 uint openBlock = 0u, openMask = 0u;
 float openScale = 1.0;
 
-// The faces of the listed near-field leaves, in one flat loop over (leaf, face) pairs: on llvmpipe
-// every loop runs its body at least once (masked), so a loop over faces nested in a loop over
-// leaves would pay for an empty face loop per leaf. Returns false when the device ended the loop
-// early (llvmpipe's loop limit counts every loop of the invocation together).
-// Each leaf's faces count with its block's subtree weight times (1 - the weight of its disk).
+// The near polygons that may cast (polygonMayCast), gathered by nearFaces before any is
+// evaluated: the polygon's index in ownedPolygons with its leaf's facing in bits 30-31, and its
+// weight (and its leaf, for the gather's light).
+#define DAO_CAST_LIST 32u
+uint castPolygons[DAO_CAST_LIST];
+float castWeights[DAO_CAST_LIST];
+uint castLeaves[DAO_CAST_LIST];
+uint castCount = 0u;
+
+// Near polygon k cast by a leaf facing `facing`: its corners in q and how many of them cast (0:
+// none, the receiver being a corner of it; joinedQuadCorners may take one triangle of a joined
+// quad and settle `facing`).
+uint nearPolygonCorners(uint k, uint receiver, vec3 p, out vec3 q[4], inout uint facing) {
+    uvec4 g = nearPolygon(k);
+    uvec4 f = castPolygon(g, receiver);
+    uint corners = f.x == DAO_NO_VERTEX ? 0u : f.w == DAO_NO_VERTEX ? 3u : 4u;
+    uvec4 c = f.x == DAO_NO_VERTEX ? uvec4(receiver) : f;  // (a valid index to load)
+    q[0] = diskPosition(c.x);
+    q[1] = diskPosition(c.y);
+    q[2] = diskPosition(c.z);
+    q[3] = corners == 4u ? diskPosition(c.w) : q[2];
+    if (corners == 4u && isJoinedQuad(g)) corners = joinedQuadCorners(p, q[0], q[1], q[2], q[3], facing);
+    return corners;
+}
+
+// The faces of the listed near-field leaves, in two loops. The first runs over (leaf, face) pairs
+// in one flat loop (on llvmpipe every loop runs its body at least once, masked, so a loop over
+// faces nested in a loop over leaves would pay for an empty face loop per leaf) and keeps the
+// polygons that may cast (polygonMayCast: about one in five); the second evaluates those
+// (polygonShadow). The others cast exactly nothing, so the result is the one loop's, at a fraction
+// of the cost: the subgroup's longest list of near polygons is about 60 on CesiumMan, of which
+// about 20 may cast. When the cast list fills, it is evaluated and the first loop goes on.
+// Returns false when the device ended a loop early (llvmpipe's loop limit counts every loop of the
+// invocation together). Each leaf's faces count with its block's subtree weight times (1 - the
+// weight of its disk).
 bool nearFaces(vec3 p, vec3 n, uint receiver) {
     uint i = 0u;            // next block
     uint base = 0u, bits = 0u;  // leaves of the current block still to do
     float blockScale = 1.0;
     uint k = 0u, end = 0u;  // near polygons k .. end - 1 of the current leaf
     float weight = 1.0;
-    uint facing = 0u;
-    bool done = false;
+    uint facing = 0u, leaf = 0u;
+    bool listed = false;  // every pair tested
     while (iterations < push.iterationLimit) {
-        iterations++;
-        if (k == end) {  // the next leaf
-            if (bits == 0u) {
-                if (i == nearCount) {
-                    done = true;
-                    break;
+        while (castCount < DAO_CAST_LIST && iterations < push.iterationLimit) {
+            iterations++;
+            if (k == end) {  // the next leaf
+                if (bits == 0u) {
+                    if (i == nearCount) {
+                        listed = true;
+                        break;
+                    }
+                    base = nearBlocks[i] << 5u;
+                    bits = nearMasks[i];
+                    blockScale = nearScales[i];
+                    i++;
                 }
-                base = nearBlocks[i] << 5u;
-                bits = nearMasks[i];
-                blockScale = nearScales[i];
-                i++;
+                leaf = base + uint(findLSB(bits));
+                bits &= bits - 1u;
+                uvec4 leafLinks = uvec4(DAO_NO_NODE, DAO_NO_NODE, 0u, nodeLinks(leaf).w);  // (the vertex word)
+                vec4 leafPositionArea = nodeVec(leaf, 0u);
+                vec3 d = leafPositionArea.xyz - p;
+                float faceShare = 1.0 - diskShare(dot(d, d), leafPositionArea.w, push.nearField, push.lodBand);
+                weight = blockScale * faceShare * (secondPass ? nodeVec(leaf, 3u).x : 1.0);
+                facing = emitterFacing(push.facing, leafLinks);
+                uvec2 r = ownedRange(nodeVertex(leafLinks));
+                k = r.x;
+                end = r.x + r.y;
+                if (k == end) continue;
             }
-            uint leaf = base + uint(findLSB(bits));
-            bits &= bits - 1u;
-            uvec4 leafLinks = uvec4(DAO_NO_NODE, DAO_NO_NODE, 0u, nodeLinks(leaf).w);  // (the vertex word)
-            vec4 leafPositionArea = nodeVec(leaf, 0u);
-            vec3 d = leafPositionArea.xyz - p;
-            float faceShare = 1.0 - diskShare(dot(d, d), leafPositionArea.w, push.nearField, push.lodBand);
-            weight = blockScale * faceShare * (secondPass ? nodeVec(leaf, 3u).x : 1.0);
-            if (gather) emitterLight = radiance[leaf].rgb;
-            facing = emitterFacing(push.facing, leafLinks);
-            uvec2 r = ownedRange(nodeVertex(leafLinks));
-            k = r.x;
-            end = r.x + r.y;
-            if (k == end) continue;
+            vec3 q[4];
+            uint polygonFacing = facing;
+            uint corners = nearPolygonCorners(k, receiver, p, q, polygonFacing);
+            if (corners != 0u && polygonMayCast(p, n, q, corners, polygonFacing)) {
+                castPolygons[castCount] = k | (facing << 30u);  // (k < DAO_NEAR_POLYGON_LIMIT: OcclusionPass)
+                castWeights[castCount] = weight;
+                if (gather) castLeaves[castCount] = leaf;
+                castCount++;
+            }
+            ++k;
         }
-        uvec4 g = nearPolygon(k);
-        uvec4 f = castPolygon(g, receiver);
-        ++k;
-        if (f.x == DAO_NO_VERTEX) continue;
-        uint corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
-        vec3 q[4];
-        q[0] = diskPosition(f.x);
-        q[1] = diskPosition(f.y);
-        q[2] = diskPosition(f.z);
-        q[3] = corners == 4u ? diskPosition(f.w) : q[2];
-        uint polygonFacing = facing;
-        if (corners == 4u && isJoinedQuad(g)) corners = joinedQuadCorners(p, q[0], q[1], q[2], q[3], polygonFacing);
-        if (corners == 0u) continue;
-        vec4 s = polygonShadow(p, n, q, corners, polygonFacing);
-        if (s.w > 0.0) addShadow(n, s.xyz, weight * s.w, true);
+        uint c = 0u;
+        for (; c < castCount && iterations < push.iterationLimit; ++c) {
+            iterations++;
+            uint polygonFacing = castPolygons[c] >> 30u;
+            vec3 q[4];
+            uint corners = nearPolygonCorners(castPolygons[c] & (DAO_NEAR_POLYGON_LIMIT - 1u), receiver, p, q, polygonFacing);
+            if (gather) emitterLight = radiance[castLeaves[c]].rgb;
+            vec4 s = polygonShadow(p, n, q, corners, polygonFacing);
+            if (s.w > 0.0) addShadow(n, s.xyz, castWeights[c] * s.w, true);
+        }
+        bool evaluated = c == castCount;
+        castCount = 0u;
+        if (listed && evaluated) return true;
+        if (!evaluated) break;
     }
-    return done;
+    return false;
 }
 
 // Shadow of emitter node e through its disk, scaled by `scale`.

@@ -466,12 +466,29 @@ DAO_FN void closeClippedPolygon(DAO_INOUT(ClippedPolygon) c, vec3 n) {
 // turned to the receiver count. Returns (unit vector towards the clipped polygon, F). Used in the
 // near field, where a disk is a poor stand-in for the surface it samples. A clipped triangle has at
 // most 4 vertices, a non-planar quad whose corners alternate above and below the plane 6.
-DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
+// Whether polygon q[0 .. count) turns the face chosen by `facing` to the receiver at p.
+DAO_FN bool polygonFacesReceiver(vec3 p, vec3 q[4], uint count, uint facing) {
     vec3 faceNormal = count == 3u ? cross(q[1] - q[0], q[2] - q[0]) : cross(q[2] - q[0], q[3] - q[1]);
     vec3 center = count == 3u ? (q[0] + q[1] + q[2]) / 3.0f : 0.25f * (q[0] + q[1] + q[2] + q[3]);
     float side = dot(faceNormal, p - center);  // > 0: the receiver is in front of the polygon
-    if (facing == DAO_FACING_FRONT && side <= 0.0f) return vec4(0.0f);
-    if (facing == DAO_FACING_BACK && side >= 0.0f) return vec4(0.0f);
+    if (facing == DAO_FACING_FRONT && side <= 0.0f) return false;
+    if (facing == DAO_FACING_BACK && side >= 0.0f) return false;
+    return true;
+}
+
+// A cheap test that polygonShadow's first steps make: false when the polygon turns the other face
+// to the receiver or lies wholly below its tangent plane (no corner at or above it), where
+// polygonShadow returns exactly 0. Most near polygons are such (about four in five on CesiumMan:
+// the receiver's own surface curving away), so the shader tests every near polygon first and
+// evaluates only those that may cast (nearFaces in occlusion.comp).
+DAO_FN bool polygonMayCast(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
+    bool above = dot(n, q[0] - p) >= 0.0f || dot(n, q[1] - p) >= 0.0f || dot(n, q[2] - p) >= 0.0f ||
+                 (count == 4u && dot(n, q[3] - p) >= 0.0f);
+    return above && polygonFacesReceiver(p, q, count, facing);
+}
+
+DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
+    if (!polygonFacesReceiver(p, q, count, facing)) return vec4(0.0f);
     ClippedPolygon c;
     c.middle = vec3(0.0f);
     c.sum = 0.0f;
@@ -556,6 +573,10 @@ DAO_FN void binWeights(vec3 t, vec3 b, vec3 n, vec3 v, DAO_INOUT(vec4) lo, DAO_I
 // after another and siblings are contiguous, so a block usually holds several. A leaf that would
 // open block DAO_NEAR_BLOCKS + 1 casts through its disk instead.
 #define DAO_NEAR_BLOCKS 32u
+
+// The most near polygons (Refinement::ownedPolygons) the occlusion pass indexes: its cast list
+// (nearFaces in occlusion.comp) packs a polygon's index in 30 bits and its facing in the other 2.
+#define DAO_NEAR_POLYGON_LIMIT 0x40000000u
 
 // Refinement::ownedPolygons: a quad joined from two triangles (buildNearPolygons), corners
 // (a, w, b, c) for the triangles (a, b, c) and (a, w, b), carries this bit in w.

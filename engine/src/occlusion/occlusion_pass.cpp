@@ -1,6 +1,8 @@
 // Occlusion pass: shaders/occlusion.comp.
 #include <algorithm>
+#include <string>
 
+#include "dao/error.h"
 #include "dao/passes.h"
 #include "occlusion_comp.h"
 
@@ -38,6 +40,9 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
       carried_(carriedCount),
       root_(hierarchy.root),
       leaves_(hierarchy.leafCount()) {
+    if (ownedPolygons.size() / sizeof(glm::uvec4) > DAO_NEAR_POLYGON_LIMIT)
+        throw DeviceLimitError("the surface has more near polygons than the occlusion pass indexes (" +
+                               std::to_string(DAO_NEAR_POLYGON_LIMIT) + ")");
     pipeline(walkMode(Walk::Auto));  // a device that cannot build the pass fails here, not in the first frame
 }
 
