@@ -334,7 +334,7 @@ float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating) {
     vec3 d = e.positionArea.xyz - p;
     float d2 = dot(d, d);
     bool below = nodeBelowHorizon(n, d, e, push.horizonCull);
-    float limit = clusterLimit(e, dot(n, d), d2, push.threshold, push.horizonScale);
+    float limit = clusterLimit(e, n, d, d2, push.threshold, push.horizonScale, push.edgeScale);
     float w = below ? 1.0 : nodeWeight(e, d2, limit, push.lodBand, blendEnd3 != DAO_NO_NODE);
     if (evaluating && w > 0.0 && !below) {
         count++;

@@ -331,7 +331,8 @@ struct OcclusionPush {
     float lodBand;      // smooth level of detail: lodWeight's band (0: hard switches)
     uint iterationLimit;  // loop iterations a receiver's walk may run (OcclusionSettings::iterationLimit)
     uint horizonCull;   // 1: skip subtrees below the receiver's horizon (nodeBelowHorizon)
-    float horizonScale; // clusterLimit's lowest scale for a cluster low over the horizon (1: tau * area everywhere)
+    float horizonScale; // clusterLimit's lowest scale for a cluster low over the horizon (1: none)
+    float edgeScale;    // clusterLimit's lowest scale for a cluster seen edge-on (1: none)
 };
 
 // dao-bench --roofline's minimal disk-sum kernels (shaders/roofline.glsl).
@@ -646,17 +647,21 @@ DAO_FN float lodWeight(float d2, float limit, float band) {
 
 // ---- The walk's per-emitter step, shared by shaders/occlusion.comp and occlusion_cpu.cpp ----
 
-// Where cluster e, at d = its centre - the receiver's position (nd = n . d, d2 = d . d), stands in
-// for its subtree: d^2 above this limit. It is tau * area, scaled down for a cluster low over the
-// receiver's horizon by the elevation of its bounding sphere's highest point over the tangent
-// plane, (n . d + r) / |d|, clamped to [horizonScale, 1]. A cluster's error is a share of its
-// shadow, and its shadow is a share of its cosine to the receiver's normal: clusters near the
-// horizon cast little, so they may stand in from closer (docs/ACCURACY.md, "The cluster limit").
-// The limit is a continuous function of the pose, so lodWeight's blends stay continuous too.
-// horizonScale >= 1: tau * area everywhere.
-DAO_FN float clusterLimit(DiskNode e, float nd, float d2, float threshold, float horizonScale) {
-    float top = clamp((nd + e.normalRadius.w) * inversesqrt(max(d2, 1e-30f)), 0.0f, 1.0f);
-    return threshold * e.positionArea.w * (horizonScale >= 1.0f ? 1.0f : max(top, horizonScale));
+// Where cluster e, at d = its centre - the receiver's position (d2 = d . d), stands in for its
+// subtree, seen from a receiver with normal n: d^2 above this limit. It is tau * area, scaled down
+// for a cluster that casts little: a cluster's error is a share of its shadow, and its disk's
+// shadow is a share of both cosines (docs/ACCURACY.md, "The cluster limit").
+// - Low over the receiver's horizon: times the elevation of its bounding sphere's highest point
+//   over the tangent plane, (n . d + r) / |d|, clamped to [horizonScale, 1].
+// - Seen edge-on: times |m . d| / |d| + edgeScale, at most 1 (m: the cluster's mean normal).
+// A scale of 1 or more turns its factor off. The limit is a continuous function of the pose, so
+// lodWeight's blends stay continuous too.
+DAO_FN float clusterLimit(DiskNode e, vec3 n, vec3 d, float d2, float threshold, float horizonScale, float edgeScale) {
+    float inverse = inversesqrt(max(d2, 1e-30f));
+    float top = clamp((dot(n, d) + e.normalRadius.w) * inverse, 0.0f, 1.0f);
+    float side = min(abs(dot(vec3(e.normalRadius), d)) * inverse + edgeScale, 1.0f);
+    float horizon = horizonScale >= 1.0f ? 1.0f : max(top, horizonScale);
+    return threshold * e.positionArea.w * horizon * (edgeScale >= 1.0f ? 1.0f : side);
 }
 
 // The weight of node e against its children at squared distance d2 (a leaf stands for itself):

@@ -125,7 +125,7 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
                                     std::string("--coarse-tolerance 0.2x"), std::string("--coarse-tolerance nan"),
                                     std::string("--coarse-tolerance inf"), std::string("--coarse-tolerance ' 0.2'"),
                                     std::string("--walk lockstep"), std::string("--horizon-scale 1.5"),
-                                    std::string("--horizon-scale nan")}) {
+                                    std::string("--horizon-scale nan"), std::string("--edge-scale -0.5")}) {
         std::string err;
         EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
         EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;

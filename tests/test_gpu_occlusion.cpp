@@ -43,8 +43,8 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
     // Variants 6 and 7: coarse receivers, carried to the other vertices after each pass.
     // Variants 8 and 9: hard switches, and a blend band so wide that blends nest past their slots.
     // Variant 10: no horizon culling (the walk visits the subtrees below each receiver's horizon).
-    // Variant 11: the plain cluster limit tau * area (horizonScale 1; the others scale it down
-    // for clusters low over the horizon, clusterLimit).
+    // Variant 11: the plain cluster limit tau * area (horizonScale and edgeScale 1; the others scale
+    // it down for clusters low over the horizon or seen edge-on, clusterLimit).
     // Each variant that walks the hierarchy runs both forms of the GPU walk (Walk::Receiver and
     // Walk::Subgroup; the cases above use Walk::Auto).
     for (int variant = 0; variant < 24; ++variant) {
@@ -55,6 +55,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         const int v = variant % 12;
         c.horizonCull = v != 10;
         c.horizonScale = v == 11 ? 1.0f : c.horizonScale;
+        c.edgeScale = v == 11 ? 1.0f : c.edgeScale;
         c.coarseReceivers = v == 6 || v == 7;
         c.lodBand = v == 8 ? 0.0f : v == 9 ? 0.6f : c.lodBand;
         c.passes = v == 0 || v == 4 || v == 7 ? 2 : 1;
@@ -69,7 +70,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
                                         << " passes " << settings.passes << " brute " << settings.brute << " bins "
                                         << settings.directional << " near " << settings.nearField << " coarse "
                                         << settings.coarseReceivers << " band " << settings.lodBand << " cull "
-                                        << settings.horizonCull << " horizon scale " << settings.horizonScale
+                                        << settings.horizonCull << " scales " << settings.horizonScale << " " << settings.edgeScale
                                         << " walk " << int(settings.walk));
         renderer.render(inputs(s, 1.7f, settings));
         const std::vector<shader::Disk> disks = renderer.disks();

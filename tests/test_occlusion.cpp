@@ -255,15 +255,16 @@ TEST(Hierarchy, HorizonCullingSkipsOnlyWhatCastsNothing) {
     // Subtrees wholly below the receiver's tangent plane cast exactly nothing: skipping them
     // changes the result by rounding only, and saves evaluations. With the horizon scale (the
     // default) the unculled walk takes most such subtrees whole already (clusterLimit), so the
-    // saving is measured with the plain limit tau * area.
+    // saving is measured with the plain limit tau * area (both scales 1).
     for (int level : {1, 2})
-    for (float horizonScale : {1.0f, OcclusionSettings{}.horizonScale}) {
+    for (float horizonScale : {1.0f, OcclusionSettings{}.horizonScale}) {  // (with edgeScale 1 and the default)
         Refinement r;
         const std::vector<shader::Disk> disks = builtinDisks(level, &r, 2.1f);
         Hierarchy h = buildHierarchy(disks);
         refitGeometry(h, disks);
         OcclusionSettings culled;
         culled.horizonScale = horizonScale;
+        culled.edgeScale = horizonScale == 1.0f ? 1.0f : culled.edgeScale;
         OcclusionSettings plain = culled;
         plain.horizonCull = false;
         std::vector<uint32_t> culledCounts, plainCounts;
@@ -323,33 +324,43 @@ TEST(Hierarchy, NearFieldListHoldsEveryNearLeafUntilItIsFull) {
     EXPECT_GT(differ, disks.size() / 2);
 }
 
-TEST(Hierarchy, ClusterLimitScalesWithTheElevationOfTheClustersTop) {
+TEST(Hierarchy, ClusterLimitScalesWithTheClustersElevationAndItsSide) {
     // clusterLimit: tau * area times the elevation of the bounding sphere's top over the
-    // receiver's tangent plane, (n . d + r) / |d|, clamped to [horizonScale, 1].
+    // receiver's tangent plane, (n . d + r) / |d|, clamped to [horizonScale, 1], times
+    // |m . d| / |d| + edgeScale, at most 1.
     shader::DiskNode e{};
     e.positionArea = glm::vec4(0.0f, 0.0f, 0.0f, 2.0f);  // area 2
-    e.normalRadius = glm::vec4(0.0f, 0.0f, 1.0f, 1.0f);  // bounding radius 1
+    e.normalRadius = glm::vec4(1.0f, 0.0f, 0.0f, 1.0f);  // mean normal +x, bounding radius 1
     const glm::vec3 n(0.0f, 0.0f, 1.0f);
-    auto limit = [&](glm::vec3 d, float scale) { return shader::clusterLimit(e, glm::dot(n, d), glm::dot(d, d), 8.0f, scale); };
-    EXPECT_EQ(limit({0.0f, 0.0f, 5.0f}, 0.25f), 16.0f);                  // overhead: top elevation clamped to 1
-    EXPECT_EQ(limit({3.0f, 0.0f, 4.0f}, 0.25f), 16.0f);                  // (4 + 1) / 5 = 1
-    EXPECT_NEAR(limit({4.0f, 0.0f, 2.0f}, 0.25f), 16.0f * 3.0f / std::sqrt(20.0f), 1e-5f);
-    EXPECT_NEAR(limit({5.0f, 0.0f, 0.0f}, 0.1f), 16.0f * 0.2f, 1e-5f);   // on the horizon: r / |d|
-    EXPECT_EQ(limit({5.0f, 0.0f, 0.0f}, 0.25f), 16.0f * 0.25f);          // ... not below the scale
-    EXPECT_EQ(limit({4.0f, 0.0f, -1.0f}, 0.25f), 16.0f * 0.25f);         // top on the plane: the scale
-    EXPECT_EQ(limit({0.0f, 0.0f, 0.0f}, 0.25f), 16.0f);                  // the receiver inside the sphere
-    for (glm::vec3 d : {glm::vec3(5, 0, 0), glm::vec3(4, 0, -1), glm::vec3(1, 2, 3)})
-        EXPECT_EQ(limit(d, 1.0f), 16.0f);  // horizonScale 1: tau * area, exactly
+    auto limit = [&](glm::vec3 d, float horizon, float edge) {
+        return shader::clusterLimit(e, n, d, glm::dot(d, d), 8.0f, horizon, edge);
+    };
+    EXPECT_EQ(limit({0.0f, 0.0f, 5.0f}, 0.25f, 1.0f), 16.0f);          // overhead: top elevation clamped to 1
+    EXPECT_EQ(limit({3.0f, 0.0f, 4.0f}, 0.25f, 1.0f), 16.0f);          // (4 + 1) / 5 = 1
+    EXPECT_NEAR(limit({4.0f, 0.0f, 2.0f}, 0.25f, 1.0f), 16.0f * 3.0f / std::sqrt(20.0f), 1e-5f);
+    EXPECT_NEAR(limit({5.0f, 0.0f, 0.0f}, 0.1f, 1.0f), 16.0f * 0.2f, 1e-5f);  // on the horizon: r / |d|
+    EXPECT_EQ(limit({5.0f, 0.0f, 0.0f}, 0.25f, 1.0f), 16.0f * 0.25f);  // ... not below the scale
+    EXPECT_EQ(limit({4.0f, 0.0f, -1.0f}, 0.25f, 1.0f), 16.0f * 0.25f); // top on the plane: the scale
+    EXPECT_EQ(limit({0.0f, 0.0f, 0.0f}, 0.25f, 1.0f), 16.0f);          // the receiver inside the sphere
+    EXPECT_NEAR(limit({0.0f, 0.0f, 5.0f}, 0.25f, 0.6f), 16.0f * 0.6f, 1e-5f);  // edge-on, overhead
+    EXPECT_NEAR(limit({0.0f, 3.0f, 4.0f}, 0.25f, 0.3f), 16.0f * 0.3f, 1e-5f);
+    EXPECT_NEAR(limit({1.0f, 0.0f, 4.0f}, 0.25f, 0.6f), 16.0f * (1.0f / std::sqrt(17.0f) + 0.6f), 1e-5f);
+    EXPECT_EQ(limit({3.0f, 0.0f, 4.0f}, 0.25f, 0.6f), 16.0f);          // 3 / 5 + 0.6 > 1
+    EXPECT_NEAR(limit({5.0f, 0.0f, 0.0f}, 0.25f, 0.6f), 16.0f * 0.25f, 1e-5f);  // face-on, on the horizon
+    for (glm::vec3 d : {glm::vec3(5, 0, 0), glm::vec3(4, 0, -1), glm::vec3(0, 2, 3)})
+        EXPECT_EQ(limit(d, 1.0f, 1.0f), 16.0f);  // both scales 1: tau * area, exactly
 }
 
-TEST(Hierarchy, TheHorizonScaleSavesStepsAndStaysCloseToThePlainLimit) {
+TEST(Hierarchy, TheClusterLimitScalesSaveStepsAndStayCloseToThePlainLimit) {
     Refinement r;
     const std::vector<shader::Disk> disks = builtinDisks(1, &r);
     Hierarchy h = buildHierarchy(disks);
     refitGeometry(h, disks);
     OcclusionSettings scaled, plain;
     plain.horizonScale = 1.0f;
+    plain.edgeScale = 1.0f;
     ASSERT_LT(scaled.horizonScale, 1.0f);
+    ASSERT_LT(scaled.edgeScale, 1.0f);
     std::vector<uint32_t> scaledCounts, plainCounts;
     const auto a = occlusionPass(h, r, disks, scaled, 1, &scaledCounts);
     const auto b = occlusionPass(h, r, disks, plain, 1, &plainCounts);
@@ -360,7 +371,7 @@ TEST(Hierarchy, TheHorizonScaleSavesStepsAndStaysCloseToThePlainLimit) {
         plainSum += plainCounts[i];
     }
     EXPECT_LE(diff / disks.size(), 0.003);
-    EXPECT_GT(diff, 0.0) << "the scale should change which clusters stand in";
+    EXPECT_GT(diff, 0.0) << "the scales should change which clusters stand in";
     EXPECT_LT(scaledSum, 0.9 * plainSum);
 }
 

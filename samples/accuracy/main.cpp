@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
     std::vector<float> nears = {0.0f, 16.0f};
     std::vector<int> directionals = {0, 1};
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
+    float edgeScale = OcclusionSettings{}.edgeScale;
     std::string coarseTolerance = "auto";
     std::string receivers = "auto";
     bool dropBuried = HierarchySettings{}.dropBuriedEmitters;
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
     app.add_option("--directional", directionals, "directional bins off (0) and/or on (1)")->capture_default_str();
     app.add_option("--horizon-scale", horizonScale, std::string(tool::kHorizonScaleHelp) + ", for every row")
         ->capture_default_str();
+    app.add_option("--edge-scale", edgeScale, std::string(tool::kEdgeScaleHelp) + ", for every row")->capture_default_str();
     app.add_option("--lod-band", lodBand, "smooth level of detail band, for every row (0 = hard switches)")->capture_default_str();
     app.add_option("--coarse-tolerance", coarseTolerance, std::string(tool::kCoarseToleranceHelp) + ", for every row")
         ->capture_default_str();
@@ -74,7 +76,7 @@ int main(int argc, char** argv) {
     return tool::run([&] {
         const Receivers receiverMode = tool::parseReceivers(receivers);
         const float tolerance = tool::parseCoarseTolerance(coarseTolerance);
-        tool::checkHorizonScale(horizonScale);
+        tool::checkClusterScales(horizonScale, edgeScale);
         std::vector<Case> cases;
         for (const std::string& name : builtinSceneNames()) {
             Scene s = builtinScene(name);
@@ -135,6 +137,7 @@ int main(int argc, char** argv) {
                         s.directional = directional != 0;
                         s.lodBand = lodBand;
                         s.horizonScale = horizonScale;
+                        s.edgeScale = edgeScale;
                         s.coarseReceivers = coarseReceiversFor(receiverMode, r);
                         s.coarseTolerance = tolerance;
                         std::vector<shader::Occlusion> p1;

@@ -37,6 +37,7 @@ struct Options {
     uint32_t indirect = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
+    float edgeScale = OcclusionSettings{}.edgeScale;
     std::string coarseTolerance = "auto", walk = "auto";
     bool bins = OcclusionSettings{}.directional;
     bool horizonCull = OcclusionSettings{}.horizonCull;
@@ -76,6 +77,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     in.occlusion.facing = tool::parseFacing(o.facing);
     in.occlusion.threshold = o.threshold;
     in.occlusion.horizonScale = o.horizonScale;
+    in.occlusion.edgeScale = o.edgeScale;
     in.occlusion.nearField = o.nearField;
     in.occlusion.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), refinement);
     in.occlusion.lodBand = o.lodBand;
@@ -215,7 +217,7 @@ void writePlot(const std::string& path, const std::vector<nlohmann::json>& point
 int run(const Options& o) {
     if (o.frames < 1 || o.warmup < 0) throw InputError("--frames must be >= 1 and --warmup >= 0");
     if (!(o.threshold > 0.0f)) throw InputError("--threshold must be > 0");
-    tool::checkHorizonScale(o.horizonScale);
+    tool::checkClusterScales(o.horizonScale, o.edgeScale);
     if (!(o.nearField >= 0.0f && o.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.lodBand >= 0.0f && o.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
     tool::parseReceivers(o.receivers);  // a bad name is refused before any work
@@ -287,6 +289,7 @@ int run(const Options& o) {
         settings.facing = tool::parseFacing(o.facing);
         settings.threshold = o.threshold;
         settings.horizonScale = o.horizonScale;
+        settings.edgeScale = o.edgeScale;
         settings.nearField = o.nearField;
         settings.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), prepared.refinement);
         settings.lodBand = o.lodBand;
@@ -343,6 +346,7 @@ int main(int argc, char** argv) {
     app.add_option("--threshold", o.threshold, "tau: a cluster with d^2 > tau * area stands in for its subtree")
         ->capture_default_str();
     app.add_option("--horizon-scale", o.horizonScale, tool::kHorizonScaleHelp)->capture_default_str();
+    app.add_option("--edge-scale", o.edgeScale, tool::kEdgeScaleHelp)->capture_default_str();
     app.add_option("--near-field", o.nearField, "leaves with d^2 < K * area cast through their exact faces (0 = disks only)")
         ->capture_default_str();
     app.add_option("--bins", o.bins, "1: clamp shadow per direction bin, 0: plain sum")->capture_default_str();

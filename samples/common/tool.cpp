@@ -100,10 +100,15 @@ const char* const kWalkHelp =
 
 const char* const kHorizonScaleHelp =
     "a cluster low over the receiver's horizon stands in for its subtree from closer: tau * area is scaled by the "
-    "elevation of the cluster's bounding sphere top, (n . d + r) / |d|, clamped to [scale, 1] (1 = tau * area everywhere)";
+    "elevation of the cluster's bounding sphere top, (n . d + r) / |d|, clamped to [scale, 1] (1 = off)";
 
-void checkHorizonScale(float scale) {
-    if (!(scale >= 0.0f && scale <= 1.0f)) throw InputError("--horizon-scale must be in [0, 1]");
+const char* const kEdgeScaleHelp =
+    "a cluster seen edge-on stands in for its subtree from closer: tau * area is also scaled by |m . d| / |d| + "
+    "scale, at most 1 (m: the cluster's mean normal; 1 = off)";
+
+void checkClusterScales(float horizonScale, float edgeScale) {
+    if (!(horizonScale >= 0.0f && horizonScale <= 1.0f)) throw InputError("--horizon-scale must be in [0, 1]");
+    if (!(edgeScale >= 0.0f && edgeScale <= 1.0f)) throw InputError("--edge-scale must be in [0, 1]");
 }
 
 Method parseMethod(const std::string& name) {

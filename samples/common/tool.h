@@ -40,10 +40,12 @@ Method parseMethod(const std::string& name);        ///< --method: "disks" | "de
 Walk parseWalk(const std::string& name);            ///< --walk: "auto" | "receiver" | "subgroup"
 /// The help text of --walk, the same in every tool.
 extern const char* const kWalkHelp;
-/// The help text of --horizon-scale, the same in every tool.
+/// The help texts of --horizon-scale and --edge-scale, the same in every tool.
 extern const char* const kHorizonScaleHelp;
-/// Checks --horizon-scale (OcclusionSettings::horizonScale): in [0, 1]. Throws InputError.
-void checkHorizonScale(float scale);
+extern const char* const kEdgeScaleHelp;
+/// Checks --horizon-scale and --edge-scale (OcclusionSettings::horizonScale, edgeScale): each in
+/// [0, 1]. Throws InputError naming the flag.
+void checkClusterScales(float horizonScale, float edgeScale);
 /// --coarse-tolerance: "auto" (kCoarseToleranceAuto: carryTolerance picks it) or a number
 /// >= 0. Throws InputError on anything else.
 float parseCoarseTolerance(const std::string& text);

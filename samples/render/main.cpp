@@ -93,7 +93,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
         throw InputError("--normal-threshold must be in [-1, 1]");
     if (!(o.occlusion.nearField >= 0.0f && o.occlusion.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.occlusion.threshold > 0.0f)) throw InputError("--threshold must be > 0");
-    tool::checkHorizonScale(o.occlusion.horizonScale);
+    tool::checkClusterScales(o.occlusion.horizonScale, o.occlusion.edgeScale);
     if (!(o.occlusion.lodBand >= 0.0f && o.occlusion.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
     if (!(o.occlusion.blend >= 0.0f && o.occlusion.blend <= 1.0f)) throw InputError("--blend must be in [0, 1]");
     if (!o.model.empty() && !o.scene.empty()) throw InputError("give a MODEL or --scene, not both");
@@ -261,7 +261,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     if (o.occlusion.method == Method::DepthMaps)
         report["depth_maps"] = {{"directions", o.occlusion.directions}, {"resolution", o.occlusion.depthMapResolution}};
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
-                           {"horizon_scale", o.occlusion.horizonScale},
+                           {"horizon_scale", o.occlusion.horizonScale}, {"edge_scale", o.occlusion.edgeScale},
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
                            {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
@@ -326,6 +326,7 @@ int main(int argc, char** argv) {
     app.add_option("--threshold", o.occlusion.threshold, "tau: a cluster with d^2 > tau * area stands in for its subtree")
         ->capture_default_str();
     app.add_option("--horizon-scale", o.occlusion.horizonScale, tool::kHorizonScaleHelp)->capture_default_str();
+    app.add_option("--edge-scale", o.occlusion.edgeScale, tool::kEdgeScaleHelp)->capture_default_str();
     app.add_option("--blend", o.occlusion.blend, "final = blend * pass2 + (1 - blend) * pass1")->capture_default_str();
     app.add_flag("--brute", o.occlusion.brute, "every disk against every disk (no hierarchy)");
     app.add_option("--near-field", o.occlusion.nearField,

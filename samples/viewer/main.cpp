@@ -418,6 +418,7 @@ int run(const Options& o) {
             ImGui::Combo("facing", &facing, facingNames, 4);
             ImGui::SliderFloat("tau", &occlusion.threshold, 1.0f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
             ImGui::SliderFloat("horizon scale", &occlusion.horizonScale, 0.0f, 1.0f);
+            ImGui::SliderFloat("edge scale", &occlusion.edgeScale, 0.0f, 1.0f);
             ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
             ImGui::Checkbox("direction bins", &occlusion.directional);
             ImGui::Checkbox("horizon culling", &occlusion.horizonCull);

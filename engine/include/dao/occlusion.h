@@ -80,11 +80,13 @@ struct OcclusionSettings {
     Kernel kernel = Kernel::FormFactor;
     Facing facing = Facing::Auto;
     float threshold = 8.0f;  ///< tau: a cluster with d^2 > tau * A stands in for its subtree
-    /// A cluster low over the receiver's horizon stands in from closer: its limit tau * A is scaled
-    /// by the elevation of its bounding sphere's top over the tangent plane, (n . d + r) / |d|,
-    /// clamped to [horizonScale, 1] (clusterLimit in shared.h). 1 = tau * A everywhere. The default
-    /// walks about 35-40 % fewer steps on CesiumMan at the same error (docs/ACCURACY.md).
+    /// Clusters that cast little stand in from closer (clusterLimit in shared.h; docs/ACCURACY.md,
+    /// "The cluster limit"). Low over the receiver's horizon: tau * A is scaled by the elevation of
+    /// the cluster's bounding sphere top over the tangent plane, (n . d + r) / |d|, clamped to
+    /// [horizonScale, 1]. Seen edge-on: also by |m . d| / |d| + edgeScale, at most 1 (m: its mean
+    /// normal). 1 turns either off. Together the defaults walk about 40 % fewer steps on CesiumMan.
     float horizonScale = 0.25f;
+    float edgeScale = 0.6f;
     int passes = 1;          ///< 1 or 2 (with directional bins, pass 1 alone measures best: docs/ACCURACY.md)
     float blend = 0.25f;     ///< final = blend * pass2 + (1 - blend) * pass1 (passes == 2)
     bool brute = false;      ///< every disk against every disk, no hierarchy

@@ -81,11 +81,11 @@ bool operator==(const OcclusionSettings& a, const OcclusionSettings& b) {
     // A frame that keeps the last occlusion compares every setting (FrameInputs::reuseOcclusion).
     // The binding names every field and stops compiling when one is added: add it below too.
     [[maybe_unused]] const auto& [method, directions, depthMapResolution, kernel, facing, threshold, horizonScale,
-                                  passes, blend, brute, nearField, lodBand, directional, horizonCull, walk, coarseReceivers,
+                                  edgeScale, passes, blend, brute, nearField, lodBand, directional, horizonCull, walk, coarseReceivers,
                                   coarseTolerance, iterationLimit, indirect] = a;
     return a.method == b.method && a.directions == b.directions && a.depthMapResolution == b.depthMapResolution &&
            a.kernel == b.kernel && a.facing == b.facing && a.threshold == b.threshold &&
-           a.horizonScale == b.horizonScale && a.passes == b.passes &&
+           a.horizonScale == b.horizonScale && a.edgeScale == b.edgeScale && a.passes == b.passes &&
            a.blend == b.blend && a.brute == b.brute && a.nearField == b.nearField && a.lodBand == b.lodBand &&
            a.directional == b.directional && a.horizonCull == b.horizonCull && a.walk == b.walk &&
            a.coarseReceivers == b.coarseReceivers &&
@@ -287,7 +287,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
                 const float d2 = glm::dot(d, d);
                 const bool leaf = shader::nodeIsLeaf(e.links);
                 const bool below = shader::nodeBelowHorizon(n, d, e, s.horizonCull ? 1u : 0u);
-                const float limit = shader::clusterLimit(e, glm::dot(n, d), d2, s.threshold, s.horizonScale);
+                const float limit = shader::clusterLimit(e, n, d, d2, s.threshold, s.horizonScale, s.edgeScale);
                 const float w = below ? 1.0f : shader::nodeWeight(e, d2, limit, s.lodBand, blends.full());
                 if (w > 0.0f && !below) {
                     ++count;

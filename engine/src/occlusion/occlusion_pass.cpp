@@ -93,6 +93,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.passes = static_cast<uint32_t>(s.passes);
     push.threshold = s.threshold;
     push.horizonScale = s.horizonScale;
+    push.edgeScale = s.edgeScale;
     push.blend = s.blend;
     push.nearField = s.nearField;
     push.lodBand = s.lodBand;
