@@ -461,12 +461,6 @@ DAO_FN void closeClippedPolygon(DAO_INOUT(ClippedPolygon) c, vec3 n) {
     c.sum += two ? lambertEdge(n, c.exit1, after1) : 0.0f;
 }
 
-// Form factor from a receiver point (p, unit normal n) to the polygon q[0 .. count) (count 3 or
-// 4), clipped to the receiver's upper hemisphere (Lambert's formula): the exact cosine-weighted
-// share of the hemisphere the polygon covers. Only polygons whose chosen face (see `facing`) is
-// turned to the receiver count. Returns (unit vector towards the clipped polygon, F). Used in the
-// near field, where a disk is a poor stand-in for the surface it samples. A clipped triangle has at
-// most 4 vertices, a non-planar quad whose corners alternate above and below the plane 6.
 // Whether polygon q[0 .. count) turns the face chosen by `facing` to the receiver at p.
 DAO_FN bool polygonFacesReceiver(vec3 p, vec3 q[4], uint count, uint facing) {
     vec3 faceNormal = count == 3u ? cross(q[1] - q[0], q[2] - q[0]) : cross(q[2] - q[0], q[3] - q[1]);
@@ -488,6 +482,12 @@ DAO_FN bool polygonMayCast(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
     return above && polygonFacesReceiver(p, q, count, facing);
 }
 
+// Form factor from a receiver point (p, unit normal n) to the polygon q[0 .. count) (count 3 or
+// 4), clipped to the receiver's upper hemisphere (Lambert's formula): the exact cosine-weighted
+// share of the hemisphere the polygon covers. Only polygons whose chosen face (see `facing`) is
+// turned to the receiver count. Returns (unit vector towards the clipped polygon, F). Used in the
+// near field, where a disk is a poor stand-in for the surface it samples. A clipped triangle has at
+// most 4 vertices, a non-planar quad whose corners alternate above and below the plane 6.
 DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
     if (!polygonFacesReceiver(p, q, count, facing)) return vec4(0.0f);
     ClippedPolygon c;
@@ -651,17 +651,22 @@ DAO_FN float lodWeight(float d2, float limit, float band) {
 // subtree, seen from a receiver with normal n: d^2 above this limit. It is tau * area, scaled down
 // for a cluster that casts little: a cluster's error is a share of its shadow, and its disk's
 // shadow is a share of both cosines (docs/ACCURACY.md, "The cluster limit").
-// - Low over the receiver's horizon: times the elevation of its bounding sphere's highest point
-//   over the tangent plane, (n . d + r) / |d|, clamped to [horizonScale, 1].
-// - Seen edge-on: times |m . d| / |d| + edgeScale, at most 1 (m: the cluster's mean normal).
-// A scale of 1 or more turns its factor off. The limit is a continuous function of the pose, so
-// lodWeight's blends stay continuous too.
+// - Low over the receiver's horizon: times the height of its bounding sphere's top over the
+//   tangent plane divided by the distance to its centre, (n . d + r) / |d| (a heuristic: not the
+//   top's exact elevation), clamped to [horizonScale, 1].
+// - Seen edge-on: times |m . d| / |d| + edgeScale, at most 1 (m: the cluster's mean normal, which
+//   says little for a curved cluster; the scale bounds what it can do).
+// A scale of 1 or more turns its factor off. The scales never let a cluster stand in from inside
+// its bounding sphere (d^2 <= r^2) where tau * area would not. The limit is a continuous function
+// of the pose, so lodWeight's blends stay continuous too.
 DAO_FN float clusterLimit(DiskNode e, vec3 n, vec3 d, float d2, float threshold, float horizonScale, float edgeScale) {
     float inverse = inversesqrt(max(d2, 1e-30f));
     float top = clamp((dot(n, d) + e.normalRadius.w) * inverse, 0.0f, 1.0f);
     float side = min(abs(dot(vec3(e.normalRadius), d)) * inverse + edgeScale, 1.0f);
     float horizon = horizonScale >= 1.0f ? 1.0f : max(top, horizonScale);
-    return threshold * e.positionArea.w * horizon * (edgeScale >= 1.0f ? 1.0f : side);
+    float plain = threshold * e.positionArea.w;
+    float scaled = plain * horizon * (edgeScale >= 1.0f ? 1.0f : side);
+    return max(scaled, min(plain, e.normalRadius.w * e.normalRadius.w));
 }
 
 // The weight of node e against its children at squared distance d2 (a leaf stands for itself):

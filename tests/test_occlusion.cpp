@@ -136,14 +136,21 @@ TEST(Polygons, SquareAboveTheReceiverIsTheAnalyticFormFactor) {
         }
 }
 
+namespace {
+// A reproducible sequence of floats uniform in [-1, 1) (a linear congruential generator).
+struct UniformSequence {
+    uint32_t state;
+    float operator()() {
+        state = state * 1664525u + 1013904223u;
+        return float(state >> 8) / float(1u << 24) * 2.0f - 1.0f;
+    }
+};
+}  // namespace
+
 TEST(Polygons, ClippedToTheHemisphereLikeAnIndependentClipper) {
     // Random triangles and (non-planar) quads around a receiver, many of them crossing its tangent
     // plane once or twice, against Sutherland-Hodgman and Lambert in double precision.
-    uint32_t state = 12345u;
-    auto uniform = [&state]() {
-        state = state * 1664525u + 1013904223u;
-        return float(state >> 8) / float(1u << 24) * 2.0f - 1.0f;
-    };
+    UniformSequence uniform{12345u};
     int crossing = 0, fourExitFirst = 0, fourEntryFirst = 0;
     for (int i = 0; i < 4000; ++i) {
         const glm::vec3 n = glm::normalize(glm::vec3(uniform(), uniform(), uniform()) + glm::vec3(0, 0.01f, 0));
@@ -170,6 +177,37 @@ TEST(Polygons, ClippedToTheHemisphereLikeAnIndependentClipper) {
     EXPECT_GT(crossing, 1000) << "the cases must exercise the clipping";
     EXPECT_GT(fourExitFirst, 10) << "quads crossing four times, starting above";
     EXPECT_GT(fourEntryFirst, 10) << "quads crossing four times, starting below";
+}
+
+TEST(Polygons, APolygonThatMayNotCastCastsNothing) {
+    // polygonMayCast is the shader's cheap first test of a near polygon (nearFaces): where it says
+    // no, polygonShadow must return exactly 0, for every facing; where it says yes, the polygon
+    // often casts. Random triangles and quads around a receiver, many just below its plane.
+    UniformSequence uniform{987u};
+    int refused = 0, passed = 0, passedAndCast = 0;
+    for (int i = 0; i < 6000; ++i) {
+        const glm::vec3 n = glm::normalize(glm::vec3(uniform(), uniform(), uniform()) + glm::vec3(0, 0.01f, 0));
+        const glm::vec3 p(uniform(), uniform(), uniform());
+        // Centres spread around the tangent plane, a third of them hugging it from below.
+        const glm::vec3 center = p + 1.5f * glm::vec3(uniform(), uniform(), uniform()) -
+                                 (i % 3 == 0 ? (0.3f + 0.3f * uniform()) * n : glm::vec3(0.0f));
+        const uint32_t count = i % 2 == 0 ? 3u : 4u;
+        glm::vec3 q[4];
+        for (uint32_t k = 0; k < 4; ++k) q[k] = center + (i % 3 == 0 ? 0.25f : 1.0f) * glm::vec3(uniform(), uniform(), uniform());
+        if (count == 3) q[3] = q[2];
+        for (uint32_t facing : {DAO_FACING_FRONT, DAO_FACING_BACK, DAO_FACING_BOTH}) {
+            const float cast = shader::polygonShadow(p, n, q, count, facing).w;
+            if (!shader::polygonMayCast(p, n, q, count, facing)) {
+                ++refused;
+                EXPECT_EQ(cast, 0.0f) << "polygon " << i << " facing " << facing;
+            } else {
+                ++passed;
+                passedAndCast += cast > 0.0f;
+            }
+        }
+    }
+    EXPECT_GT(refused, 4000) << "the cases must exercise the test";
+    EXPECT_GT(passedAndCast, passed / 2) << "most polygons the test lets through do cast";
 }
 
 TEST(Hierarchy, StructureIsAForestWithContiguousChildren) {
@@ -347,6 +385,9 @@ TEST(Hierarchy, ClusterLimitScalesWithTheClustersElevationAndItsSide) {
     EXPECT_NEAR(limit({1.0f, 0.0f, 4.0f}, 0.25f, 0.6f), 16.0f * (1.0f / std::sqrt(17.0f) + 0.6f), 1e-5f);
     EXPECT_EQ(limit({3.0f, 0.0f, 4.0f}, 0.25f, 0.6f), 16.0f);          // 3 / 5 + 0.6 > 1
     EXPECT_NEAR(limit({5.0f, 0.0f, 0.0f}, 0.25f, 0.6f), 16.0f * 0.25f, 1e-5f);  // face-on, on the horizon
+    // The scales never take a cluster from inside its bounding sphere (r^2 = 1) where tau * area would not.
+    EXPECT_EQ(limit({0.0f, 0.5f, 0.0f}, 0.25f, 0.0f), 1.0f);          // edge-on at scale 0: r^2
+    EXPECT_EQ(limit({0.0f, 3.0f, 4.0f}, 0.25f, 0.0f), 1.0f);
     for (glm::vec3 d : {glm::vec3(5, 0, 0), glm::vec3(4, 0, -1), glm::vec3(0, 2, 3)})
         EXPECT_EQ(limit(d, 1.0f, 1.0f), 16.0f);  // both scales 1: tau * area, exactly
 }
@@ -364,13 +405,17 @@ TEST(Hierarchy, TheClusterLimitScalesSaveStepsAndStayCloseToThePlainLimit) {
     std::vector<uint32_t> scaledCounts, plainCounts;
     const auto a = occlusionPass(h, r, disks, scaled, 1, &scaledCounts);
     const auto b = occlusionPass(h, r, disks, plain, 1, &plainCounts);
-    double diff = 0.0, scaledSum = 0.0, plainSum = 0.0;
-    for (size_t v = 0; v < disks.size(); ++v) diff += std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w);
+    double diff = 0.0, worst = 0.0, scaledSum = 0.0, plainSum = 0.0;
+    for (size_t v = 0; v < disks.size(); ++v) {
+        diff += std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w);
+        worst = std::max(worst, double(std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w)));
+    }
     for (size_t i = 0; i < scaledCounts.size(); ++i) {
         scaledSum += scaledCounts[i];
         plainSum += plainCounts[i];
     }
-    EXPECT_LE(diff / disks.size(), 0.003);
+    EXPECT_LE(diff / disks.size(), 0.003);  // (measured: 0.0011)
+    EXPECT_LE(worst, 0.04);                 // the worst receiver too (measured: 0.016)
     EXPECT_GT(diff, 0.0) << "the scales should change which clusters stand in";
     EXPECT_LT(scaledSum, 0.9 * plainSum);
 }
