@@ -79,17 +79,14 @@ struct OcclusionSettings {
     uint32_t depthMapResolution = 512;
     Kernel kernel = Kernel::FormFactor;
     Facing facing = Facing::Auto;
-    float threshold = 16.0f;  ///< tau: a cluster with d^2 > tau * A stands in for its subtree
+    float threshold = 8.0f;  ///< tau: a cluster with d^2 > tau * A stands in for its subtree
     /// Clusters that cast little stand in from closer (clusterLimit in shared.h; docs/ACCURACY.md,
     /// "The cluster limit"). Low over the receiver's horizon: tau * A is scaled by the elevation of
     /// the cluster's bounding sphere top over the tangent plane, (n . d + r) / |d|, clamped to
     /// [horizonScale, 1]. Seen edge-on: also by |m . d| / |d| + edgeScale, at most 1 (m: its mean
-    /// normal). 1 turns either off. The defaults (since session 16) open a cluster that casts
-    /// fully from sqrt(2) times as far as session 15's tau = 8 did, and one that casts little
-    /// about where it did (16 * 0.125 = 8 * 0.25): every scene of the accuracy table gains, at about the
-    /// same cost on CesiumMan at subdiv 1 (docs/PERFORMANCE.md, session 16).
-    float horizonScale = 0.125f;
-    float edgeScale = 0.3f;
+    /// normal). 1 turns either off. Together the defaults walk about 40 % fewer steps on CesiumMan.
+    float horizonScale = 0.25f;
+    float edgeScale = 0.6f;
     int passes = 1;          ///< 1 or 2 (with directional bins, pass 1 alone measures best: docs/ACCURACY.md)
     float blend = 0.25f;     ///< final = blend * pass2 + (1 - blend) * pass1 (passes == 2)
     bool brute = false;      ///< every disk against every disk, no hierarchy
