@@ -319,6 +319,19 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
     // The second difference over three frames: |e2 - 2 e1 + e0| <= |e2 - e1| + |e1 - e0|.
     EXPECT_LE(p["jumps_p999"].get<double>(), p["jumps_max"].get<double>());
     EXPECT_LE(p["jumps_max"].get<double>(), 2.0 * p["max"].get<double>() + 1e-6);
+    // The vertices with the largest change, largest first: the first is the maximum itself.
+    const nlohmann::json& worst = p["worst"];
+    ASSERT_EQ(worst.size(), 10u);
+    EXPECT_NEAR(worst[0]["change"].get<double>(), p["max"].get<double>(), 1e-6);
+    for (size_t i = 0; i < worst.size(); ++i) {
+        EXPECT_EQ(worst[i]["position"].size(), 3u);
+        EXPECT_NEAR(glm::length(glm::vec3(worst[i]["normal"][0].get<float>(), worst[i]["normal"][1].get<float>(),
+                                          worst[i]["normal"][2].get<float>())), 1.0f, 1e-3f);
+        EXPECT_LE(std::abs(worst[i]["error"].get<double>()), 1.0);
+        if (i > 0) {
+            EXPECT_LE(worst[i]["change"].get<double>(), worst[i - 1]["change"].get<double>());
+        }
+    }
     // A walk that opens every cluster evaluates what brute force does: no popping at all. (Without
     // the near field: on this coarse cage nearly every leaf is near every receiver, more than the
     // walk's near-field list holds.)

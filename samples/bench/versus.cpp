@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <numeric>
 
 #include "clock.h"
 #include "dao/reference.h"
@@ -119,6 +120,34 @@ nlohmann::json versusRays(gpu::Context& context, const PreparedScene& s, const O
             {"equal_error_at_fewest_rays", atFewest}};
 }
 
+namespace {
+
+// The vertices whose error against brute force changed most from one frame to the next, largest
+// first, with where they are in the last frame: where a person should look for the flicker.
+nlohmann::json worstVertices(Renderer& renderer, const std::vector<float>& largest, const std::vector<float>& error) {
+    constexpr size_t kWorst = 10;
+    std::vector<uint32_t> order(largest.size());
+    std::iota(order.begin(), order.end(), 0u);
+    const size_t count = std::min(kWorst, order.size());
+    std::partial_sort(order.begin(), order.begin() + std::ptrdiff_t(count), order.end(),
+                      [&](uint32_t a, uint32_t b) { return largest[a] > largest[b] || (largest[a] == largest[b] && a < b); });
+    const std::vector<glm::vec4> positions = renderer.refinedPositions();
+    const std::vector<shader::Disk> disks = renderer.disks();
+    nlohmann::json out = nlohmann::json::array();
+    if (count > 0) std::printf("largest changes (vertex: position, normal, change, last error):\n");
+    for (size_t i = 0; i < count; ++i) {
+        const uint32_t v = order[i];
+        const glm::vec3 p(positions[v]), n(disks[v].normal);
+        std::printf("  %7u: (%.3f, %.3f, %.3f)  (%.2f, %.2f, %.2f)  %.4f  %+.4f\n", v, p.x, p.y, p.z, n.x, n.y, n.z,
+                    largest[v], error[v]);
+        out.push_back({{"vertex", v}, {"position", {p.x, p.y, p.z}}, {"normal", {n.x, n.y, n.z}},
+                       {"change", largest[v]}, {"error", error[v]}});
+    }
+    return out;
+}
+
+}  // namespace
+
 nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, float time,
                        int steps, float dt) {
     Renderer renderer(context, s, 64, 64);
@@ -128,6 +157,7 @@ nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const Occl
     // jumps: |e(t) - 2 e(t - dt) + e(t - 2 dt)|, which is O(dt^2) where e moves smoothly and keeps
     // the size of a step where it jumps, so it tells a pop from fast but smooth drift.
     std::vector<float> previous, beforePrevious, changes, jumps;
+    std::vector<float> largest;  // per vertex, its largest change over the steps
     for (int k = 0; k <= steps; ++k) {
         const float t = time + float(k) * dt;
         renderer.render(frameAt(s, t, settings));
@@ -137,8 +167,13 @@ nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const Occl
         renderer.checkWalksComplete();
         const std::vector<float> exact = accessibilityOf(renderer);
         for (size_t v = 0; v < difference.size(); ++v) difference[v] -= exact[v];
-        if (k > 0)
-            for (size_t v = 0; v < difference.size(); ++v) changes.push_back(std::abs(difference[v] - previous[v]));
+        if (k > 0) {
+            largest.resize(difference.size(), 0.0f);
+            for (size_t v = 0; v < difference.size(); ++v) {
+                changes.push_back(std::abs(difference[v] - previous[v]));
+                largest[v] = std::max(largest[v], changes.back());
+            }
+        }
         if (k > 1)
             for (size_t v = 0; v < difference.size(); ++v)
                 jumps.push_back(std::abs(difference[v] - 2.0f * previous[v] + beforePrevious[v]));
@@ -156,7 +191,7 @@ nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const Occl
                 steps, dt, p99, p999, most, jump999, jumpMax);
     return {{"frames", steps}, {"dt", dt},           {"time", time},
             {"p99", p99},       {"p999", p999},       {"max", most},
-            {"jumps_p999", jump999}, {"jumps_max", jumpMax}};
+            {"jumps_p999", jump999}, {"jumps_max", jumpMax}, {"worst", worstVertices(renderer, largest, previous)}};
 }
 
 }  // namespace dao::bench

@@ -37,7 +37,9 @@ nlohmann::json versusRays(gpu::Context& context, const PreparedScene& scene, con
 /// (hierarchy - brute force): the part of the motion that only the hierarchy's level switches
 /// cause. Also the second difference of (hierarchy - brute force) over three frames, which is
 /// O(dt^2) where the error drifts smoothly and stays the size of a jump where it pops. Prints and
-/// returns the JSON `popping` object: {frames: K, dt, time, p99, p999, max, jumps_p999, jumps_max}.
+/// returns the JSON `popping` object: {frames: K, dt, time, p99, p999, max, jumps_p999, jumps_max,
+/// worst}, worst: the 10 vertices whose change was largest, largest first, each {vertex, position,
+/// normal (in the last frame), change (its largest), error (hierarchy - brute in the last frame)}.
 nlohmann::json popping(gpu::Context& context, const PreparedScene& scene, const OcclusionSettings& settings, float time,
                        int steps, float dt);
 
