@@ -291,7 +291,9 @@ TEST(Hierarchy, BoundsHoldEveryDiskAndNearPolygonOfTheSubtree) {
 
 TEST(Hierarchy, HorizonCullingSkipsOnlyWhatCastsNothing) {
     // Subtrees wholly below the receiver's tangent plane cast exactly nothing: skipping them
-    // changes the result by rounding only, and saves evaluations. With the horizon scale (the
+    // changes the result by rounding only (a block of the near-field list casts its leaves in
+    // index order, and leaves that the culled walk no longer lists can split or join blocks, so
+    // the near faces may add up in another order), and saves evaluations. With the horizon scale (the
     // default) the unculled walk takes most such subtrees whole already (clusterLimit), so the
     // saving is measured with the plain limit tau * area (both scales 1).
     for (int level : {1, 2})
@@ -313,7 +315,7 @@ TEST(Hierarchy, HorizonCullingSkipsOnlyWhatCastsNothing) {
             worst = std::max(worst, std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w));
             worstBent = std::max(worstBent, glm::length(glm::vec3(a[v].bentAccessibility - b[v].bentAccessibility)));
         }
-        EXPECT_LE(worst, 1e-5f) << "level " << level << " horizon scale " << horizonScale;
+        EXPECT_LE(worst, 3e-5f) << "level " << level << " horizon scale " << horizonScale;  // (measured: 1.6e-5)
         EXPECT_LE(worstBent, 1e-4f) << "level " << level << " horizon scale " << horizonScale;
         double culledSum = 0, plainSum = 0;
         for (size_t i = 0; i < culledCounts.size(); ++i) {
@@ -465,7 +467,9 @@ TEST(Hierarchy, BuildScalesToManyDisks) {
     const Hierarchy h = buildHierarchy(disks);
     EXPECT_EQ(h.leafCount(), disks.size());
     EXPECT_LE(h.levels.back().count, 8u);
-    EXPECT_LT(h.nodes.size(), disks.size() * 13 / 10);
+    // Each level has about 1 / k of the nodes of the level below: n (1 + 1 / (k - 1)) nodes in all.
+    const double k = HierarchySettings{}.childrenPerCluster;
+    EXPECT_LT(double(h.nodes.size()), double(disks.size()) * (1.0 + 1.1 / (k - 1.0)));
 }
 
 TEST(Passes, PassTwoUsesEachEmittersOwnPassOneValue) {

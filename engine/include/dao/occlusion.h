@@ -15,7 +15,7 @@
 namespace dao {
 
 struct HierarchySettings {
-    uint32_t childrenPerCluster = 8;  ///< k of the thesis's Algorithm 1: a cluster groups the k nearest similar nodes
+    uint32_t childrenPerCluster = 4;  ///< k of the thesis's Algorithm 1: a cluster groups the k nearest similar nodes
     float normalThreshold = 0.3f;     ///< delta: nodes join a reference node's cluster when n . n_ref > delta
     uint32_t topLevelSize = 8;        ///< stop building when a level has at most this many nodes
     /// Disks inside another closed body (buriedVertices) cast nothing: their leaves carry
@@ -79,14 +79,16 @@ struct OcclusionSettings {
     uint32_t depthMapResolution = 512;
     Kernel kernel = Kernel::FormFactor;
     Facing facing = Facing::Auto;
-    float threshold = 8.0f;  ///< tau: a cluster with d^2 > tau * A stands in for its subtree
+    float threshold = 16.0f;  ///< tau: a cluster with d^2 > tau * A stands in for its subtree
     /// Clusters that cast little stand in from closer (clusterLimit in shared.h; docs/ACCURACY.md,
     /// "The cluster limit"). Low over the receiver's horizon: tau * A is scaled by the elevation of
     /// the cluster's bounding sphere top over the tangent plane, (n . d + r) / |d|, clamped to
     /// [horizonScale, 1]. Seen edge-on: also by |m . d| / |d| + edgeScale, at most 1 (m: its mean
-    /// normal). 1 turns either off. Together the defaults walk about 40 % fewer steps on CesiumMan.
-    float horizonScale = 0.25f;
-    float edgeScale = 0.6f;
+    /// normal). 1 turns either off. With tau = 16 the defaults (session 16) keep the clusters that
+    /// cast little about where tau = 8 with scales 0.25 / 0.6 kept them (16 * 0.125 = 8 * 0.25) and
+    /// open those that cast much from sqrt(2) times as far, where the hierarchy's error is.
+    float horizonScale = 0.125f;
+    float edgeScale = 0.3f;
     int passes = 1;          ///< 1 or 2 (with directional bins, pass 1 alone measures best: docs/ACCURACY.md)
     float blend = 0.25f;     ///< final = blend * pass2 + (1 - blend) * pass1 (passes == 2)
     bool brute = false;      ///< every disk against every disk, no hierarchy
