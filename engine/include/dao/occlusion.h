@@ -15,7 +15,7 @@
 namespace dao {
 
 struct HierarchySettings {
-    uint32_t childrenPerCluster = 4;  ///< k of the thesis's Algorithm 1: a cluster groups the k nearest similar nodes
+    uint32_t childrenPerCluster = 5;  ///< k of the thesis's Algorithm 1: a cluster groups the k nearest similar nodes
     float normalThreshold = 0.3f;     ///< delta: nodes join a reference node's cluster when n . n_ref > delta
     uint32_t topLevelSize = 8;        ///< stop building when a level has at most this many nodes
     /// Disks inside another closed body (buriedVertices) cast nothing: their leaves carry
