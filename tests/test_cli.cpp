@@ -451,6 +451,15 @@ TEST(EveryTool, HelpUsageErrorsAndBrokenModelsFollowTheContract) {
             EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << args << ": " << err;
         }
     }
+    // The tools that build a hierarchy share its options, and refuse bad values before any work.
+    for (const std::string& tool : {std::string(DAO_RENDER_EXE), std::string(DAO_BENCH_EXE), std::string(DAO_ACCURACY_EXE)}) {
+        for (const auto& [args, message] : {std::pair<std::string, std::string>{"--cluster-size 1", "error: --cluster-size must be in [2, 256]\n"},
+                                            {"--normal-threshold 2", "error: --normal-threshold must be in [-1, 1]\n"}}) {
+            std::string err;
+            EXPECT_EQ(run(tool + " " + args, err), 1) << tool << " " << args;
+            EXPECT_EQ(err, message) << tool << " " << args;
+        }
+    }
     // The tools that take a model refuse a broken one with one line and exit 1.
     for (const std::string& tool : {std::string(DAO_RENDER_EXE), std::string(DAO_BENCH_EXE)}) {
         std::string err;

@@ -49,7 +49,7 @@ int main(int argc, char** argv) {
     float edgeScale = OcclusionSettings{}.edgeScale;
     std::string coarseTolerance = "auto";
     std::string receivers = "auto";
-    bool dropBuried = HierarchySettings{}.dropBuriedEmitters;
+    HierarchySettings hierarchy;
     CLI::App app{"dao-accuracy: MAE of disk-based accessibility against a ray-traced reference over a grid of settings"};
     app.add_option("--models-dir", modelsDir, "folder with the shared models (each in its own subfolder)")->capture_default_str();
     app.add_option("--models", models, "shared models to include (missing ones are skipped)")->capture_default_str();
@@ -67,8 +67,10 @@ int main(int argc, char** argv) {
     app.add_option("--coarse-tolerance", coarseTolerance, std::string(tool::kCoarseToleranceHelp) + ", for every row")
         ->capture_default_str();
     app.add_option("--receivers", receivers, "auto | fine | coarse, for every row")->capture_default_str();
-    app.add_option("--drop-buried", dropBuried, "1: disks inside another closed body cast nothing, 0: every disk casts")
+    app.add_option("--drop-buried", hierarchy.dropBuriedEmitters,
+                   "1: disks inside another closed body cast nothing, 0: every disk casts")
         ->capture_default_str();
+    tool::addHierarchyOptions(app, hierarchy);
     app.add_option("--markdown", markdown, "write the table as Markdown");
     app.add_option("--json", json, "write the results as JSON");
     if (const std::optional<int> done = tool::parseCommandLine(app, argc, argv)) return *done;
@@ -77,6 +79,7 @@ int main(int argc, char** argv) {
         const Receivers receiverMode = tool::parseReceivers(receivers);
         const float tolerance = tool::parseCoarseTolerance(coarseTolerance);
         tool::checkClusterScales(horizonScale, edgeScale);
+        tool::checkHierarchy(hierarchy);
         std::vector<Case> cases;
         for (const std::string& name : builtinSceneNames()) {
             Scene s = builtinScene(name);
@@ -106,7 +109,7 @@ int main(int argc, char** argv) {
         for (const Case& c : cases) {
             SceneOptions so;
             so.subdiv = subdiv;
-            so.hierarchy.dropBuriedEmitters = dropBuried;
+            so.hierarchy = hierarchy;
             PreparedScene prepared(c.scene, so);  // (computeOcclusion refits its hierarchy)
             const Refinement& r = prepared.refinement;
             Hierarchy& h = prepared.hierarchy;

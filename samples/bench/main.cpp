@@ -43,6 +43,7 @@ struct Options {
     bool horizonCull = OcclusionSettings{}.horizonCull;
     bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false, allowExternalFiles = false;
     uint32_t sweepMax = 250000, bruteMax = 15000;
+    HierarchySettings hierarchy;
 };
 
 struct Stats {
@@ -137,6 +138,8 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     r["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     r["walk"] = walkName(context, in.occlusion.walk);  // (the setting; brute force walks nothing)
     r["hierarchy_build_ms"] = prepared.hierarchyMs;
+    r["cluster_size"] = o.hierarchy.childrenPerCluster;
+    r["normal_threshold"] = o.hierarchy.normalThreshold;
     r["evaluations_per_receiver"] = evaluations;
     if (in.occlusion.coarseReceivers) {  // last frame: carried vertices computed directly
         r["refined_receivers"] = refined;
@@ -218,6 +221,7 @@ int run(const Options& o) {
     if (o.frames < 1 || o.warmup < 0) throw InputError("--frames must be >= 1 and --warmup >= 0");
     if (!(o.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     tool::checkClusterScales(o.horizonScale, o.edgeScale);
+    tool::checkHierarchy(o.hierarchy);
     if (!(o.nearField >= 0.0f && o.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.lodBand >= 0.0f && o.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
     tool::parseReceivers(o.receivers);  // a bad name is refused before any work
@@ -241,6 +245,7 @@ int run(const Options& o) {
     const auto prepare = [&](int level) {
         SceneOptions so;
         so.subdiv = level;
+        so.hierarchy = o.hierarchy;
         return PreparedScene(scene, so);
     };
     if (!o.sweep) {
@@ -347,6 +352,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--horizon-scale", o.horizonScale, tool::kHorizonScaleHelp)->capture_default_str();
     app.add_option("--edge-scale", o.edgeScale, tool::kEdgeScaleHelp)->capture_default_str();
+    tool::addHierarchyOptions(app, o.hierarchy);
     app.add_option("--near-field", o.nearField, "leaves with d^2 < K * area cast through their exact faces (0 = disks only)")
         ->capture_default_str();
     app.add_option("--bins", o.bins, "1: clamp shadow per direction bin, 0: plain sum")->capture_default_str();

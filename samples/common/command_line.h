@@ -33,4 +33,12 @@ inline void addAllowExternalFiles(CLI::App& app, bool& allow) {
                  "models you trust");
 }
 
+/// The hierarchy build's options, the same in every tool that builds one: --cluster-size and
+/// --normal-threshold (checked by checkHierarchy).
+inline void addHierarchyOptions(CLI::App& app, HierarchySettings& h) {
+    app.add_option("--cluster-size", h.childrenPerCluster, "k: children per cluster")->capture_default_str();
+    app.add_option("--normal-threshold", h.normalThreshold, "delta: n . n_ref > delta joins a cluster")
+        ->capture_default_str();
+}
+
 }  // namespace dao::tool

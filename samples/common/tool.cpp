@@ -111,6 +111,11 @@ void checkClusterScales(float horizonScale, float edgeScale) {
     if (!(edgeScale >= 0.0f && edgeScale <= 1.0f)) throw InputError("--edge-scale must be in [0, 1]");
 }
 
+void checkHierarchy(const HierarchySettings& h) {
+    if (h.childrenPerCluster < 2 || h.childrenPerCluster > 256) throw InputError("--cluster-size must be in [2, 256]");
+    if (!(h.normalThreshold >= -1.0f && h.normalThreshold <= 1.0f)) throw InputError("--normal-threshold must be in [-1, 1]");
+}
+
 Method parseMethod(const std::string& name) {
     if (name == "disks") return Method::Disks;
     if (name == "depthmaps") return Method::DepthMaps;

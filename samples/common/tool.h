@@ -46,6 +46,8 @@ extern const char* const kEdgeScaleHelp;
 /// Checks --horizon-scale and --edge-scale (OcclusionSettings::horizonScale, edgeScale): each in
 /// [0, 1]. Throws InputError naming the flag.
 void checkClusterScales(float horizonScale, float edgeScale);
+/// --cluster-size in [2, 256], --normal-threshold in [-1, 1]; throws InputError.
+void checkHierarchy(const HierarchySettings& h);
 /// --coarse-tolerance: "auto" (kCoarseToleranceAuto: carryTolerance picks it) or a number
 /// >= 0. Throws InputError on anything else.
 float parseCoarseTolerance(const std::string& text);

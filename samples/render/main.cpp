@@ -87,10 +87,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     if (o.frames > 0 && !(o.fps >= 1e-3f && o.fps <= 1e4f)) throw InputError("--fps must be in [0.001, 10000]");
     if (o.frames > 100000) throw InputError("--frames must be at most 100000");
     if (o.timeGiven && !(o.time >= 0.0f && o.time < 1e7f)) throw InputError("--time must be in [0, 1e7) seconds");
-    if (o.hierarchy.childrenPerCluster < 2 || o.hierarchy.childrenPerCluster > 256)
-        throw InputError("--cluster-size must be in [2, 256]");
-    if (!(o.hierarchy.normalThreshold >= -1.0f && o.hierarchy.normalThreshold <= 1.0f))
-        throw InputError("--normal-threshold must be in [-1, 1]");
+    tool::checkHierarchy(o.hierarchy);
     if (!(o.occlusion.nearField >= 0.0f && o.occlusion.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.occlusion.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     tool::checkClusterScales(o.occlusion.horizonScale, o.occlusion.edgeScale);
@@ -349,11 +346,9 @@ int main(int argc, char** argv) {
                    "1: the walk skips subtrees wholly below each receiver's horizon (same result, fewer evaluations); 0: walks them")
         ->capture_default_str();
     app.add_option("--walk", o.walk, tool::kWalkHelp)->capture_default_str();
-    app.add_option("--cluster-size", o.hierarchy.childrenPerCluster, "k: children per cluster")->capture_default_str();
+    tool::addHierarchyOptions(app, o.hierarchy);
     app.add_option("--drop-buried", o.hierarchy.dropBuriedEmitters,
                    "1: disks inside another closed body cast nothing (they still receive); 0: every disk casts")
-        ->capture_default_str();
-    app.add_option("--normal-threshold", o.hierarchy.normalThreshold, "delta: n . n_ref > delta joins a cluster")
         ->capture_default_str();
     app.add_flag("--ground", o.ground, "add a ground plane under the model (contact shadows)");
     app.add_option("--size", o.size, "image size WxH")->capture_default_str();
