@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -323,7 +324,10 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
     const nlohmann::json& worst = p["worst"];
     ASSERT_EQ(worst.size(), 10u);
     EXPECT_NEAR(worst[0]["change"].get<double>(), p["max"].get<double>(), 1e-6);
+    std::set<uint32_t> vertices;
     for (size_t i = 0; i < worst.size(); ++i) {
+        vertices.insert(worst[i]["vertex"].get<uint32_t>());
+        EXPECT_LT(worst[i]["vertex"].get<double>(), r["disks"].get<double>());
         EXPECT_EQ(worst[i]["position"].size(), 3u);
         EXPECT_NEAR(glm::length(glm::vec3(worst[i]["normal"][0].get<float>(), worst[i]["normal"][1].get<float>(),
                                           worst[i]["normal"][2].get<float>())), 1.0f, 1e-3f);
@@ -332,12 +336,14 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
             EXPECT_LE(worst[i]["change"].get<double>(), worst[i - 1]["change"].get<double>());
         }
     }
+    EXPECT_EQ(vertices.size(), worst.size()) << "ten different vertices";
     // A walk that opens every cluster evaluates what brute force does: no popping at all. (Without
     // the near field: on this coarse cage nearly every leaf is near every receiver, more than the
     // walk's near-field list holds.)
     const nlohmann::json exact = bench("--popping 3 --dt 0.05 --time 0.5 --threshold 1e30 --near-field 0");
     EXPECT_LE(exact["popping"]["max"].get<double>(), 1e-4);
     EXPECT_LE(exact["popping"]["jumps_max"].get<double>(), 2e-4);
+    EXPECT_LE(exact["popping"]["worst"][0]["change"].get<double>(), 1e-4);
 }
 
 TEST(BenchTool, RooflineKernelsMatchTheNativeSum) {
