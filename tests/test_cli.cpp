@@ -320,6 +320,13 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
     // The second difference over three frames: |e2 - 2 e1 + e0| <= |e2 - e1| + |e1 - e0|.
     EXPECT_LE(p["jumps_p999"].get<double>(), p["jumps_max"].get<double>());
     EXPECT_LE(p["jumps_max"].get<double>(), 2.0 * p["max"].get<double>() + 1e-6);
+    // How far the hierarchy is from brute force: |bias| <= mean <= max, and every frame's change is
+    // at most twice the largest difference.
+    const nlohmann::json& d = p["difference"];
+    EXPECT_LE(std::abs(d["bias"].get<double>()), d["mean"].get<double>() + 1e-9);
+    EXPECT_LE(d["mean"].get<double>(), d["max"].get<double>());
+    EXPECT_GT(d["mean"].get<double>(), 0.0);
+    EXPECT_LE(p["max"].get<double>(), 2.0 * d["max"].get<double>() + 1e-6);
     // The vertices with the largest change, largest first: the first is the maximum itself.
     const nlohmann::json& worst = p["worst"];
     ASSERT_EQ(worst.size(), 10u);
@@ -344,6 +351,7 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
     EXPECT_LE(exact["popping"]["max"].get<double>(), 1e-4);
     EXPECT_LE(exact["popping"]["jumps_max"].get<double>(), 2e-4);
     EXPECT_LE(exact["popping"]["worst"][0]["change"].get<double>(), 1e-4);
+    EXPECT_LE(exact["popping"]["difference"]["max"].get<double>(), 1e-4);
 }
 
 TEST(BenchTool, RooflineKernelsMatchTheNativeSum) {

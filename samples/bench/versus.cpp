@@ -158,6 +158,8 @@ nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const Occl
     // the size of a step where it jumps, so it tells a pop from fast but smooth drift.
     std::vector<float> previous, beforePrevious, changes, jumps;
     std::vector<float> largest;  // per vertex, its largest change over the steps
+    double differenceSum = 0.0, absoluteSum = 0.0, differenceMax = 0.0;  // of e, over vertices and frames
+    size_t differenceCount = 0;
     for (int k = 0; k <= steps; ++k) {
         const float t = time + float(k) * dt;
         renderer.render(frameAt(s, t, settings));
@@ -166,7 +168,13 @@ nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const Occl
         renderer.render(frameAt(s, t, brute));
         renderer.checkWalksComplete();
         const std::vector<float> exact = accessibilityOf(renderer);
-        for (size_t v = 0; v < difference.size(); ++v) difference[v] -= exact[v];
+        for (size_t v = 0; v < difference.size(); ++v) {
+            difference[v] -= exact[v];
+            differenceSum += difference[v];
+            absoluteSum += std::abs(difference[v]);
+            differenceMax = std::max(differenceMax, double(std::abs(difference[v])));
+        }
+        differenceCount += difference.size();
         if (k > 0) {
             largest.resize(difference.size(), 0.0f);
             for (size_t v = 0; v < difference.size(); ++v) {
@@ -189,9 +197,14 @@ nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const Occl
     std::printf("popping over %d steps of %.4f s: frame-to-frame change of (hierarchy - brute): p99 %.4f  p99.9 %.4f  "
                 "max %.4f; second difference (jumps): p99.9 %.4f  max %.4f\n",
                 steps, dt, p99, p999, most, jump999, jumpMax);
+    const double count = double(std::max<size_t>(differenceCount, 1));
+    const nlohmann::json difference = {{"mean", absoluteSum / count}, {"bias", differenceSum / count}, {"max", differenceMax}};
+    std::printf("hierarchy - brute over the %d frames: mean |.| %.4f  bias %+.4f  max %.4f\n", steps + 1,
+                absoluteSum / count, differenceSum / count, differenceMax);
     return {{"frames", steps}, {"dt", dt},           {"time", time},
             {"p99", p99},       {"p999", p999},       {"max", most},
-            {"jumps_p999", jump999}, {"jumps_max", jumpMax}, {"worst", worstVertices(renderer, largest, previous)}};
+            {"jumps_p999", jump999}, {"jumps_max", jumpMax}, {"difference", difference},
+            {"worst", worstVertices(renderer, largest, previous)}};
 }
 
 }  // namespace dao::bench

@@ -38,8 +38,11 @@ nlohmann::json versusRays(gpu::Context& context, const PreparedScene& scene, con
 /// cause. Also the second difference of (hierarchy - brute force) over three frames, which is
 /// O(dt^2) where the error drifts smoothly and stays the size of a jump where it pops. Prints and
 /// returns the JSON `popping` object: {frames: K, dt, time, p99, p999, max, jumps_p999, jumps_max,
-/// worst}, worst: the 10 vertices whose change was largest, largest first, each {vertex, position,
-/// normal (in the last frame), change (its largest), error (hierarchy - brute in the last frame)}.
+/// difference, worst}. difference: how closely the hierarchy follows brute force, {mean, bias, max}
+/// of |hierarchy - brute|, signed and absolute, over every vertex of the K + 1 frames (a hierarchy
+/// that follows brute force closely pops less; docs/PERFORMANCE.md, session 17). worst: the 10
+/// vertices whose change was largest, largest first, each {vertex, position, normal (in the last
+/// frame), change (its largest), error (hierarchy - brute in the last frame)}.
 nlohmann::json popping(gpu::Context& context, const PreparedScene& scene, const OcclusionSettings& settings, float time,
                        int steps, float dt);
 
