@@ -372,7 +372,9 @@ struct CarryPush {
 // Shadow that emitter e (position pe, unit normal ne, area ae) casts on receiver r (position pr,
 // unit normal nr). Returns (v, S): v the unit vector from the receiver towards the emitter, S the
 // kernel's occlusion. Written once for GLSL and C++, so the CPU reference runs the same math.
-DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint kernel, uint facing) {
+// softening: the term added to pi d^2 in the form factor's denominator. A disk's own area ae makes
+// the kernel exact on the axis of a lone disk (R^2 / (d^2 + R^2)); emitterShadow passes that.
+DAO_FN vec4 softenedShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, float softening, uint kernel, uint facing) {
     vec3 d = pe - pr;
     float d2 = dot(d, d);
     if (d2 <= 1e-30f) return vec4(0.0f);
@@ -381,11 +383,15 @@ DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint ker
     float cosR = dot(nr, v);
     float s;
     if (kernel == DAO_KERNEL_FORMFACTOR) {
-        s = ae * clamp(cosE, 0.0f, 1.0f) * clamp(cosR, 0.0f, 1.0f) / (DAO_PI * d2 + ae);
+        s = ae * clamp(cosE, 0.0f, 1.0f) * clamp(cosR, 0.0f, 1.0f) / (DAO_PI * d2 + softening);
     } else {
         s = (1.0f - inversesqrt(1.0f + ae / (DAO_PI * d2))) * clamp(cosE, 0.0f, 1.0f) * clamp(4.0f * cosR, 0.0f, 1.0f);
     }
     return vec4(v, s);
+}
+
+DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint kernel, uint facing) {
+    return softenedShadow(pr, nr, pe, ne, ae, ae, kernel, facing);
 }
 
 #ifdef __cplusplus
@@ -712,10 +718,17 @@ DAO_FN float diskShare(float d2, float area, float nearField, float lodBand) {
 // accessibility in pass 2 (Bunnell's second pass), 1 in pass 1.
 DAO_FN float passWeight(uint pass, DiskNode e) { return pass == 2u ? e.accessibility.x : 1.0f; }
 
-// The shadow of node e's disk at receiver (p, n): emitterShadow with the node's facing.
+// The shadow of node e's disk at receiver (p, n): emitterShadow with the node's facing. A cluster
+// stands for the sum of its leaves' shadows, each A_i cos cos / (pi d_i^2 + A_i) with A_i small
+// against pi d_i^2, so its form factor has no softening term: A cos cos / (pi d^2). (With the
+// lone disk's + A, a cluster that stands in from close by, low over the horizon or seen edge-on,
+// cast up to a third less than its leaves: docs/ACCURACY.md, "A cluster's kernel".) The cluster
+// limit keeps d^2 above min(tau A, r^2) (r: its bounding sphere), where a flat cluster's A / (pi r^2)
+// is at most 1; the receiver clamps its sum anyway.
 DAO_FN vec4 nodeShadow(vec3 p, vec3 n, DiskNode e, uint kernel, uint facing) {
-    return emitterShadow(p, n, vec3(e.positionArea), vec3(e.normalRadius), e.positionArea.w, kernel,
-                         emitterFacing(facing, e.links));
+    float area = e.positionArea.w;
+    return softenedShadow(p, n, vec3(e.positionArea), vec3(e.normalRadius), area, nodeIsLeaf(e.links) ? area : 0.0f,
+                          kernel, emitterFacing(facing, e.links));
 }
 
 // The shares of a shadow `amount` from direction v in the 16 bins, as the four bin vectors:

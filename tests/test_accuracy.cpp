@@ -45,11 +45,11 @@ Measured measure(gpu::Context& context, const Scene& scene, float time, int leve
 class Accuracy : public test::GpuTest {};
 
 TEST_F(Accuracy, BuiltinScenesStayWithinTheirBounds) {
-    // name, time, MAE bound (measured 2026-12-17, 512 rays: tube 0.0078, sphere-plane and merged
-    // 0.0067, open-tube 0.0143, hand 0.0141, ball-bowl 0.0155)
+    // name, time, MAE bound (measured 2026-12-24, 512 rays, with the clusters' unsoftened kernel:
+    // tube 0.0073, sphere-plane and merged 0.0039, open-tube 0.0135, hand 0.0140, ball-bowl 0.0148)
     const std::vector<std::tuple<std::string, float, double>> cases = {
-        {"tube", 2.0f, 0.0098}, {"sphere-plane", 0.0f, 0.0084}, {"merged-sphere-plane", 0.0f, 0.0084},
-        {"open-tube", 0.0f, 0.018}, {"hand", 1.5f, 0.0176}, {"ball-bowl", 0.0f, 0.0194}};
+        {"tube", 2.0f, 0.0092}, {"sphere-plane", 0.0f, 0.0049}, {"merged-sphere-plane", 0.0f, 0.0049},
+        {"open-tube", 0.0f, 0.017}, {"hand", 1.5f, 0.0176}, {"ball-bowl", 0.0f, 0.0185}};
     for (const auto& [name, time, bound] : cases) {
         const Measured m = measure(*context, builtinScene(name), time, 1);
         std::printf("%-13s MAE %.4f p95 %.4f bias %+.4f\n", name.c_str(), m.error.mae, m.error.p95, m.error.bias);
@@ -117,9 +117,9 @@ TEST_F(Accuracy, UnderAnOpenTubeTheShadowIsCountedOnce) {
 }
 
 TEST_F(Accuracy, SharedModelsStayWithinTheirBounds) {
-    // Measured 2026-12-17, 512 rays: CesiumMan 0.0044, Fox 0.0044, RiggedFigure 0.0102, RiggedSimple 0.0008.
+    // Measured 2026-12-24, 512 rays: CesiumMan 0.0036, Fox 0.0046, RiggedFigure 0.0104, RiggedSimple 0.0009.
     const std::vector<std::tuple<std::string, float, double>> cases = {
-        {"CesiumMan", 1.0f, 0.0055}, {"Fox", 1.0f, 0.0055}, {"RiggedFigure", 0.5f, 0.0128}, {"RiggedSimple", 1.0f, 0.001}};
+        {"CesiumMan", 1.0f, 0.0046}, {"Fox", 1.0f, 0.0058}, {"RiggedFigure", 0.5f, 0.0128}, {"RiggedSimple", 1.0f, 0.001}};
     size_t ran = 0;
     for (const auto& [name, time, bound] : cases) {
         const std::string path = test::sharedModel(name);
@@ -140,6 +140,6 @@ TEST_F(Accuracy, BrainStemsLayeredPartsStayWithinTheirBounds) {
     if (path.empty()) GTEST_SKIP() << "no BrainStem at " << test::modelsDir();
     const Measured m = measure(*context, loadGltf(path), 5.0f, 0, 256);
     std::printf("BrainStem     MAE %.4f p95 %.4f bias %+.4f\n", m.error.mae, m.error.p95, m.error.bias);
-    EXPECT_LE(m.error.mae, 0.072);  // measured 0.0674
-    EXPECT_GT(m.error.bias, -0.045) << "too dark";  // measured -0.034
+    EXPECT_LE(m.error.mae, 0.072);  // measured 0.0662
+    EXPECT_GT(m.error.bias, -0.052) << "too dark";  // measured -0.042
 }

@@ -123,6 +123,41 @@ float polygonFormFactor(glm::vec3 p, glm::vec3 n, const std::vector<glm::vec3>& 
 
 }  // namespace
 
+TEST(Kernels, AClusterCastsWhatItsSurfaceCastsWhereTheLimitLetsItStandIn) {
+    // A flat square of area A as one cluster, against its exact form factor (clippedFormFactor).
+    // Clusters stand in from close by only seen edge-on or low over the horizon (clusterLimit's
+    // scales), at tau * A otherwise. Edge-on at d^2 = 2 A a lone disk's softening (pi d^2 + A) casts
+    // a quarter too little (measured 0.75-0.77 of the exact value), the cluster kernel (pi d^2)
+    // 0.87-0.89; at d^2 = A 0.58 against 0.76. Face-on at tau * A both are within 3 %.
+    const float pi = 3.14159265f;
+    struct Case {
+        float tilt, elevation, d2OverA, tolerance;
+    };
+    for (const Case& c : {Case{80.0f, 90.0f, 2.0f, 0.15f}, Case{80.0f, 45.0f, 2.0f, 0.15f}, Case{85.0f, 60.0f, 1.0f, 0.25f},
+                          Case{0.0f, 90.0f, 16.0f, 0.03f}, Case{30.0f, 60.0f, 16.0f, 0.03f}}) {
+        const float e = c.elevation * pi / 180.0f, t = c.tilt * pi / 180.0f;
+        const glm::vec3 nr(0, 1, 0), v(std::cos(e), std::sin(e), 0), side(0, 0, 1);
+        const glm::vec3 centre = std::sqrt(c.d2OverA) * v;  // A = 1
+        const glm::vec3 ne = -std::cos(t) * v + std::sin(t) * glm::cross(side, v);  // tilt 0: facing the receiver
+        const glm::vec3 a1 = 0.5f * glm::normalize(glm::cross(ne, side)), a2 = 0.5f * side;
+        const std::vector<glm::dvec3> square = {centre - a1 - a2, centre + a1 - a2, centre + a1 + a2, centre - a1 + a2};
+        const double exact = clippedFormFactor(glm::dvec3(0.0), glm::dvec3(nr), square);
+        shader::DiskNode cluster{};
+        cluster.positionArea = glm::vec4(centre, 1.0f);
+        cluster.normalRadius = glm::vec4(ne, std::sqrt(0.5f));
+        cluster.links = glm::uvec4(1u, DAO_NO_NODE, 4u, 0u);  // not a leaf
+        const float cast = shader::nodeShadow(glm::vec3(0.0f), nr, cluster, uint32_t(Kernel::FormFactor), uint32_t(Facing::Front)).w;
+        EXPECT_NEAR(cast / exact, 1.0, c.tolerance) << "tilt " << c.tilt << " elevation " << c.elevation << " d2/A " << c.d2OverA;
+        shader::DiskNode leaf = cluster;
+        leaf.links.x = DAO_NO_NODE;
+        const float lone = shader::nodeShadow(glm::vec3(0.0f), nr, leaf, uint32_t(Kernel::FormFactor), uint32_t(Facing::Front)).w;
+        EXPECT_NEAR(lone, cast * pi * c.d2OverA / (pi * c.d2OverA + 1.0f), 1e-6f) << "a leaf keeps its softening";
+        if (c.tilt >= 80.0f) {
+            EXPECT_LT(std::abs(cast / exact - 1.0), std::abs(lone / exact - 1.0));
+        }
+    }
+}
+
 TEST(Polygons, SquareAboveTheReceiverIsTheAnalyticFormFactor) {
     // A square of half-side a at height c, centred over the receiver and parallel to it: four times
     // the corner form factor of an a x a rectangle, (1 / 2pi) (X / sqrt(1 + X^2) atan(Y / sqrt(1 +
