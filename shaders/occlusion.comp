@@ -70,6 +70,7 @@ layout(constant_id = 0) const bool bruteForcePipeline = false;
 layout(constant_id = 1) const bool gatherPipeline = false;
 layout(constant_id = 2) const bool secondPass = false;
 layout(constant_id = 3) const bool receiverWalkPipeline = false;
+layout(constant_id = 4) const bool coverageCells = false;  // the cells instead of the bins (usesCoverageCells)
 const uint pass = gatherPipeline ? DAO_PASS_GATHER : secondPass ? 2u : 1u;
 
 float shadow = 0.0;
@@ -85,6 +86,35 @@ uint iterations = 0u;
 vec3 frameT, frameB;
 vec4 far0 = vec4(0.0), far1 = vec4(0.0), far2 = vec4(0.0), far3 = vec4(0.0);
 vec4 near0 = vec4(0.0), near1 = vec4(0.0), near2 = vec4(0.0), near3 = vec4(0.0);
+// Coverage cells (coverageCells): far and near shadow per cell, cell (i, j) in component i % 4 of
+// vector 2 j + i / 4 (shared.h). Arrays indexed by constants only, the rows written out: no
+// dynamic index (a scatter through memory on llvmpipe) and no loop (llvmpipe counts every loop
+// iteration of an invocation against its limit).
+#define DAO_EACH_CELL_VECTOR(X) X(0) X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15)
+const vec4 zeroCells[DAO_CELL_VECTORS] = vec4[](vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0),
+    vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0), vec4(0.0));
+vec4 farCells[DAO_CELL_VECTORS] = zeroCells;
+vec4 nearCells[DAO_CELL_VECTORS] = zeroCells;
+
+#define DAO_CELL_ROW(cells, j, share) cells[2 * j] += (share) * x0; cells[2 * j + 1] += (share) * x1;
+#define DAO_CELL_ROWS_OF(cells) \
+    DAO_CELL_ROW(cells, 0, y0.x) DAO_CELL_ROW(cells, 1, y0.y) DAO_CELL_ROW(cells, 2, y0.z) DAO_CELL_ROW(cells, 3, y0.w) \
+    DAO_CELL_ROW(cells, 4, y1.x) DAO_CELL_ROW(cells, 5, y1.y) DAO_CELL_ROW(cells, 6, y1.z) DAO_CELL_ROW(cells, 7, y1.w)
+
+// A shadow s from direction v into the cells: its footprint's row shares times its column shares.
+void addCellShadow(vec3 v, float s, bool near) {
+    float w = cellFootprint(s);
+    vec4 x0, x1, y0, y1;
+    cellShares(dot(v, frameT), w, x0, x1);
+    cellShares(dot(v, frameB), w, y0, y1);
+    y0 *= s;
+    y1 *= s;
+    if (near) {
+        DAO_CELL_ROWS_OF(nearCells)
+    } else {
+        DAO_CELL_ROWS_OF(farCells)
+    }
+}
 // The gather pass (DAO_PASS_GATHER): the light of the emitter being evaluated, the shadow-weighted
 // sum of the emitters' light, and the plain sum of their shadows.
 #define gather gatherPipeline
@@ -100,6 +130,10 @@ void addShadow(vec3 n, vec3 v, float s, bool near) {
     }
     if (push.directional == 0u) {
         shadow += s;
+        return;
+    }
+    if (coverageCells) {
+        addCellShadow(v, s, near);
         return;
     }
     vec4 s0, s1, s2, s3;
@@ -460,29 +494,46 @@ void main() {
     if (bruteForcePipeline) {
         if (!hasReceiver) return;
         if ((push.chunkFlags & DAO_CHUNK_FIRST) == 0u) {
-            BruteState st = states[v];
-            bent = st.bentShadow.xyz;
-            shadow = st.bentShadow.w;
-            count = st.countFlags.x;
-            complete = st.countFlags.y == 0u;
-            near0 = st.nearBins[0]; near1 = st.nearBins[1]; near2 = st.nearBins[2]; near3 = st.nearBins[3];
-            far0 = st.farBins[0]; far1 = st.farBins[1]; far2 = st.farBins[2]; far3 = st.farBins[3];
+            // (field by field: the bins' pipelines read only the first four vectors of each array)
+            vec4 bentShadow = states[v].bentShadow;
+            uvec4 countFlags = states[v].countFlags;
+            bent = bentShadow.xyz;
+            shadow = bentShadow.w;
+            count = countFlags.x;
+            complete = countFlags.y == 0u;
+            if (coverageCells) {
+#define DAO_LOAD_CELLS(k) nearCells[k] = states[v].nearCells[k]; farCells[k] = states[v].farCells[k];
+                DAO_EACH_CELL_VECTOR(DAO_LOAD_CELLS)
+            } else {
+                near0 = states[v].nearCells[0]; near1 = states[v].nearCells[1];
+                near2 = states[v].nearCells[2]; near3 = states[v].nearCells[3];
+                far0 = states[v].farCells[0]; far1 = states[v].farCells[1];
+                far2 = states[v].farCells[2]; far3 = states[v].farCells[3];
+            }
         }
         complete = bruteForce(p, n, v) && complete;
         if ((push.chunkFlags & DAO_CHUNK_LAST) == 0u) {
-            BruteState st;
-            st.bentShadow = vec4(bent, shadow);
-            st.countFlags = uvec4(count, complete ? 0u : 1u, 0u, 0u);
-            st.nearBins[0] = near0; st.nearBins[1] = near1; st.nearBins[2] = near2; st.nearBins[3] = near3;
-            st.farBins[0] = far0; st.farBins[1] = far1; st.farBins[2] = far2; st.farBins[3] = far3;
-            states[v] = st;
+            if (coverageCells) {
+#define DAO_STORE_CELLS(k) states[v].nearCells[k] = nearCells[k]; states[v].farCells[k] = farCells[k];
+                DAO_EACH_CELL_VECTOR(DAO_STORE_CELLS)
+            } else {
+                states[v].nearCells[0] = near0; states[v].nearCells[1] = near1; states[v].nearCells[2] = near2;
+                states[v].nearCells[3] = near3;
+                states[v].farCells[0] = far0; states[v].farCells[1] = far1; states[v].farCells[2] = far2;
+                states[v].farCells[3] = far3;
+            }
+            states[v].bentShadow = vec4(bent, shadow);
+            states[v].countFlags = uvec4(count, complete ? 0u : 1u, 0u, 0u);
             return;
         }
     } else {
         complete = receiverWalkPipeline ? receiverWalk(p, n, v, hasReceiver) : subgroupWalk(p, n, v, hasReceiver);
         if (!hasReceiver) return;
     }
-    if (push.directional != 0u) {
+    if (push.directional != 0u && coverageCells) {
+#define DAO_RESOLVE_CELLS(k) addResolvedCells(shadow, nearCells[k], farCells[k], cellMeasures(k));
+        DAO_EACH_CELL_VECTOR(DAO_RESOLVE_CELLS)
+    } else if (push.directional != 0u) {
         addResolvedBins(shadow, near0, far0);
         addResolvedBins(shadow, near1, far1);
         addResolvedBins(shadow, near2, far2);

@@ -238,8 +238,8 @@ DAO_FN bool nodeIsBuried(uvec4 links) { return (links.w & DAO_BURIED_BIT) != 0u;
 struct BruteState {
     vec4 bentShadow;   // xyz bent normal sum, w shadow
     uvec4 countFlags;  // x evaluations, y 1 when a chunk was cut short
-    vec4 farBins[4];   // DAO_BINS = 16 floats
-    vec4 nearBins[4];
+    vec4 farCells[16];  // DAO_CELL_VECTORS coverage cells, or the DAO_BINS = 16 bins in the first 4
+    vec4 nearCells[16];
 };
 
 // A point the raster pass draws: a refined vertex with one of its face-varying surface values
@@ -750,6 +750,62 @@ DAO_FN void binShares(vec3 t, vec3 b, vec3 n, vec3 v, float amount, DAO_INOUT(ve
 // count; far shadow fills the rest of a bin up to its share of the hemisphere. Bin by bin, in order.
 DAO_FN void addResolvedBins(DAO_INOUT(float) shadow, vec4 nearBins, vec4 farBins) {
     vec4 r = max(nearBins, min(nearBins + farBins, vec4(1.0f / float(DAO_BINS))));
+    shadow += r.x;
+    shadow += r.y;
+    shadow += r.z;
+    shadow += r.w;
+}
+
+// ---- Coverage cells (OcclusionSettings::coverage; docs/ACCURACY.md, "Coverage cells") ----
+// Nusselt's analogue: a direction v of the receiver's hemisphere goes to (v . t, v . b) in the
+// unit disk of its tangent plane, where the cosine-weighted measure is area / pi. An 8 x 8 grid of
+// squares of side 1/4 over [-1, 1]^2 cuts the disk into cells (the four corner squares lie
+// outside). A shadow S is spread over the cells that a square footprint of its own projected
+// area (pi S) covers, with the shares of a box filter, so the result moves continuously with v;
+// each cell is then clamped to its measure, near faces first. Layers behind one another fall in
+// the same cells, tiles side by side in different ones; the 16 bins are too coarse to tell.
+// Cell (column i, row j) is component i % 4 of vector 2 j + i / 4.
+#define DAO_CELL_ROWS 8
+#define DAO_CELL_VECTORS 16
+
+// The shares of the 8 columns (or rows) in a box of width w about x, as columns 0-3 and 4-7; the
+// parts beyond the grid go to its edge columns. Divided by their sum, so that they sum to 1 also
+// where rounding x +- w / 2 next to +-1 would miss a narrow box's width by a thousandth.
+DAO_FN void cellShares(float x, float w, DAO_INOUT(vec4) lo, DAO_INOUT(vec4) hi) {
+    float a = x - 0.5f * w, b = x + 0.5f * w;
+    vec4 left = vec4(-1.0f, -0.75f, -0.5f, -0.25f);
+    lo = clamp(min(vec4(b), left + 0.25f) - max(vec4(a), left), 0.0f, 0.25f);
+    hi = clamp(min(vec4(b), left + 1.25f) - max(vec4(a), left + 1.0f), 0.0f, 0.25f);
+    lo.x += clamp(-1.0f - a, 0.0f, w);
+    hi.w += clamp(b - 1.0f, 0.0f, w);
+    float inverse = 1.0f / max(dot(lo, vec4(1.0f)) + dot(hi, vec4(1.0f)), 1e-30f);
+    lo *= inverse;
+    hi *= inverse;
+}
+
+// A footprint's side: sqrt(pi S), at least 1e-4 (a box narrower than that is a point anyway).
+DAO_FN float cellFootprint(float amount) {
+    float area = max(DAO_PI * amount, 1e-8f);
+    return area * inversesqrt(area);
+}
+
+// The measure (cosine-weighted share of the hemisphere: the area of the cell inside the unit disk
+// over pi) of the four cells of vector k. Rows 3-4, 2-5, 1-6 and 0-7 are alike, and the right half
+// of a row mirrors its left half. The 60 cells inside sum to 1 (tests/test_occlusion.cpp).
+DAO_FN vec4 cellMeasures(uint k) {
+    uint row = k / 2u;
+    uint ring = row < 4u ? 3u - row : row - 4u;  // 0: the middle rows
+    const float full = 0.019894368f;             // (1/4)^2 / pi
+    vec4 left = ring == 0u ? vec4(0.019057486f, full, full, full)
+              : ring == 1u ? vec4(0.013825752f, full, full, full)
+              : ring == 2u ? vec4(0.003190165f, 0.018698251f, full, full)
+                           : vec4(0.0f, 0.003190165f, 0.013825752f, 0.019057486f);
+    return (k & 1u) == 0u ? left : vec4(left.w, left.z, left.y, left.x);
+}
+
+// Adds four cells' shadow to `shadow`, as addResolvedBins does with the cells' own measures.
+DAO_FN void addResolvedCells(DAO_INOUT(float) shadow, vec4 nearCells, vec4 farCells, vec4 measure) {
+    vec4 r = max(nearCells, min(nearCells + farCells, measure));
     shadow += r.x;
     shadow += r.y;
     shadow += r.z;

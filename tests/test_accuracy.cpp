@@ -46,10 +46,11 @@ class Accuracy : public test::GpuTest {};
 
 TEST_F(Accuracy, BuiltinScenesStayWithinTheirBounds) {
     // name, time, MAE bound (measured 2026-12-24, 512 rays, with the clusters' unsoftened kernel:
-    // tube 0.0073, sphere-plane and merged 0.0039, open-tube 0.0135, hand 0.0140, ball-bowl 0.0148)
+    // tube 0.0073, sphere-plane and merged 0.0039, open-tube 0.0135, ball-bowl 0.0148; the hand,
+    // whose finger bases are buried in the palm, with coverage cells: 0.0105, 0.0140 with the bins)
     const std::vector<std::tuple<std::string, float, double>> cases = {
         {"tube", 2.0f, 0.0092}, {"sphere-plane", 0.0f, 0.0049}, {"merged-sphere-plane", 0.0f, 0.0049},
-        {"open-tube", 0.0f, 0.017}, {"hand", 1.5f, 0.0176}, {"ball-bowl", 0.0f, 0.0185}};
+        {"open-tube", 0.0f, 0.017}, {"hand", 1.5f, 0.0131}, {"ball-bowl", 0.0f, 0.0185}};
     for (const auto& [name, time, bound] : cases) {
         const Measured m = measure(*context, builtinScene(name), time, 1);
         std::printf("%-13s MAE %.4f p95 %.4f bias %+.4f\n", name.c_str(), m.error.mae, m.error.p95, m.error.bias);
@@ -133,13 +134,15 @@ TEST_F(Accuracy, SharedModelsStayWithinTheirBounds) {
 }
 
 TEST_F(Accuracy, BrainStemsLayeredPartsStayWithinTheirBounds) {
-    // 59 parts, many open, plates pushed into plates: per-component facing and buried disks
-    // (docs/ACCURACY.md). Per primitive the MAE was 0.119; per component with the buried disks
-    // still casting, 0.076.
+    // 59 parts, many open, plates pushed into plates: per-component facing, buried disks and,
+    // the scene being layered, coverage cells (docs/ACCURACY.md). Per primitive the MAE was
+    // 0.119; per component with the buried disks still casting, 0.076; with the bins 0.066 (bias
+    // -0.042). Issue 10 asks for 0.05 with a bias within +-0.03.
     const std::string path = test::sharedModel("BrainStem");
     if (path.empty()) GTEST_SKIP() << "no BrainStem at " << test::modelsDir();
     const Measured m = measure(*context, loadGltf(path), 5.0f, 0, 256);
     std::printf("BrainStem     MAE %.4f p95 %.4f bias %+.4f\n", m.error.mae, m.error.p95, m.error.bias);
-    EXPECT_LE(m.error.mae, 0.072);  // measured 0.0662
-    EXPECT_GT(m.error.bias, -0.052) << "too dark";  // measured -0.042
+    EXPECT_LE(m.error.mae, 0.05);  // measured 0.0461
+    EXPECT_GT(m.error.bias, -0.03) << "too dark";  // measured -0.0093
+    EXPECT_LT(m.error.bias, 0.03) << "too light";
 }

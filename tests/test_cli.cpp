@@ -126,7 +126,8 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
                                     std::string("--coarse-tolerance 0.2x"), std::string("--coarse-tolerance nan"),
                                     std::string("--coarse-tolerance inf"), std::string("--coarse-tolerance ' 0.2'"),
                                     std::string("--walk lockstep"), std::string("--horizon-scale 1.5"),
-                                    std::string("--horizon-scale nan"), std::string("--edge-scale -0.5")}) {
+                                    std::string("--horizon-scale nan"), std::string("--edge-scale -0.5"),
+                                    std::string("--coverage grid")}) {
         std::string err;
         EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
         EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;
@@ -204,6 +205,22 @@ TEST(RenderTool, SequenceWritesFramesAndContactSheet) {
     ASSERT_EQ(runRender("--validate --frames 3 --fps 4 --size 64x48 --subdiv 0 --out " + dir), 0);
     for (const char* f : {"frame_0000.png", "frame_0001.png", "frame_0002.png", "contact_sheet.png"})
         EXPECT_TRUE(fs::exists(fs::path(dir) / f)) << f;
+}
+
+TEST(RenderTool, TheLayeredHandGetsCoverageCellsAndTheReportSaysSo) {
+    // --coverage auto: coverage cells where the scene has buried disks (the hand's finger bases in
+    // its palm), the 16 bins elsewhere (the tube); --coverage bins overrides it.
+    DAO_REQUIRE_DEVICE();
+    const std::string json = temp("coverage.json"), png = temp("coverage.png");
+    for (const auto& [args, expected] : std::vector<std::pair<std::string, std::string>>{
+             {"--scene hand", "cells"}, {"--scene tube", "bins"}, {"--scene hand --coverage bins", "bins"},
+             {"--scene tube --coverage cells", "cells"}, {"--scene hand --bins 0", "sum"}}) {
+        ASSERT_EQ(runRender(args + " --subdiv 0 --size 32x32 --out " + png + " --json " + json), 0) << args;
+        std::ifstream in(json);
+        const nlohmann::json r = nlohmann::json::parse(in);
+        EXPECT_EQ(r["occlusion"]["coverage"], expected) << args;
+        EXPECT_EQ(r["hierarchy"]["buried_disks"].get<uint32_t>() > 0, args.find("hand") != std::string::npos) << args;
+    }
 }
 
 TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {

@@ -65,13 +65,26 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         c.nearField = v == 3 ? 0.0f : v == 5 ? 1e4f : c.nearField;
         cases.push_back(c);
     }
+    // Coverage cells instead of the bins (this scene has no buried disks, so Auto takes the bins):
+    // both walks, brute force, pass 2, coarse receivers and a wide near field.
+    for (int variant = 0; variant < 6; ++variant) {
+        OcclusionSettings c;
+        c.coverage = Coverage::Cells;
+        c.walk = variant == 1 ? Walk::Subgroup : Walk::Receiver;
+        c.brute = variant == 2;
+        c.passes = variant == 3 ? 2 : 1;
+        c.blend = 0.6f;
+        c.coarseReceivers = variant == 4;
+        c.nearField = variant == 5 ? 1e4f : c.nearField;
+        cases.push_back(c);
+    }
     for (const OcclusionSettings& settings : cases) {
         SCOPED_TRACE(testing::Message() << "kernel " << int(settings.kernel) << " facing " << int(settings.facing)
                                         << " passes " << settings.passes << " brute " << settings.brute << " bins "
                                         << settings.directional << " near " << settings.nearField << " coarse "
                                         << settings.coarseReceivers << " band " << settings.lodBand << " cull "
                                         << settings.horizonCull << " scales " << settings.horizonScale << " " << settings.edgeScale
-                                        << " walk " << int(settings.walk));
+                                        << " walk " << int(settings.walk) << " coverage " << int(settings.coverage));
         renderer.render(inputs(s, 1.7f, settings));
         const std::vector<shader::Disk> disks = renderer.disks();
         Hierarchy cpu = s.hierarchy;
@@ -136,6 +149,8 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     for (uint32_t i = 0; i < s.hierarchy.levels[0].count; ++i)
         buriedLeaves += shader::nodeIsBuried(s.hierarchy.nodes[s.hierarchy.levels[0].first + i].links);
     EXPECT_GT(buriedLeaves, 100u);
+    EXPECT_EQ(s.hierarchy.buriedLeaves, buriedLeaves);
+    EXPECT_TRUE(usesCoverageCells(OcclusionSettings{}, s.hierarchy.buriedLeaves > 0)) << "a layered scene: the cells by default";
     Renderer renderer(*context, s, 32, 32);
     const OcclusionSettings settings;
     renderer.render(inputs(s, 1.5f, settings));
@@ -206,26 +221,31 @@ TEST_F(GpuOcclusion, AWalkCutShortIsFlaggedAndRefused) {
 }
 
 TEST_F(GpuOcclusion, ChunkedBruteForceMatchesCpu) {
-    // 14k disks: brute force runs as two chunks of DAO_BRUTE_CHUNK emitters on the GPU.
+    // 14k disks: brute force runs as two chunks of DAO_BRUTE_CHUNK emitters on the GPU, which
+    // carry their bins, or their coverage cells, from one chunk to the next (BruteState).
     const PreparedScene s = makeSetup(builtinScene(), 2);
     ASSERT_GT(s.refinement.vertexCount(), DAO_BRUTE_CHUNK);
     Renderer renderer(*context, s, 32, 32);
-    OcclusionSettings settings;
-    settings.brute = true;
-    settings.nearField = 0.0f;  // keeps the CPU side quick
-    renderer.render(inputs(s, 2.0f, settings));
-    renderer.checkWalksComplete();
-    const std::vector<shader::Disk> disks = renderer.disks();
-    Hierarchy cpu = s.hierarchy;
-    const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings);
-    const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
-    const std::vector<uint32_t> evaluations = renderer.evaluations();
-    float worst = 0.0f;
-    for (size_t v = 0; v < disks.size(); ++v) {
-        worst = std::max(worst, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
-        ASSERT_EQ(evaluations[v], s.hierarchy.leafCount());
+    for (const Coverage coverage : {Coverage::Bins, Coverage::Cells}) {
+        SCOPED_TRACE(coverage == Coverage::Cells ? "cells" : "bins");
+        OcclusionSettings settings;
+        settings.brute = true;
+        settings.coverage = coverage;
+        settings.nearField = 0.0f;  // keeps the CPU side quick
+        renderer.render(inputs(s, 2.0f, settings));
+        renderer.checkWalksComplete();
+        const std::vector<shader::Disk> disks = renderer.disks();
+        Hierarchy cpu = s.hierarchy;
+        const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings);
+        const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
+        const std::vector<uint32_t> evaluations = renderer.evaluations();
+        float worst = 0.0f;
+        for (size_t v = 0; v < disks.size(); ++v) {
+            worst = std::max(worst, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
+            ASSERT_EQ(evaluations[v], s.hierarchy.leafCount());
+        }
+        EXPECT_LE(worst, 1e-4f);
     }
-    EXPECT_LE(worst, 1e-4f);
 }
 
 TEST_F(GpuOcclusion, BothWalksGiveTheSameBitsAndTheSubgroupWalkStepsThroughTheUnion) {

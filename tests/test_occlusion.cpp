@@ -1,5 +1,6 @@
 // Occlusion math and the disk hierarchy on the CPU: exact cases, hierarchy structure, hierarchy
 // against brute force, and pass 2 using each emitter's own pass-1 accessibility.
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -609,6 +610,97 @@ TEST(Bins, WeightsAreAPartitionOfUnityThatMovesContinuously) {
         }
         EXPECT_LT(worstStep, 0.02f) << "elevation " << elevation;
     }
+}
+
+TEST(Cells, MeasuresAreTheDiskInsideEachCell) {
+    // cellMeasures against the unit disk sampled on a fine grid: each cell's area inside the disk
+    // over pi, and all 60 cells together the whole hemisphere.
+    const int samples = 2048;
+    std::vector<double> counted(64, 0.0);
+    for (int y = 0; y < samples; ++y)
+        for (int x = 0; x < samples; ++x) {
+            const double px = -1.0 + 2.0 * (x + 0.5) / samples, py = -1.0 + 2.0 * (y + 0.5) / samples;
+            if (px * px + py * py > 1.0) continue;
+            counted[size_t(std::min(7, int((py + 1.0) * 4.0))) * 8 + size_t(std::min(7, int((px + 1.0) * 4.0)))] +=
+                4.0 / (double(samples) * samples) / 3.14159265358979;
+        }
+    double total = 0.0;
+    for (uint32_t k = 0; k < DAO_CELL_VECTORS; ++k) {
+        const glm::vec4 m = shader::cellMeasures(k);
+        for (int c = 0; c < 4; ++c) {
+            const uint32_t row = k / 2, column = 4 * (k % 2) + uint32_t(c);  // cell (column, row) in vector 2 row + column / 4
+            EXPECT_NEAR(m[c], counted[row * 8 + column], 2e-5) << "row " << row << " column " << column;
+            total += m[c];
+        }
+    }
+    EXPECT_NEAR(total, 1.0, 1e-6);
+}
+
+TEST(Cells, SharesAreABoxFilterThatSumsToOneAndMovesContinuously) {
+    auto shares = [](float x, float w) {
+        glm::vec4 lo, hi;
+        shader::cellShares(x, w, lo, hi);
+        return std::array<float, 8>{lo.x, lo.y, lo.z, lo.w, hi.x, hi.y, hi.z, hi.w};
+    };
+    // A box inside one column, across two, wider than a column, and past the grid's edge.
+    EXPECT_FLOAT_EQ(shares(0.1f, 0.2f)[4], 1.0f);
+    const std::array<float, 8> across = shares(0.25f, 0.1f);
+    EXPECT_FLOAT_EQ(across[4], 0.5f);
+    EXPECT_FLOAT_EQ(across[5], 0.5f);
+    const std::array<float, 8> wide = shares(0.0f, 0.75f);
+    EXPECT_NEAR(wide[2], 1.0f / 6.0f, 1e-6f);
+    EXPECT_NEAR(wide[3], 1.0f / 3.0f, 1e-6f);
+    EXPECT_NEAR(wide[4], 1.0f / 3.0f, 1e-6f);
+    EXPECT_NEAR(wide[5], 1.0f / 6.0f, 1e-6f);
+    EXPECT_FLOAT_EQ(shares(0.98f, 0.2f)[7], 1.0f) << "what lies past the edge stays in the edge column";
+    EXPECT_FLOAT_EQ(shares(-0.99f, 0.1f)[0], 1.0f);
+    float worstJump = 0.0f;
+    for (float w : {1e-4f, 0.05f, 0.25f, 0.6f, 1.5f})
+        for (int i = 0; i <= 4000; ++i) {
+            const float x = -1.0f + 2.0f * float(i) / 4000.0f;
+            const std::array<float, 8> a = shares(x, w), b = shares(x + 1e-4f, w);
+            float sum = 0.0f;
+            for (int c = 0; c < 8; ++c) {
+                EXPECT_GE(a[c], 0.0f);
+                sum += a[c];
+                if (w >= 0.05f) worstJump = std::max(worstJump, std::abs(a[c] - b[c]));
+            }
+            EXPECT_NEAR(sum, 1.0f, 1e-5f) << "x " << x << " w " << w;
+        }
+    EXPECT_LT(worstJump, 5e-3f) << "a box of width w moves its shares by at most dx / w";
+}
+
+TEST(Cells, LayersClampAndTilesAdd) {
+    // Deposits as the passes make them (the footprint's row shares times its column shares), then
+    // the resolve: two equal shadows from one direction (layers) fill their cells once; side by
+    // side (tiles) both count; a near face in front of a far shadow keeps its own share.
+    struct Cells {
+        glm::vec4 far[DAO_CELL_VECTORS] = {}, near[DAO_CELL_VECTORS] = {};
+        void add(float x, float y, float amount, bool isNear) {
+            glm::vec4 cx[2], cy[2];
+            const float w = shader::cellFootprint(amount);
+            shader::cellShares(x, w, cx[0], cx[1]);
+            shader::cellShares(y, w, cy[0], cy[1]);
+            for (uint32_t j = 0; j < DAO_CELL_ROWS; ++j)
+                for (uint32_t half = 0; half < 2; ++half) (isNear ? near : far)[2 * j + half] += amount * cy[j / 4][j % 4] * cx[half];
+        }
+        float resolve() const {
+            float shadow = 0.0f;
+            for (uint32_t k = 0; k < DAO_CELL_VECTORS; ++k) shader::addResolvedCells(shadow, near[k], far[k], shader::cellMeasures(k));
+            return shadow;
+        }
+    };
+    const float full = 0.0625f / 3.14159265f;  // one whole cell, footprint a quarter wide
+    Cells layers, tiles, nearFirst;
+    layers.add(0.125f, 0.125f, full, false);
+    layers.add(0.125f, 0.125f, full, false);
+    tiles.add(0.125f, 0.125f, full, false);
+    tiles.add(0.375f, 0.125f, full, false);
+    nearFirst.add(0.125f, 0.125f, 0.6f * full, true);
+    nearFirst.add(0.125f, 0.125f, full, false);
+    EXPECT_NEAR(layers.resolve(), full, 1e-6f);
+    EXPECT_NEAR(tiles.resolve(), 2.0f * full, 1e-6f);
+    EXPECT_NEAR(nearFirst.resolve(), full, 1e-6f);
 }
 
 // The refine list's blocks over its dispatch (spreadBlock, shaders/occlusion.comp): every block

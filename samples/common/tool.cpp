@@ -93,6 +93,18 @@ Walk parseWalk(const std::string& name) {
     throw InputError("--walk " + name + ": expected auto, receiver or subgroup");
 }
 
+Coverage parseCoverage(const std::string& name) {
+    if (name == "auto") return Coverage::Auto;
+    if (name == "bins") return Coverage::Bins;
+    if (name == "cells") return Coverage::Cells;
+    throw InputError("--coverage " + name + ": expected auto, bins or cells");
+}
+
+const char* const kCoverageHelp =
+    "how the shadow is clamped over the hemisphere (with --bins 1): bins (16 direction bins) | cells (60 coverage "
+    "cells: parts pushed into other parts stop counting twice, at more cost) | auto (cells on layered models, those "
+    "with buried disks, bins elsewhere)";
+
 const char* const kWalkHelp =
     "the GPU walk's form, with the same results: receiver (each invocation walks on its own) | subgroup (the "
     "subgroup walks its receivers' walks in lockstep, sharing node loads) | auto (receiver on CPU devices such as "

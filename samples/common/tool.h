@@ -38,8 +38,10 @@ Facing parseFacing(const std::string& name);        ///< --facing: "auto" | "bac
 Receivers parseReceivers(const std::string& name);  ///< --receivers: "auto" | "fine" | "coarse"
 Method parseMethod(const std::string& name);        ///< --method: "disks" | "depthmaps"
 Walk parseWalk(const std::string& name);            ///< --walk: "auto" | "receiver" | "subgroup"
+Coverage parseCoverage(const std::string& name);    ///< --coverage: "auto" | "bins" | "cells"
 /// The help text of --walk, the same in every tool.
 extern const char* const kWalkHelp;
+extern const char* const kCoverageHelp;
 /// The help texts of --horizon-scale and --edge-scale, the same in every tool.
 extern const char* const kHorizonScaleHelp;
 extern const char* const kEdgeScaleHelp;

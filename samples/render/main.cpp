@@ -30,7 +30,7 @@ namespace {
 struct Options {
     std::string model, scene, anim, out, ply, json, device, size = "640x480", mode = "shaded";
     std::string kernel = "formfactor", facing = "auto", receivers = "auto", method = "disks", coarseTolerance = "auto";
-    std::string walk = "auto";
+    std::string walk = "auto", coverage = "auto";
     float time = -1.0f, fps = 24.0f;
     int frames = 0, subdiv = 1;
     OcclusionSettings occlusion;
@@ -80,6 +80,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     o.occlusion.facing = tool::parseFacing(o.facing);
     o.occlusion.method = tool::parseMethod(o.method);
     o.occlusion.walk = tool::parseWalk(o.walk);
+    o.occlusion.coverage = tool::parseCoverage(o.coverage);
     tool::checkDepthMaps(o.occlusion.directions, o.occlusion.depthMapResolution);
     const Receivers receivers = tool::parseReceivers(o.receivers);
     o.occlusion.coarseTolerance = tool::parseCoarseTolerance(o.coarseTolerance);
@@ -252,7 +253,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     report["nodes"] = hierarchy.nodes.size();
     report["hierarchy"] = {{"levels", hierarchy.levels.size()}, {"build_ms", prepared.hierarchyMs},
                            {"k", o.hierarchy.childrenPerCluster}, {"normal_threshold", o.hierarchy.normalThreshold},
-                           {"drop_buried", o.hierarchy.dropBuriedEmitters}};
+                           {"drop_buried", o.hierarchy.dropBuriedEmitters}, {"buried_disks", hierarchy.buriedLeaves}};
     report["method"] = o.method;
     report["indirect"] = o.occlusion.indirect;
     if (o.occlusion.method == Method::DepthMaps)
@@ -261,6 +262,8 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"horizon_scale", o.occlusion.horizonScale}, {"edge_scale", o.occlusion.edgeScale},
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
+                           {"coverage", !o.occlusion.directional ? "sum"
+                                        : usesCoverageCells(o.occlusion, hierarchy.buriedLeaves > 0) ? "cells" : "bins"},
                            {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
                            {"coarse_tolerance", carryTolerance(o.occlusion, refinement.level, refinement.carry.receivers.size())}, {"lod_band", o.occlusion.lodBand},
                            {"horizon_cull", o.occlusion.horizonCull}, {"walk", walkName(context, o.occlusion.walk)}};
@@ -340,8 +343,9 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--coarse-tolerance", o.coarseTolerance, tool::kCoarseToleranceHelp)->capture_default_str();
     app.add_option("--bins", o.occlusion.directional,
-                   "1: clamp shadow per direction bin (fixes layered occluders), 0: plain sum")
+                   "1: clamp shadow per direction bin or coverage cell (fixes layered occluders), 0: plain sum")
         ->capture_default_str();
+    app.add_option("--coverage", o.coverage, tool::kCoverageHelp)->capture_default_str();
     app.add_option("--horizon-cull", o.occlusion.horizonCull,
                    "1: the walk skips subtrees wholly below each receiver's horizon (same result, fewer evaluations); 0: walks them")
         ->capture_default_str();

@@ -31,6 +31,7 @@ namespace {
 
 struct Options {
     std::string model, scene, screenshot, device, size = "1280x720", anim, method = "disks", walk = "auto";
+    std::string coverage = "auto";
     int subdiv = 1, frames = 0;
     uint32_t directions = OcclusionSettings{}.directions, indirect = 0;
     bool validate = false, noVsync = false, exerciseWindow = false, exerciseFailures = false, allowExternalFiles = false;
@@ -169,6 +170,7 @@ int run(const Options& o) {
     } imguiGuard;
 
     OcclusionSettings occlusion;
+    occlusion.coverage = tool::parseCoverage(o.coverage);
     occlusion.method = tool::parseMethod(o.method);
     tool::checkDepthMaps(o.directions, occlusion.depthMapResolution);
     occlusion.directions = o.directions;
@@ -421,6 +423,9 @@ int run(const Options& o) {
             ImGui::SliderFloat("edge scale", &occlusion.edgeScale, 0.0f, 1.0f);
             ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
             ImGui::Checkbox("direction bins", &occlusion.directional);
+            const char* coverageNames[] = {"auto", "bins", "cells"};  // the order of enum class Coverage
+            int coverage = int(occlusion.coverage);
+            if (ImGui::Combo("coverage", &coverage, coverageNames, 3)) occlusion.coverage = Coverage(coverage);
             ImGui::Checkbox("horizon culling", &occlusion.horizonCull);
             ImGui::Combo("walk", &walk, walkNames, 3);
             ImGui::SliderFloat("LOD band", &occlusion.lodBand, 0.0f, 0.5f);
@@ -474,6 +479,8 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--directions", o.directions, "depth maps per frame with --method depthmaps")->capture_default_str();
     app.add_option("--walk", o.walk, std::string(tool::kWalkHelp) + "; also a choice in the panel")->capture_default_str();
+    app.add_option("--coverage", o.coverage, std::string(tool::kCoverageHelp) + "; also a choice in the panel")
+        ->capture_default_str();
     app.add_option("--indirect", o.indirect, "bounces of indirect light (0, 1 or 2; also in the panel)")
         ->capture_default_str()
         ->check(CLI::Range(0, 2));

@@ -34,6 +34,7 @@ struct Hierarchy {
     std::vector<Level> levels;           ///< levels[0] = the leaves, one per disk
     std::vector<uint32_t> leafOfVertex;  ///< refined vertex -> leaf node
     uint32_t root = DAO_NO_NODE;         ///< first node of the walk (the top level's first node)
+    uint32_t buriedLeaves = 0;           ///< leaves that carry DAO_BURIED_BIT (a layered scene)
 
     uint32_t leafCount() const { return levels.empty() ? 0 : levels[0].count; }
     /// Ancestor of each refined vertex's leaf at `level` (clamped to the top), for cluster views.
@@ -62,6 +63,14 @@ enum class Facing : uint32_t { Front = DAO_FACING_FRONT, Back = DAO_FACING_BACK,
 /// CPU devices (lavapipe, where it takes a third less time: docs/PERFORMANCE.md, session 14),
 /// Subgroup on GPUs (not yet measured there). The CPU reference has one walk.
 enum class Walk : uint32_t { Auto, Receiver, Subgroup };
+/// How the shadow is clamped over the receiver's hemisphere when OcclusionSettings::directional:
+/// Bins: 16 direction bins (DAO_BINS in shared.h). Cells: 60 coverage cells of the projected
+/// hemisphere (DAO_CELL_ROWS): layers behind one another fall in the same cells, so parts
+/// pushed into other parts stop counting twice; they cost more (two arrays of 64 per receiver)
+/// and make the walk's clusters read lighter on single layers, so Auto takes Cells only on
+/// layered scenes, those with buried disks (Hierarchy::buriedLeaves: BrainStem, the built-in
+/// hand), and Bins elsewhere (docs/ACCURACY.md, "Coverage cells for layered models").
+enum class Coverage : uint32_t { Auto, Bins, Cells };
 
 /// How accessibility is computed: dao's disks, or the outside-in depth-map baseline that the seed
 /// thesis compares with (depth maps of the scene from many directions, and per vertex whether it
@@ -100,8 +109,10 @@ struct OcclusionSettings {
     /// leaf's disk against its faces at d^2 = nearField * A) blend across d^2 within +-lodBand of
     /// the limit (lodWeight in shared.h), so accessibility is continuous in the pose. 0 = hard.
     float lodBand = 0.1f;
-    /// Clamp the shadow per direction bin of the receiver's hemisphere (DAO_BINS in shared.h).
+    /// Clamp the shadow per region of the receiver's hemisphere: direction bins or coverage
+    /// cells, as `coverage` says. false: the plain sum, clamped to 1.
     bool directional = true;
+    Coverage coverage = Coverage::Auto;
     /// Horizon culling: the walk skips a node whose bounding sphere (DiskNode::bounds, refitted)
     /// lies wholly below the receiver's tangent plane, where everything it holds casts exactly
     /// nothing (nodeBelowHorizon in shared.h). The same result with about half the evaluations
@@ -136,6 +147,9 @@ struct OcclusionSettings {
 
 /// Every field equal (floats compared exactly).
 bool operator==(const OcclusionSettings& a, const OcclusionSettings& b);
+/// Whether the passes clamp per coverage cell: directional, and coverage Cells, or Auto on a
+/// layered hierarchy (layered: Hierarchy::buriedLeaves > 0).
+bool usesCoverageCells(const OcclusionSettings& s, bool layered);
 inline bool operator!=(const OcclusionSettings& a, const OcclusionSettings& b) { return !(a == b); }
 
 /// The most depth maps a frame may render (OcclusionSettings::directions).

@@ -12,8 +12,8 @@ static_assert(sizeof(InfluenceRange) == 8 && sizeof(Influence) == 8 && offsetof(
 static_assert(sizeof(MorphRange) == 8 && offsetof(MorphRange, count) == 4);
 static_assert(sizeof(MorphDelta) == 16 && offsetof(MorphDelta, target) == 12);
 static_assert(sizeof(AdjacencyRange) == 8 && offsetof(AdjacencyRange, count) == 4);
-static_assert(sizeof(BruteState) == 160 && offsetof(BruteState, farBins) == 32 && offsetof(BruteState, nearBins) == 96);
-static_assert(DAO_BINS == 16, "BruteState holds 16 bins");
+static_assert(sizeof(BruteState) == 544 && offsetof(BruteState, farCells) == 32 && offsetof(BruteState, nearCells) == 288);
+static_assert(DAO_BINS == 16 && DAO_CELL_VECTORS == 16, "BruteState holds 16 bins or 64 cells");
 static_assert(DAO_BLEND_DEPTH == 4, "shaders/occlusion.comp names 4 blend slots");
 static_assert(sizeof(Disk) == 32 && offsetof(Disk, normal) == 16);
 static_assert(sizeof(DiskNode) == 64 && offsetof(DiskNode, normalRadius) == 16 && offsetof(DiskNode, links) == 32 &&

@@ -204,6 +204,7 @@ Hierarchy buildHierarchy(const std::vector<shader::Disk>& disks, const Hierarchy
             node.links = glm::uvec4(firstChild, DAO_NO_NODE, b.childCount,
                                     vertex | (b.openSheet ? DAO_OPEN_SHEET_BIT : 0u) | (hidden ? DAO_BURIED_BIT : 0u));
             if (l == 0) h.leafOfVertex[b.vertex] = h.levels[0].first + i;
+            if (hidden) ++h.buriedLeaves;
         }
     // Stackless walk: next = the next sibling, or the parent's next for the last child; top-level
     // nodes are siblings under a virtual root. Filled top-down so parents are done first.

@@ -81,15 +81,19 @@ bool operator==(const OcclusionSettings& a, const OcclusionSettings& b) {
     // A frame that keeps the last occlusion compares every setting (FrameInputs::reuseOcclusion).
     // The binding names every field and stops compiling when one is added: add it below too.
     [[maybe_unused]] const auto& [method, directions, depthMapResolution, kernel, facing, threshold, horizonScale,
-                                  edgeScale, passes, blend, brute, nearField, lodBand, directional, horizonCull, walk, coarseReceivers,
+                                  edgeScale, passes, blend, brute, nearField, lodBand, directional, coverage, horizonCull, walk, coarseReceivers,
                                   coarseTolerance, iterationLimit, indirect] = a;
     return a.method == b.method && a.directions == b.directions && a.depthMapResolution == b.depthMapResolution &&
            a.kernel == b.kernel && a.facing == b.facing && a.threshold == b.threshold &&
            a.horizonScale == b.horizonScale && a.edgeScale == b.edgeScale && a.passes == b.passes &&
            a.blend == b.blend && a.brute == b.brute && a.nearField == b.nearField && a.lodBand == b.lodBand &&
-           a.directional == b.directional && a.horizonCull == b.horizonCull && a.walk == b.walk &&
+           a.directional == b.directional && a.coverage == b.coverage && a.horizonCull == b.horizonCull && a.walk == b.walk &&
            a.coarseReceivers == b.coarseReceivers &&
            a.coarseTolerance == b.coarseTolerance && a.iterationLimit == b.iterationLimit && a.indirect == b.indirect;
+}
+
+bool usesCoverageCells(const OcclusionSettings& s, bool layered) {
+    return s.directional && (s.coverage == Coverage::Cells || (s.coverage == Coverage::Auto && layered));
 }
 
 bool coarseReceiversFor(Receivers receivers, const Refinement& r) {
@@ -206,6 +210,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
     if (gathered) gathered->assign(disks.size(), glm::vec4(0.0f));
     if (evaluations) evaluations->assign(receivers.size(), 0);
     const uint32_t kernel = static_cast<uint32_t>(s.kernel), facing = static_cast<uint32_t>(s.facing);
+    const bool cells = usesCoverageCells(s, h.buriedLeaves > 0);
     for (size_t ri = 0; ri < receivers.size(); ++ri) {
         const uint32_t v = receivers[ri];
         const glm::vec3 p(disks[v].positionArea), n(disks[v].normal);
@@ -214,7 +219,9 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
         uint32_t count = 0;
         const uint32_t receiver = v;
         const glm::vec3 frameT = shader::tangentOf(n), frameB = shader::bitangentOf(n);
-        glm::vec4 farBins[4] = {}, nearBins[4] = {};  // DAO_BINS: bin b is component b % 4 of vector b / 4
+        // DAO_BINS: bin b is component b % 4 of vector b / 4 in the first four; or the DAO_CELL_VECTORS
+        // coverage cells
+        glm::vec4 farBins[DAO_CELL_VECTORS] = {}, nearBins[DAO_CELL_VECTORS] = {};
         glm::vec3 light(0.0f), lightSum(0.0f);  // the gather: the emitter's light, the shadow-weighted sum
         float rawShadow = 0.0f;
         auto addShadow = [&](glm::vec3 dir, float amount, bool near) {
@@ -227,9 +234,18 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
                 shadow += amount;
                 return;
             }
+            glm::vec4* bins = near ? nearBins : farBins;
+            if (cells) {  // the footprint's row shares times its column shares
+                const float w = shader::cellFootprint(amount);
+                glm::vec4 x[2], y[2];
+                shader::cellShares(glm::dot(dir, frameT), w, x[0], x[1]);
+                shader::cellShares(glm::dot(dir, frameB), w, y[0], y[1]);
+                for (uint32_t j = 0; j < DAO_CELL_ROWS; ++j)
+                    for (uint32_t half = 0; half < 2; ++half) bins[2 * j + half] += (amount * y[j / 4][j % 4]) * x[half];
+                return;
+            }
             glm::vec4 shares[4];
             shader::binShares(frameT, frameB, n, dir, amount, shares[0], shares[1], shares[2], shares[3]);
-            glm::vec4* bins = near ? nearBins : farBins;
             for (int k = 0; k < 4; ++k) bins[k] += shares[k];
         };
         auto lightOf = [&](const shader::DiskNode& e) {
@@ -313,7 +329,10 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
                     faceShadow(e, near.scales[i] * (1.0f - diskShare(e, glm::dot(d, d))));
                 }
         }
-        if (s.directional)
+        if (cells)
+            for (uint32_t k = 0; k < DAO_CELL_VECTORS; ++k)
+                shader::addResolvedCells(shadow, nearBins[k], farBins[k], shader::cellMeasures(k));
+        else if (s.directional)
             for (int k = 0; k < 4; ++k) shader::addResolvedBins(shadow, nearBins[k], farBins[k]);
         const float len = glm::length(bent);
         out[v].bentAccessibility = glm::vec4(len > 0.0f ? bent / len : n, 1.0f - std::clamp(shadow, 0.0f, 1.0f));

@@ -39,11 +39,13 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
       coarseReceivers_(coarseReceiverCount),
       carried_(carriedCount),
       root_(hierarchy.root),
-      leaves_(hierarchy.leafCount()) {
+      leaves_(hierarchy.leafCount()),
+      layered_(hierarchy.buriedLeaves > 0) {
     if (ownedPolygons.size() / sizeof(glm::uvec4) > DAO_NEAR_POLYGON_LIMIT)
         throw DeviceLimitError("the surface has more near polygons than the occlusion pass indexes (" +
                                std::to_string(DAO_NEAR_POLYGON_LIMIT) + ")");
-    pipeline(walkMode(Walk::Auto));  // a device that cannot build the pass fails here, not in the first frame
+    // a device that cannot build the pass fails here, not in the first frame
+    pipeline(walkMode(Walk::Auto) | cellsMode(OcclusionSettings{}));
 }
 
 Walk resolvedWalk(const gpu::Context& context, Walk walk) {
@@ -58,7 +60,8 @@ const char* walkName(const gpu::Context& context, Walk walk) {
 gpu::ComputePipeline& OcclusionPass::pipeline(uint32_t mode) {
     if (!pipelines_[mode]) {  // (kept only once both the pipeline and its set exist)
         const std::vector<uint32_t> constants = {(mode & BruteForce) ? 1u : 0u, (mode & Gather) ? 1u : 0u,
-                                                 (mode & SecondPass) ? 1u : 0u, (mode & ReceiverWalk) ? 1u : 0u};
+                                                 (mode & SecondPass) ? 1u : 0u, (mode & ReceiverWalk) ? 1u : 0u,
+                                                 (mode & Cells) ? 1u : 0u};
         auto made = std::make_unique<gpu::ComputePipeline>(context_, occlusion_comp_spv, sizeof(occlusion_comp_spv),
                                                            DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush), constants,
                                                            kTexelBindings);
@@ -68,11 +71,13 @@ gpu::ComputePipeline& OcclusionPass::pipeline(uint32_t mode) {
     return *pipelines_[mode];
 }
 
+uint32_t OcclusionPass::cellsMode(const OcclusionSettings& s) const { return usesCoverageCells(s, layered_) ? Cells : 0u; }
+
 void OcclusionPass::prepare(const OcclusionSettings& settings) {
-    const uint32_t brute = settings.brute ? BruteForce : walkMode(settings.walk);
+    const uint32_t brute = (settings.brute ? BruteForce : walkMode(settings.walk)) | cellsMode(settings);
     if (settings.method == Method::Disks) pipeline(brute);
     if (settings.method == Method::Disks && settings.passes == 2) pipeline(brute | SecondPass);
-    if (settings.indirect > 0) pipeline(Gather | walkMode(settings.walk));
+    if (settings.indirect > 0) pipeline(Gather | walkMode(settings.walk) | cellsMode(settings));
 }
 
 void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined) {
@@ -101,7 +106,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.horizonCull = s.horizonCull ? 1u : 0u;
     push.iterationLimit = s.iterationLimit;
     const uint32_t mode = (pass == DAO_PASS_GATHER ? Gather : (s.brute ? BruteForce : 0u) | (pass == 2 ? SecondPass : 0u)) |
-                          (s.brute ? 0u : walkMode(s.walk));
+                          (s.brute ? 0u : walkMode(s.walk)) | cellsMode(s);
     gpu::ComputePipeline& chosen = pipeline(mode);
     if (!s.brute) {
         push.chunkFlags = DAO_CHUNK_FIRST | DAO_CHUNK_LAST;
