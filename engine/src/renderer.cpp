@@ -126,6 +126,14 @@ std::vector<uint32_t> receiverLeaves(const Hierarchy& h, const std::vector<uint3
 }
 
 constexpr uint32_t kBruteMaxDisks = 262144;
+
+// Brute force keeps a BruteState per receiver between its chunks (544 bytes: room for the
+// coverage cells), within the device's storage-buffer range: the scenes above get no state
+// buffer, and brute force refuses them.
+uint32_t bruteMaxDisks(const gpu::Context& context) {
+    const VkDeviceSize range = context.properties.limits.maxStorageBufferRange / sizeof(shader::BruteState);
+    return uint32_t(std::min<VkDeviceSize>(kBruteMaxDisks, range));
+}
 constexpr VkPipelineStageFlags2 kCompute = VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT;
 constexpr VkAccessFlags2 kWrite = VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT;
 // Shader reads of storage buffers and of texel views (sampled reads: the disks and occlusion passes).
@@ -164,7 +172,8 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       pass1_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
       final_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
       evaluations_(makeStorage(context, std::vector<uint32_t>(refinedCount_, 0))),
-      bruteStates_(gpu::storageBuffer(context, refinedCount_ <= kBruteMaxDisks ? refinedCount_ * sizeof(shader::BruteState) : 16)),
+      bruteStates_(gpu::storageBuffer(
+          context, refinedCount_ <= bruteMaxDisks(context) ? refinedCount_ * sizeof(shader::BruteState) : 16)),
       coarseReceivers_(refinement.carry.receivers),
       receiverLeaves_(makeStorage(context, receiverLeaves(hierarchy, refinement.carry.receivers))),
       carried_(makeStorage(context, inLeafOrder(refinement.carry, hierarchy).carried)),
@@ -349,9 +358,10 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
     if (in.occlusion.passes != 1 && in.occlusion.passes != 2) throw InputError("occlusion passes must be 1 or 2 (not " + std::to_string(in.occlusion.passes) + ")");
     if (in.occlusion.coarseTolerance != kCoarseToleranceAuto && !(in.occlusion.coarseTolerance >= 0.0f && std::isfinite(in.occlusion.coarseTolerance)))
         throw InputError("the coarse tolerance must be auto or a finite number >= 0");
-    if (in.occlusion.brute && refinedCount_ > kBruteMaxDisks)
-        throw InputError("brute force is limited to " + std::to_string(kBruteMaxDisks) + " disks (this scene has " +
-                         std::to_string(refinedCount_) + "): it is the O(n^2) baseline");
+    if (in.occlusion.brute && refinedCount_ > bruteMaxDisks(context_))
+        throw InputError("brute force is limited to " + std::to_string(bruteMaxDisks(context_)) +
+                         " disks on this device (this scene has " + std::to_string(refinedCount_) +
+                         "): it is the O(n^2) baseline");
     palette_.upload(in.palette.data(), in.palette.size() * sizeof(glm::mat4));
     if (in.morphWeights.size() != morphTargetCount_)
         throw InputError("the morph weights do not match the scene (" + std::to_string(in.morphWeights.size()) + " for " +
