@@ -383,7 +383,9 @@ DAO_FN vec4 softenedShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, float s
     float cosR = dot(nr, v);
     float s;
     if (kernel == DAO_KERNEL_FORMFACTOR) {
-        s = ae * clamp(cosE, 0.0f, 1.0f) * clamp(cosR, 0.0f, 1.0f) / (DAO_PI * d2 + softening);
+        // (at most 1, the whole hemisphere: a cluster without softening could exceed it under a
+        // small tau)
+        s = min(ae * clamp(cosE, 0.0f, 1.0f) * clamp(cosR, 0.0f, 1.0f) / (DAO_PI * d2 + softening), 1.0f);
     } else {
         s = (1.0f - inversesqrt(1.0f + ae / (DAO_PI * d2))) * clamp(cosE, 0.0f, 1.0f) * clamp(4.0f * cosR, 0.0f, 1.0f);
     }
@@ -722,9 +724,9 @@ DAO_FN float passWeight(uint pass, DiskNode e) { return pass == 2u ? e.accessibi
 // stands for the sum of its leaves' shadows, each A_i cos cos / (pi d_i^2 + A_i) with A_i small
 // against pi d_i^2, so its form factor has no softening term: A cos cos / (pi d^2). (With the
 // lone disk's + A, a cluster that stands in from close by, low over the horizon or seen edge-on,
-// cast up to a third less than its leaves: docs/ACCURACY.md, "A cluster's kernel".) The cluster
-// limit keeps d^2 above min(tau A, r^2) (r: its bounding sphere), where a flat cluster's A / (pi r^2)
-// is at most 1; the receiver clamps its sum anyway.
+// cast up to a third less than its leaves: docs/ACCURACY.md, "A cluster's kernel".) At the default
+// tau a cluster's share stays small (the limit's scales bring d^2 down only where the cosines in
+// the share are small too); softenedShadow caps it at 1 for any tau.
 DAO_FN vec4 nodeShadow(vec3 p, vec3 n, DiskNode e, uint kernel, uint facing) {
     float area = e.positionArea.w;
     return softenedShadow(p, n, vec3(e.positionArea), vec3(e.normalRadius), area, nodeIsLeaf(e.links) ? area : 0.0f,

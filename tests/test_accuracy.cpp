@@ -98,6 +98,8 @@ TEST_F(Accuracy, ABodyInsideAnotherCastsNoSecondShadow) {
     EXPECT_NEAR(m.accessibility[under], 0.75f, 0.03f);
     HierarchySettings keep;
     keep.dropBuriedEmitters = false;
+    // (Without the burial test the scene has no buried disks and --coverage auto takes the bins;
+    // the defaults above take the cells. The bins with the buried disks dropped read 0.7544.)
     const Measured kept = measure(*context, scene, 0.0f, 2, 64, keep);
     std::printf("under the spheres: %.4f dropping buried disks, %.4f keeping them\n", m.accessibility[under], kept.accessibility[under]);
     EXPECT_LT(kept.accessibility[under], m.accessibility[under] - 0.03f) << "the inner sphere darkens when it casts";

@@ -97,6 +97,25 @@ TEST_F(DeviceLimits, BufferOverStorageRangeIsRefused) {
     for (VkDeviceSize bytes : context->heapBytesInUse) EXPECT_EQ(bytes, 0u) << "memory left allocated";
 }
 
+// Brute force's per-receiver state (BruteState, 544 bytes) is the largest buffer per vertex, and
+// only brute force uses it: a device whose storage range holds every other buffer but not that
+// one still renders the scene, and refuses brute force on it with a clear error.
+TEST_F(DeviceLimits, BruteForceStateOverStorageRangeRefusesOnlyBruteForce) {
+    const TubeFrame s(1);
+    const VkDeviceSize states = VkDeviceSize(s.prepared.refinement.vertexCount()) * sizeof(shader::BruteState);
+    context->properties.limits.maxStorageBufferRange = uint32_t(states - 1);
+    Renderer renderer(*context, s.prepared, 32, 32);
+    EXPECT_NO_THROW(renderer.render(s.inputs));
+    FrameInputs brute = s.inputs;
+    brute.occlusion.brute = true;
+    try {
+        renderer.render(brute);
+        ADD_FAILURE() << "brute force ran without its state buffer";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("brute force is limited to"), std::string::npos) << e.what();
+    }
+}
+
 // The disks and occlusion passes read their inputs through texel views (the disks pass, built first,
 // over the refined positions): a view over more texels than the device allows is refused like a
 // buffer over the storage range.

@@ -150,7 +150,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
         buriedLeaves += shader::nodeIsBuried(s.hierarchy.nodes[s.hierarchy.levels[0].first + i].links);
     EXPECT_GT(buriedLeaves, 100u);
     EXPECT_EQ(s.hierarchy.buriedLeaves, buriedLeaves);
-    EXPECT_TRUE(usesCoverageCells(OcclusionSettings{}, s.hierarchy.buriedLeaves > 0)) << "a layered scene: the cells by default";
+    EXPECT_TRUE(usesCoverageCells(OcclusionSettings{}, s.hierarchy.layered())) << "a layered scene: the cells by default";
     Renderer renderer(*context, s, 32, 32);
     const OcclusionSettings settings;
     renderer.render(inputs(s, 1.5f, settings));

@@ -50,8 +50,8 @@ TEST_F(IndirectLight, GpuMatchesTheCpuReference) {
             // defaults, without bins, coarse receivers, two occlusion passes, depth maps with the
             // coarse receivers (which then gather at every vertex); 5 and 6: the defaults and the
             // coarse receivers with the subgroup walk (the others run Walk::Auto, on lavapipe the
-            // receiver walk)
-            for (int variant = 0; variant < 7; ++variant) {
+            // receiver walk); 7: coverage cells (neither scene is layered, so auto takes the bins)
+            for (int variant = 0; variant < 8; ++variant) {
                 if (std::string(scene) == "tube" && variant > 0) continue;  // the animated scene: defaults only
                 SCOPED_TRACE(testing::Message() << scene << ", " << bounces << " bounces, variant " << variant);
                 OcclusionSettings settings;
@@ -62,6 +62,7 @@ TEST_F(IndirectLight, GpuMatchesTheCpuReference) {
                 settings.passes = variant == 3 ? 2 : 1;
                 settings.method = variant == 4 ? Method::DepthMaps : Method::Disks;
                 settings.directions = 32;
+                settings.coverage = variant == 7 ? Coverage::Cells : Coverage::Auto;
                 render(s, settings);
                 // The CPU gathers over the GPU's disks and final results: only the indirect light's
                 // own math is compared.

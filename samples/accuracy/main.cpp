@@ -168,6 +168,7 @@ int main(int argc, char** argv) {
                             out["results"].push_back({{"scene", c.name}, {"kernel", kernel}, {"facing", facing},
                                                       {"tau", s.brute ? 0.0f : tau}, {"near_field", nearField},
                                                       {"directional", directional},
+                                                      {"coverage", coverageName(s, h.layered())},
                                                       {"blend", b}, {"mae", e.mae},
                                                       {"p95", e.p95}, {"bias", e.bias}});
                         }

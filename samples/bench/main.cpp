@@ -138,6 +138,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     r["warmup"] = o.warmup;
     r["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     r["walk"] = walkName(context, in.occlusion.walk);  // (the setting; brute force walks nothing)
+    r["coverage"] = coverageName(in.occlusion, hierarchy.layered());
     r["hierarchy_build_ms"] = prepared.hierarchyMs;
     r["cluster_size"] = o.hierarchy.childrenPerCluster;
     r["normal_threshold"] = o.hierarchy.normalThreshold;

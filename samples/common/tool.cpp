@@ -102,8 +102,8 @@ Coverage parseCoverage(const std::string& name) {
 
 const char* const kCoverageHelp =
     "how the shadow is clamped over the hemisphere (with --bins 1): bins (16 direction bins) | cells (60 coverage "
-    "cells: parts pushed into other parts stop counting twice, at more cost) | auto (cells on layered models, those "
-    "with buried disks, bins elsewhere)";
+    "cells: parts pushed into other parts stop counting twice, at more cost) | auto (cells on layered models, with "
+    "at least 1 % of their disks buried inside another closed body, bins elsewhere)";
 
 const char* const kWalkHelp =
     "the GPU walk's form, with the same results: receiver (each invocation walks on its own) | subgroup (the "

@@ -262,8 +262,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"horizon_scale", o.occlusion.horizonScale}, {"edge_scale", o.occlusion.edgeScale},
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
-                           {"coverage", !o.occlusion.directional ? "sum"
-                                        : usesCoverageCells(o.occlusion, hierarchy.buriedLeaves > 0) ? "cells" : "bins"},
+                           {"coverage", coverageName(o.occlusion, hierarchy.layered())},
                            {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
                            {"coarse_tolerance", carryTolerance(o.occlusion, refinement.level, refinement.carry.receivers.size())}, {"lod_band", o.occlusion.lodBand},
                            {"horizon_cull", o.occlusion.horizonCull}, {"walk", walkName(context, o.occlusion.walk)}};

@@ -422,7 +422,7 @@ int run(const Options& o) {
             ImGui::SliderFloat("horizon scale", &occlusion.horizonScale, 0.0f, 1.0f);
             ImGui::SliderFloat("edge scale", &occlusion.edgeScale, 0.0f, 1.0f);
             ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
-            ImGui::Checkbox("direction bins", &occlusion.directional);
+            ImGui::Checkbox("clamp per bin or cell", &occlusion.directional);
             const char* coverageNames[] = {"auto", "bins", "cells"};  // the order of enum class Coverage
             int coverage = int(occlusion.coverage);
             if (ImGui::Combo("coverage", &coverage, coverageNames, 3)) occlusion.coverage = Coverage(coverage);

@@ -34,9 +34,13 @@ struct Hierarchy {
     std::vector<Level> levels;           ///< levels[0] = the leaves, one per disk
     std::vector<uint32_t> leafOfVertex;  ///< refined vertex -> leaf node
     uint32_t root = DAO_NO_NODE;         ///< first node of the walk (the top level's first node)
-    uint32_t buriedLeaves = 0;           ///< leaves that carry DAO_BURIED_BIT (a layered scene)
+    uint32_t buriedLeaves = 0;           ///< leaves that carry DAO_BURIED_BIT
 
     uint32_t leafCount() const { return levels.empty() ? 0 : levels[0].count; }
+    /// A layered scene: parts pushed into other parts, at least 1 % of the disks buried (the hand's
+    /// finger bases: 9 %, BrainStem's plates: 15 %; a stray buried disk does not make a scene
+    /// layered). Coverage::Auto takes the coverage cells there.
+    bool layered() const { return buriedLeaves > 0 && uint64_t(buriedLeaves) * 100 >= leafCount(); }
     /// Ancestor of each refined vertex's leaf at `level` (clamped to the top), for cluster views.
     std::vector<uint32_t> clusterOfVertex(uint32_t level) const;
 };
@@ -68,8 +72,8 @@ enum class Walk : uint32_t { Auto, Receiver, Subgroup };
 /// hemisphere (DAO_CELL_ROWS): layers behind one another fall in the same cells, so parts
 /// pushed into other parts stop counting twice; they cost more (two arrays of 64 per receiver)
 /// and make the walk's clusters read lighter on single layers, so Auto takes Cells only on
-/// layered scenes, those with buried disks (Hierarchy::buriedLeaves: BrainStem, the built-in
-/// hand), and Bins elsewhere (docs/ACCURACY.md, "Coverage cells for layered models").
+/// layered scenes (Hierarchy::layered: at least 1 % of the disks buried, as in BrainStem and the
+/// built-in hand), and Bins elsewhere (docs/ACCURACY.md, "Coverage cells for layered models").
 enum class Coverage : uint32_t { Auto, Bins, Cells };
 
 /// How accessibility is computed: dao's disks, or the outside-in depth-map baseline that the seed
@@ -148,8 +152,10 @@ struct OcclusionSettings {
 /// Every field equal (floats compared exactly).
 bool operator==(const OcclusionSettings& a, const OcclusionSettings& b);
 /// Whether the passes clamp per coverage cell: directional, and coverage Cells, or Auto on a
-/// layered hierarchy (layered: Hierarchy::buriedLeaves > 0).
+/// layered hierarchy (Hierarchy::layered).
 bool usesCoverageCells(const OcclusionSettings& s, bool layered);
+/// What clamps the shadow, by name, for the tools' reports: "sum" (not directional), "bins" or "cells".
+const char* coverageName(const OcclusionSettings& s, bool layered);
 inline bool operator!=(const OcclusionSettings& a, const OcclusionSettings& b) { return !(a == b); }
 
 /// The most depth maps a frame may render (OcclusionSettings::directions).

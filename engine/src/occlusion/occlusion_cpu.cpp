@@ -96,6 +96,10 @@ bool usesCoverageCells(const OcclusionSettings& s, bool layered) {
     return s.directional && (s.coverage == Coverage::Cells || (s.coverage == Coverage::Auto && layered));
 }
 
+const char* coverageName(const OcclusionSettings& s, bool layered) {
+    return !s.directional ? "sum" : usesCoverageCells(s, layered) ? "cells" : "bins";
+}
+
 bool coarseReceiversFor(Receivers receivers, const Refinement& r) {
     if (receivers != Receivers::Auto) return receivers == Receivers::Coarse;
     return r.level >= 2 || (r.level == 1 && r.vertexCount() >= kCoarseReceiversFrom);
@@ -210,7 +214,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
     if (gathered) gathered->assign(disks.size(), glm::vec4(0.0f));
     if (evaluations) evaluations->assign(receivers.size(), 0);
     const uint32_t kernel = static_cast<uint32_t>(s.kernel), facing = static_cast<uint32_t>(s.facing);
-    const bool cells = usesCoverageCells(s, h.buriedLeaves > 0);
+    const bool cells = usesCoverageCells(s, h.layered());
     for (size_t ri = 0; ri < receivers.size(); ++ri) {
         const uint32_t v = receivers[ri];
         const glm::vec3 p(disks[v].positionArea), n(disks[v].normal);

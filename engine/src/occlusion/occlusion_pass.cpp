@@ -40,7 +40,7 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
       carried_(carriedCount),
       root_(hierarchy.root),
       leaves_(hierarchy.leafCount()),
-      layered_(hierarchy.buriedLeaves > 0) {
+      layered_(hierarchy.layered()) {
     if (ownedPolygons.size() / sizeof(glm::uvec4) > DAO_NEAR_POLYGON_LIMIT)
         throw DeviceLimitError("the surface has more near polygons than the occlusion pass indexes (" +
                                std::to_string(DAO_NEAR_POLYGON_LIMIT) + ")");
