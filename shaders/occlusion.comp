@@ -60,6 +60,10 @@ uvec2 ownedRange(uint v) { return texelFetch(ownedRanges, int(v)).xy; }
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
+// The bits of a node's leaf-normal moments (accessibility.yzw, NormalMoments in shared.h), read
+// only when the walk uses them (a uniform branch).
+uvec4 nodeMoments(uint i) { return push.clusterNormals != DAO_CLUSTER_NORMALS_MEAN ? texelFetch(nodeLinkTexels, int(4u * i + 3u)) : uvec4(0u); }
+
 // Which pipeline this is (OcclusionPass creates one per mode): the walk or the brute-force
 // baseline, for pass 1 or 2, or the walk of the indirect light's gather, and the walk's form.
 // Specialization constants
@@ -119,6 +123,7 @@ void addCellShadow(vec3 v, float s, bool near) {
 // sum of the emitters' light, and the plain sum of their shadows.
 #define gather gatherPipeline
 vec3 emitterLight = vec3(0.0);
+uvec4 emitterMoments = uvec4(0u);  // the bits of the emitter's leaf-normal moments (nodeMoments)
 vec3 gathered = vec3(0.0);
 float rawShadow = 0.0;
 
@@ -283,7 +288,7 @@ bool nearFaces(vec3 p, vec3 n, uint receiver) {
 
 // Shadow of emitter node e through its disk, scaled by `scale`.
 void diskShadow(vec3 p, vec3 n, DiskNode e, float scale) {
-    vec4 s = nodeShadow(p, n, e, push.kernel, push.facing);
+    vec4 s = nodeShadow(p, n, e, push.kernel, push.facing, push.clusterNormals, emitterMoments);
     if (s.w > 0.0) addShadow(n, s.xyz, scale * passWeight(pass, e) * s.w, false);
 }
 
@@ -368,7 +373,7 @@ float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating) {
     vec3 d = e.positionArea.xyz - p;
     float d2 = dot(d, d);
     bool below = nodeBelowHorizon(n, d, e, push.horizonCull);
-    float limit = clusterLimit(e, n, d, d2, push.threshold, push.horizonScale, push.edgeScale);
+    float limit = clusterLimit(e, n, d, d2, push.threshold, push.horizonScale, push.edgeScale, push.clusterNormals, emitterMoments);
     float w = below ? 1.0 : nodeWeight(e, d2, limit, push.lodBand, blendEnd3 != DAO_NO_NODE);
     if (evaluating && w > 0.0 && !below) {
         count++;
@@ -393,6 +398,7 @@ bool receiverWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         e.links = nodeLinks(node);
         e.accessibility = vec4(secondPass ? nodeVec(node, 3u).x : 1.0, 0.0, 0.0, 0.0);  // (pass 1 has none to pass on)
         if (gather) emitterLight = radiance[node].rgb;
+        emitterMoments = nodeMoments(node);
         float w = walkStep(p, n, e, node, true);
         if (w < 1.0) {
             if (w > 0.0) enterBlend(nodeNext(e.links), w);
@@ -425,6 +431,7 @@ bool subgroupWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         runLinks.z = 0u;  // (the child count is not used)
         float runAccessibility = secondPass ? nodeVec(mine, 3u).x : 1.0;  // (pass 1 has none to pass on)
         vec4 runRadiance = gather ? radiance[mine] : vec4(0.0);
+        uvec4 runMoments = nodeMoments(mine);
         uint previousNext = subgroupShuffleUp(runLinks.y, 1u);
         bool inRun = lane == 0u || (node + lane < nodeCount && previousNext == node + lane);
         uvec4 breaks = subgroupBallot(!inRun);
@@ -440,6 +447,7 @@ bool subgroupWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             e.links = subgroupShuffle(runLinks, c);
             e.accessibility = vec4(secondPass ? subgroupShuffle(runAccessibility, c) : 1.0, 0.0, 0.0, 0.0);
             emitterLight = gather ? subgroupShuffle(runRadiance, c).rgb : vec3(0.0);
+            emitterMoments = push.clusterNormals != DAO_CLUSTER_NORMALS_MEAN ? subgroupShuffle(runMoments, c) : uvec4(0u);
             uint index = node + c;
             if (waiting && index == resume) waiting = false;
             float w = walkStep(p, n, e, index, !waiting);

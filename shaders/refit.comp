@@ -12,6 +12,9 @@ layout(local_size_x = DAO_GROUP_SIZE) in;
 layout(std430, binding = DAO_REFIT_DISKS) readonly buffer Disks { Disk disks[]; };
 layout(std430, binding = DAO_REFIT_PASS1) readonly buffer Pass1 { Occlusion pass1[]; };
 layout(std430, binding = DAO_REFIT_NODES) buffer Nodes { DiskNode nodes[]; };
+// The same nodes as raw words, for the bits of the leaf normals' moments (accessibility.yzw,
+// packNormalMoments): written and read as bits, never as floats.
+layout(std430, binding = DAO_REFIT_NODES) buffer NodeWords { uvec4 nodeWords[]; };
 layout(std430, binding = DAO_REFIT_ALBEDO) readonly buffer Albedo { vec4 albedo[]; };
 layout(std430, binding = DAO_REFIT_FINAL) readonly buffer Final { Occlusion final[]; };
 layout(std430, binding = DAO_REFIT_INDIRECT) readonly buffer Indirect { vec4 indirect[]; };
@@ -48,6 +51,7 @@ void main() {
             // A buried disk casts nothing (DAO_BURIED_BIT); its parents' means skip it too.
             nodes[index].positionArea = vec4(d.positionArea.xyz, nodeIsBuried(links) ? 0.0 : d.positionArea.w);
             nodes[index].normalRadius = d.normal;  // the disk's normal and reach
+            nodeWords[4u * index + 3u].yzw = packNormalMoments(leafNormalMoments(d.normal.xyz)).yzw;
         } else {
             nodes[index].accessibility.x = pass1[nodeVertex(links)].bentAccessibility.w;
         }
@@ -55,20 +59,26 @@ void main() {
     }
     float area = 0.0;
     if (push.mode == 0u) {
-        vec3 p = vec3(0.0), n = vec3(0.0);
+        vec3 p = vec3(0.0);
+        NormalMoments sum = leafNormalMoments(vec3(0.0));
         for (uint c = nodeFirstChild(links); c < nodeFirstChild(links) + nodeChildCount(links); ++c) {
             float a = nodes[c].positionArea.w;
             area += a;
             p += a * nodes[c].positionArea.xyz;
-            n += a * nodes[c].normalRadius.xyz;
+            addNormalMoments(sum, unpackNormalMoments(nodeWords[4u * c + 3u], nodes[c].normalRadius.xyz), a);
         }
-        float len = length(n);
-        vec3 centre = area > 0.0 ? p / area : nodes[nodeFirstChild(links)].positionArea.xyz;
+        uint first = nodeFirstChild(links);
+        vec3 centre = area > 0.0 ? p / area : nodes[first].positionArea.xyz;
         nodes[index].positionArea = vec4(centre, area);
         float radius = 0.0;
         for (uint c = nodeFirstChild(links); c < nodeFirstChild(links) + nodeChildCount(links); ++c)
             radius = boundsRadius(radius, centre, nodes[c].positionArea.xyz, nodes[c].normalRadius.w);
-        nodes[index].normalRadius = vec4(len > 0.0 ? n / len : nodes[nodeFirstChild(links)].normalRadius.xyz, radius);
+        // No area (every leaf buried): the first child's normal and moments stand in.
+        NormalMoments m = area > 0.0 ? finishNormalMoments(sum, area)
+                                     : unpackNormalMoments(nodeWords[4u * first + 3u], nodes[first].normalRadius.xyz);
+        float len = length(m.mean);
+        nodes[index].normalRadius = vec4(len > 0.0 ? m.mean / len : nodes[first].normalRadius.xyz, radius);
+        nodeWords[4u * index + 3u].yzw = packNormalMoments(m).yzw;
     } else {
         float weighted = 0.0;
         for (uint c = nodeFirstChild(links); c < nodeFirstChild(links) + nodeChildCount(links); ++c) {

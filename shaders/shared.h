@@ -9,6 +9,7 @@
 #ifdef __cplusplus
 #include <cstdint>
 #include <glm/glm.hpp>
+#include <glm/gtc/packing.hpp>
 namespace dao::shader {
 using uint = uint32_t;
 using vec2 = glm::vec2;
@@ -28,6 +29,11 @@ using glm::length;
 using glm::max;
 using glm::min;
 using glm::normalize;
+using glm::packHalf2x16;
+using glm::unpackHalf2x16;
+using glm::floatBitsToUint;
+using glm::uintBitsToFloat;
+using glm::sqrt;
 #define DAO_FN inline
 #else
 #define DAO_FN
@@ -224,7 +230,8 @@ struct DiskNode {
                          // positionArea.xyz holding every disk centre and near polygon of the
                          // subtree (refit; a leaf: its disk's reach)
     uvec4 links;         // (first child, next, child count, vertex | flags)
-    vec4 accessibility;  // x pass-1 accessibility (refitAccessibility, for pass 2), yzw unused
+    vec4 accessibility;  // x pass-1 accessibility (refitAccessibility, for pass 2), yzw the moments
+                         // of the subtree's leaf normals (packNormalMoments, refit)
 };
 
 DAO_FN uint nodeFirstChild(uvec4 links) { return links.x; }
@@ -333,6 +340,7 @@ struct OcclusionPush {
     uint horizonCull;   // 1: skip subtrees below the receiver's horizon (nodeBelowHorizon)
     float horizonScale; // clusterLimit's lowest scale for a cluster low over the horizon (1: none)
     float edgeScale;    // clusterLimit's lowest scale for a cluster seen edge-on (1: none)
+    uint clusterNormals;  // DAO_CLUSTER_NORMALS_*: what a cluster's leaf normals say in the walk
 };
 
 // dao-bench --roofline's minimal disk-sum kernels (shaders/roofline.glsl).
@@ -374,13 +382,9 @@ struct CarryPush {
 // kernel's occlusion. Written once for GLSL and C++, so the CPU reference runs the same math.
 // softening: the term added to pi d^2 in the form factor's denominator. A disk's own area ae makes
 // the kernel exact on the axis of a lone disk (R^2 / (d^2 + R^2)); emitterShadow passes that.
-DAO_FN vec4 softenedShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, float softening, uint kernel, uint facing) {
-    vec3 d = pe - pr;
-    float d2 = dot(d, d);
-    if (d2 <= 1e-30f) return vec4(0.0f);
-    vec3 v = d * inversesqrt(d2);
-    float cosE = facing == DAO_FACING_FRONT ? -dot(ne, v) : facing == DAO_FACING_BACK ? dot(ne, v) : abs(dot(ne, v));
-    float cosR = dot(nr, v);
+// The kernel of an emitter at squared distance d2 with cosines cosE (its own, by its face
+// convention) and cosR (the receiver's).
+DAO_FN float kernelShadow(float d2, float cosE, float cosR, float ae, float softening, uint kernel) {
     float s;
     if (kernel == DAO_KERNEL_FORMFACTOR) {
         // (at most 1, the whole hemisphere: a cluster without softening could exceed it under a
@@ -389,7 +393,16 @@ DAO_FN vec4 softenedShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, float s
     } else {
         s = (1.0f - inversesqrt(1.0f + ae / (DAO_PI * d2))) * clamp(cosE, 0.0f, 1.0f) * clamp(4.0f * cosR, 0.0f, 1.0f);
     }
-    return vec4(v, s);
+    return s;
+}
+
+DAO_FN vec4 softenedShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, float softening, uint kernel, uint facing) {
+    vec3 d = pe - pr;
+    float d2 = dot(d, d);
+    if (d2 <= 1e-30f) return vec4(0.0f);
+    vec3 v = d * inversesqrt(d2);
+    float cosE = facing == DAO_FACING_FRONT ? -dot(ne, v) : facing == DAO_FACING_BACK ? dot(ne, v) : abs(dot(ne, v));
+    return vec4(v, kernelShadow(d2, cosE, dot(nr, v), ae, softening, kernel));
 }
 
 DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint kernel, uint facing) {
@@ -653,6 +666,97 @@ DAO_FN float lodWeight(float d2, float limit, float band) {
     return t * t * (3.0f - 2.0f * t);
 }
 
+// ---- A cluster's leaf normals (refit, the walk) ----
+// A cluster's disk has one normal, the mean of its leaves' unit normals normalised. A curved
+// cluster (a patch wrapped round a limb) still has leaves that face a receiver which sees its disk
+// edge-on. The refit keeps more of its leaves' normals n_i: their area-weighted mean N, at its
+// length (1 for a leaf or a flat cluster, less for a curved one), and their covariance
+// C = mean(n n^T) - N N^T (trace 1 - |N|^2), as six halves in the node's accessibility.yzw:
+// (Cxx, Cyy), (Cxy, Cxz), (Cyz, 1 - |N|). C is stored rather than the second moment because C is
+// small where a cluster is nearly flat, where halves keep their relative digits; Czz comes from
+// the trace. The walk reads them as raw bits (a uint view), so no float rule can touch them.
+#define DAO_CLUSTER_NORMALS_MEAN 0u    // a cluster is its disk (mean normal only)
+#define DAO_CLUSTER_NORMALS_LIMIT 1u   // the moments say how edge-on a cluster is (clusterLimit)
+#define DAO_CLUSTER_NORMALS_SHADOW 2u  // and how much of it faces a receiver (nodeShadow)
+
+struct NormalMoments {
+    vec3 mean;         // N, at its length
+    vec3 diagonal;     // Cxx, Cyy, Czz
+    vec3 offDiagonal;  // Cxy, Cxz, Cyz
+};
+
+// A leaf's (or a flat node's) moments: N = n, C = 0.
+DAO_FN NormalMoments leafNormalMoments(vec3 n) {
+    NormalMoments m;
+    m.mean = n;
+    m.diagonal = vec3(0.0f);
+    m.offDiagonal = vec3(0.0f);
+    return m;
+}
+
+// The moments packed as the bits of accessibility.yzw.
+DAO_FN uvec4 packNormalMoments(NormalMoments m) {
+    float deviation = clamp(1.0f - length(m.mean), 0.0f, 1.0f);
+    return uvec4(0u, packHalf2x16(vec2(m.diagonal.x, m.diagonal.y)), packHalf2x16(vec2(m.offDiagonal.x, m.offDiagonal.y)),
+                 packHalf2x16(vec2(m.offDiagonal.z, deviation)));
+}
+
+// The moments of a node from the bits of its accessibility (yzw) and its unit mean normal.
+DAO_FN NormalMoments unpackNormalMoments(uvec4 bits, vec3 normal) {
+    vec2 a = unpackHalf2x16(bits.y), b = unpackHalf2x16(bits.z), c = unpackHalf2x16(bits.w);
+    float size = 1.0f - c.y;
+    NormalMoments m;
+    m.mean = size * normal;
+    m.diagonal = vec3(a.x, a.y, max(1.0f - size * size - a.x - a.y, 0.0f));
+    m.offDiagonal = vec3(b.x, b.y, c.x);
+    return m;
+}
+
+#ifdef __cplusplus
+// C++ nodes: the moments' bits in accessibility.yzw, moved as floats but never computed with.
+inline uvec4 normalMomentBits(const DiskNode& e) { return glm::floatBitsToUint(e.accessibility); }
+inline NormalMoments normalMoments(const DiskNode& e) { return unpackNormalMoments(normalMomentBits(e), vec3(e.normalRadius)); }
+inline void setNormalMoments(DiskNode& e, const NormalMoments& m) {
+    const uvec4 bits = packNormalMoments(m);
+    e.accessibility = vec4(e.accessibility.x, uintBitsToFloat(bits.y), uintBitsToFloat(bits.z), uintBitsToFloat(bits.w));
+}
+#endif
+
+// Adds child moments m, of area a, to the sums of a cluster's refit: sum of a N and sum of
+// a mean(n n^T) (diagonal, off-diagonal).
+DAO_FN void addNormalMoments(DAO_INOUT(NormalMoments) sum, NormalMoments m, float a) {
+    sum.mean += a * m.mean;
+    sum.diagonal += a * (m.diagonal + m.mean * m.mean);
+    sum.offDiagonal += a * (m.offDiagonal + vec3(m.mean.x * m.mean.y, m.mean.x * m.mean.z, m.mean.y * m.mean.z));
+}
+
+// The cluster's moments from those sums over its children of total area `area` > 0 (the law of
+// total covariance).
+DAO_FN NormalMoments finishNormalMoments(NormalMoments sum, float area) {
+    NormalMoments m;
+    m.mean = sum.mean / area;
+    m.diagonal = max(sum.diagonal / area - m.mean * m.mean, vec3(0.0f));
+    m.offDiagonal = sum.offDiagonal / area - vec3(m.mean.x * m.mean.y, m.mean.x * m.mean.z, m.mean.y * m.mean.z);
+    return m;
+}
+
+// The leaves' mean |n_i . v| along unit v, estimated from the moments: sqrt((N . v)^2 + 0.8 v^T C v).
+// 1 in place of 0.8 would be the Cauchy-Schwarz bound; 0.8 makes it exact for a sphere and for a
+// cylinder seen from its side.
+DAO_FN float meanAbsoluteCosine(NormalMoments m, vec3 v) {
+    float nv = dot(m.mean, v);
+    float cv = dot(v * v, m.diagonal) + 2.0f * (v.x * v.y * m.offDiagonal.x + v.x * v.z * m.offDiagonal.y + v.y * v.z * m.offDiagonal.z);
+    return sqrt(nv * nv + 0.8f * max(cv, 0.0f));
+}
+
+// The leaves' mean cosine towards the receiver under a face convention, from the moments: the
+// mean of max(c, 0) for c = n_i . v (BACK) or -n_i . v (FRONT) is (mean |c| + mean c) / 2.
+DAO_FN float meanFacingCosine(NormalMoments m, vec3 v, uint facing) {
+    float absolute = meanAbsoluteCosine(m, v);
+    float nv = dot(m.mean, v);
+    return facing == DAO_FACING_BOTH ? absolute : 0.5f * (absolute + (facing == DAO_FACING_BACK ? nv : -nv));
+}
+
 // ---- The walk's per-emitter step, shared by shaders/occlusion.comp and occlusion_cpu.cpp ----
 
 // Where cluster e, at d = its centre - the receiver's position (d2 = d . d), stands in for its
@@ -667,10 +771,14 @@ DAO_FN float lodWeight(float d2, float limit, float band) {
 // A scale of 1 or more turns its factor off. The scales never let a cluster stand in from inside
 // its bounding sphere (d^2 <= r^2) where tau * area would not. The limit is a continuous function
 // of the pose, so lodWeight's blends stay continuous too.
-DAO_FN float clusterLimit(DiskNode e, vec3 n, vec3 d, float d2, float threshold, float horizonScale, float edgeScale) {
+DAO_FN float clusterLimit(DiskNode e, vec3 n, vec3 d, float d2, float threshold, float horizonScale, float edgeScale,
+                          uint normals, uvec4 moments) {
     float inverse = inversesqrt(max(d2, 1e-30f));
     float top = clamp((dot(n, d) + e.normalRadius.w) * inverse, 0.0f, 1.0f);
-    float side = min(abs(dot(vec3(e.normalRadius), d)) * inverse + edgeScale, 1.0f);
+    float edge = normals == DAO_CLUSTER_NORMALS_MEAN
+                     ? abs(dot(vec3(e.normalRadius), d)) * inverse
+                     : meanAbsoluteCosine(unpackNormalMoments(moments, vec3(e.normalRadius)), d * inverse);
+    float side = min(edge + edgeScale, 1.0f);
     float horizon = horizonScale >= 1.0f ? 1.0f : max(top, horizonScale);
     float plain = threshold * e.positionArea.w;
     float scaled = plain * horizon * (edgeScale >= 1.0f ? 1.0f : side);
@@ -727,10 +835,19 @@ DAO_FN float passWeight(uint pass, DiskNode e) { return pass == 2u ? e.accessibi
 // cast up to a third less than its leaves: docs/ACCURACY.md, "A cluster's kernel".) At the default
 // tau a cluster's share stays small (the limit's scales bring d^2 down only where the cosines in
 // the share are small too); softenedShadow caps it at 1 for any tau.
-DAO_FN vec4 nodeShadow(vec3 p, vec3 n, DiskNode e, uint kernel, uint facing) {
+DAO_FN vec4 nodeShadow(vec3 p, vec3 n, DiskNode e, uint kernel, uint facing, uint normals, uvec4 moments) {
     float area = e.positionArea.w;
-    return softenedShadow(p, n, vec3(e.positionArea), vec3(e.normalRadius), area, nodeIsLeaf(e.links) ? area : 0.0f,
-                          kernel, emitterFacing(facing, e.links));
+    uint f = emitterFacing(facing, e.links);
+    if (normals != DAO_CLUSTER_NORMALS_SHADOW || nodeIsLeaf(e.links))
+        return softenedShadow(p, n, vec3(e.positionArea), vec3(e.normalRadius), area, nodeIsLeaf(e.links) ? area : 0.0f,
+                              kernel, f);
+    // The cluster casts with its leaves' mean facing cosine (meanFacingCosine) for its disk's.
+    vec3 d = vec3(e.positionArea) - p;
+    float d2 = dot(d, d);
+    if (d2 <= 1e-30f) return vec4(0.0f);
+    vec3 v = d * inversesqrt(d2);
+    float cosE = meanFacingCosine(unpackNormalMoments(moments, vec3(e.normalRadius)), v, f);
+    return vec4(v, kernelShadow(d2, cosE, dot(n, v), area, 0.0f, kernel));
 }
 
 // The shares of a shadow `amount` from direction v in the 16 bins, as the four bin vectors:

@@ -127,7 +127,7 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
                                     std::string("--coarse-tolerance inf"), std::string("--coarse-tolerance ' 0.2'"),
                                     std::string("--walk lockstep"), std::string("--horizon-scale 1.5"),
                                     std::string("--horizon-scale nan"), std::string("--edge-scale -0.5"),
-                                    std::string("--coverage grid")}) {
+                                    std::string("--coverage grid"), std::string("--cluster-normals covariance")}) {
         std::string err;
         EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
         EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;
@@ -220,6 +220,18 @@ TEST(RenderTool, TheLayeredHandGetsCoverageCellsAndTheReportSaysSo) {
         const nlohmann::json r = nlohmann::json::parse(in);
         EXPECT_EQ(r["occlusion"]["coverage"], expected) << args;
         EXPECT_EQ(r["hierarchy"]["buried_disks"].get<uint32_t>() > 0, args.find("hand") != std::string::npos) << args;
+    }
+}
+
+TEST(RenderTool, TheReportSaysWhatTheClustersLeafNormalsDo) {
+    DAO_REQUIRE_DEVICE();
+    const std::string json = temp("cluster_normals.json"), png = temp("cluster_normals.png");
+    for (const char* mode : {"", "mean", "limit", "shadow"}) {
+        const std::string args = *mode ? std::string("--cluster-normals ") + mode : std::string();
+        ASSERT_EQ(runRender(args + " --subdiv 0 --size 32x32 --out " + png + " --json " + json), 0) << args;
+        std::ifstream in(json);
+        const nlohmann::json r = nlohmann::json::parse(in);
+        EXPECT_EQ(r["occlusion"]["cluster_normals"], *mode ? mode : "mean") << args;
     }
 }
 

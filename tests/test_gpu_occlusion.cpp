@@ -78,13 +78,28 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         c.nearField = variant == 5 ? 1e4f : c.nearField;
         cases.push_back(c);
     }
+    // The clusters' leaf normals in the walk (limit, shadow): both walks, pass 2 (whose refit check
+    // below covers the moments), coarse receivers, the cells, and the kernels' facings.
+    for (int variant = 0; variant < 7; ++variant) {
+        OcclusionSettings c;
+        c.clusterNormals = variant == 0 ? ClusterNormals::Limit : ClusterNormals::Shadow;
+        c.walk = variant == 2 ? Walk::Subgroup : Walk::Receiver;
+        c.passes = variant == 3 ? 2 : 1;
+        c.blend = 0.6f;
+        c.coarseReceivers = variant == 4;
+        c.coverage = variant == 5 ? Coverage::Cells : c.coverage;
+        c.facing = variant == 6 ? Facing::Front : c.facing;
+        c.kernel = variant == 6 ? Kernel::Bunnell : c.kernel;
+        cases.push_back(c);
+    }
     for (const OcclusionSettings& settings : cases) {
         SCOPED_TRACE(testing::Message() << "kernel " << int(settings.kernel) << " facing " << int(settings.facing)
                                         << " passes " << settings.passes << " brute " << settings.brute << " bins "
                                         << settings.directional << " near " << settings.nearField << " coarse "
                                         << settings.coarseReceivers << " band " << settings.lodBand << " cull "
                                         << settings.horizonCull << " scales " << settings.horizonScale << " " << settings.edgeScale
-                                        << " walk " << int(settings.walk) << " coverage " << int(settings.coverage));
+                                        << " walk " << int(settings.walk) << " coverage " << int(settings.coverage)
+                                        << " cluster normals " << int(settings.clusterNormals));
         renderer.render(inputs(s, 1.7f, settings));
         const std::vector<shader::Disk> disks = renderer.disks();
         Hierarchy cpu = s.hierarchy;
@@ -113,7 +128,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         if (settings.passes == 2 && !settings.brute) {
             // The GPU refit (geometry and pass-1 accessibility) matches the CPU's.
             const std::vector<shader::DiskNode> nodes = renderer.nodes();
-            float worstNode = 0.0f;
+            float worstNode = 0.0f, worstMoment = 0.0f;
             for (size_t i = 0; i < nodes.size(); ++i) {
                 worstNode = std::max(worstNode, glm::length(nodes[i].positionArea - cpu.nodes[i].positionArea) /
                                                     std::max(1.0f, cpu.nodes[i].positionArea.w));
@@ -121,8 +136,13 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
                 worstNode = std::max(worstNode, std::abs(nodes[i].accessibility.x - cpu.nodes[i].accessibility.x));
                 worstNode = std::max(worstNode, std::abs(nodes[i].normalRadius.w - cpu.nodes[i].normalRadius.w) /
                                                     std::max(1.0f, cpu.nodes[i].normalRadius.w));
+                // The leaf normals' moments: the same halves but where rounding fell the other way.
+                const shader::NormalMoments g = shader::normalMoments(nodes[i]), c = shader::normalMoments(cpu.nodes[i]);
+                worstMoment = std::max({worstMoment, glm::length(g.mean - c.mean), glm::length(g.diagonal - c.diagonal),
+                                        glm::length(g.offDiagonal - c.offDiagonal)});
             }
             EXPECT_LE(worstNode, 1e-4f);
+            EXPECT_LE(worstMoment, 1e-3f);
         }
     }
 }
@@ -177,10 +197,12 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     // more), not all; the weight of their own result varies smoothly with that spread, so CPU and
     // GPU agree there too.
     // 7,178 receivers: the default tolerance is the doubled one (carryTolerance), and the GPU's
-    // refine list is as long as the CPU's at that tolerance.
+    // refine list is as long as the CPU's at that tolerance, but for vertices whose parents' spread
+    // lies within rounding of where the list starts (0.75 times the tolerance).
     ASSERT_EQ(carryTolerance(coarse, 2, s.refinement.carry.receivers.size()), 0.3f);
     const std::vector<RefinedVertex> refined = refineByTolerance(s.refinement.carry, cpuCoarsePass1, 0.3f);
-    EXPECT_EQ(renderer.refinedEvaluations().size(), refined.size());
+    EXPECT_GE(renderer.refinedEvaluations().size(), refineByTolerance(s.refinement.carry, cpuCoarsePass1, 0.3f * (1.0f + 1e-4f)).size());
+    EXPECT_LE(renderer.refinedEvaluations().size(), refineByTolerance(s.refinement.carry, cpuCoarsePass1, 0.3f * (1.0f - 1e-4f)).size());
     EXPECT_GT(refined.size(), 0u);
     EXPECT_LT(refined.size(), s.refinement.carry.carried.size() / 2);
     EXPECT_TRUE(std::any_of(refined.begin(), refined.end(), [](const RefinedVertex& r) { return r.weight < 1.0f; }));

@@ -147,11 +147,11 @@ TEST(Kernels, AClusterCastsWhatItsSurfaceCastsWhereTheLimitLetsItStandIn) {
         cluster.positionArea = glm::vec4(centre, 1.0f);
         cluster.normalRadius = glm::vec4(ne, std::sqrt(0.5f));
         cluster.links = glm::uvec4(1u, DAO_NO_NODE, 4u, 0u);  // not a leaf
-        const float cast = shader::nodeShadow(glm::vec3(0.0f), nr, cluster, uint32_t(Kernel::FormFactor), uint32_t(Facing::Front)).w;
+        const float cast = shader::nodeShadow(glm::vec3(0.0f), nr, cluster, uint32_t(Kernel::FormFactor), uint32_t(Facing::Front), DAO_CLUSTER_NORMALS_MEAN, glm::uvec4(0u)).w;
         EXPECT_NEAR(cast / exact, 1.0, c.tolerance) << "tilt " << c.tilt << " elevation " << c.elevation << " d2/A " << c.d2OverA;
         shader::DiskNode leaf = cluster;
         leaf.links.x = DAO_NO_NODE;
-        const float lone = shader::nodeShadow(glm::vec3(0.0f), nr, leaf, uint32_t(Kernel::FormFactor), uint32_t(Facing::Front)).w;
+        const float lone = shader::nodeShadow(glm::vec3(0.0f), nr, leaf, uint32_t(Kernel::FormFactor), uint32_t(Facing::Front), DAO_CLUSTER_NORMALS_MEAN, glm::uvec4(0u)).w;
         EXPECT_NEAR(lone, cast * pi * c.d2OverA / (pi * c.d2OverA + 1.0f), 1e-6f) << "a leaf keeps its softening";
         if (c.tilt >= 80.0f) {
             EXPECT_LT(std::abs(cast / exact - 1.0), std::abs(lone / exact - 1.0));
@@ -274,6 +274,119 @@ TEST(Hierarchy, StructureIsAForestWithContiguousChildren) {
             EXPECT_NEAR(h.nodes[i].positionArea.w, area, 1e-5f * area);
         }
     for (uint32_t i = 0; i < h.levels.back().first; ++i) EXPECT_EQ(parents[i], 1) << "node " << i;
+}
+
+namespace {
+
+// The exact mean of |n_i . v| over unit normals, and the moments estimate of it, through the
+// refit's own sums (addNormalMoments, finishNormalMoments) and the halves it stores.
+struct CosineEstimate {
+    float exact, estimated;
+};
+
+CosineEstimate meanCosines(const std::vector<glm::vec3>& normals, glm::vec3 v) {
+    shader::NormalMoments sum = shader::leafNormalMoments(glm::vec3(0.0f));
+    float exact = 0.0f;
+    for (const glm::vec3& n : normals) {
+        shader::addNormalMoments(sum, shader::leafNormalMoments(n), 1.0f);
+        exact += std::abs(glm::dot(n, v));
+    }
+    const shader::NormalMoments m = shader::finishNormalMoments(sum, float(normals.size()));
+    const float len = glm::length(m.mean);
+    const glm::vec3 unit = len > 0.0f ? m.mean / len : glm::vec3(0, 0, 1);
+    const shader::NormalMoments stored = shader::unpackNormalMoments(shader::packNormalMoments(m), unit);
+    return {exact / float(normals.size()), shader::meanAbsoluteCosine(stored, v)};
+}
+
+}  // namespace
+
+TEST(ClusterNormals, TheMomentsSayHowMuchOfACurvedClusterFacesAReceiver) {
+    // A cylinder's normals (uniform round the z axis) seen from its side: the mean |cos| is 2/pi,
+    // where the cluster's mean normal (zero) says nothing; 0.8 makes the estimate good to 1 %.
+    std::vector<glm::vec3> cylinder, halfCylinder, sphere, flat;
+    for (int k = 0; k < 360; ++k) {
+        const float a = 2.0f * 3.14159265f * (float(k) + 0.5f) / 360.0f;
+        cylinder.emplace_back(std::cos(a), std::sin(a), 0.0f);
+        if (std::sin(a) > 0.0f) halfCylinder.emplace_back(std::cos(a), std::sin(a), 0.0f);
+    }
+    for (int k = 0; k < 4000; ++k) {  // a Fibonacci sphere
+        const float z = 1.0f - 2.0f * (float(k) + 0.5f) / 4000.0f, r = std::sqrt(1.0f - z * z);
+        const float a = 2.39996323f * float(k);
+        sphere.emplace_back(r * std::cos(a), r * std::sin(a), z);
+    }
+    for (int k = 0; k < 10; ++k) flat.emplace_back(0.0f, 0.0f, 1.0f);
+    const CosineEstimate side = meanCosines(cylinder, glm::vec3(1, 0, 0));
+    EXPECT_NEAR(side.exact, 2.0f / 3.14159265f, 1e-3f);
+    EXPECT_NEAR(side.estimated, side.exact, 0.01f * side.exact);
+    EXPECT_NEAR(meanCosines(cylinder, glm::vec3(0, 0, 1)).estimated, 0.0f, 1e-3f);  // along the axis
+    const CosineEstimate ball = meanCosines(sphere, glm::normalize(glm::vec3(1, 2, 3)));
+    EXPECT_NEAR(ball.exact, 0.5f, 2e-3f);
+    EXPECT_NEAR(ball.estimated, ball.exact, 0.04f * ball.exact);
+    // Half a cylinder seen edge-on to its mean normal (+y): its disk casts nothing, its leaves
+    // cast as much as the whole cylinder's.
+    const CosineEstimate edgeOn = meanCosines(halfCylinder, glm::vec3(1, 0, 0));
+    EXPECT_NEAR(edgeOn.exact, 2.0f / 3.14159265f, 1e-3f);
+    EXPECT_NEAR(edgeOn.estimated, edgeOn.exact, 0.15f * edgeOn.exact);
+    for (glm::vec3 v : {glm::vec3(0, 1, 0), glm::normalize(glm::vec3(1, 1, 0))}) {
+        const CosineEstimate e = meanCosines(halfCylinder, v);
+        EXPECT_NEAR(e.estimated, e.exact, 0.1f * e.exact);
+        EXPECT_GE(e.estimated, 0.0f);
+    }
+    // A flat cluster is its disk, through the halves too.
+    for (glm::vec3 v : {glm::vec3(0, 0, 1), glm::normalize(glm::vec3(3, 1, 1)), glm::vec3(1, 0, 0)})
+        EXPECT_NEAR(meanCosines(flat, v).estimated, std::abs(v.z), 2e-3f);
+    // The facing cosines: a flat cluster facing away casts nothing under BACK, fully under FRONT.
+    const shader::NormalMoments plate = shader::leafNormalMoments(glm::vec3(0, 0, 1));
+    EXPECT_NEAR(shader::meanFacingCosine(plate, glm::vec3(0, 0, 1), DAO_FACING_BACK), 1.0f, 1e-6f);
+    EXPECT_NEAR(shader::meanFacingCosine(plate, glm::vec3(0, 0, 1), DAO_FACING_FRONT), 0.0f, 1e-6f);
+    EXPECT_NEAR(shader::meanFacingCosine(plate, glm::vec3(0, 0, -1), DAO_FACING_FRONT), 1.0f, 1e-6f);
+}
+
+TEST(ClusterNormals, TheRefitKeepsEachClustersLeafNormalMoments) {
+    Refinement r;
+    const std::vector<shader::Disk> disks = builtinDisks(1, &r);
+    Hierarchy h = buildHierarchy(disks);
+    refitGeometry(h, disks);
+    // Each cluster against the area-weighted mean and covariance of its subtree's leaves, summed
+    // directly (not level by level as the refit does).
+    float worstMean = 0.0f, worstCovariance = 0.0f, worstNormal = 0.0f;
+    size_t curved = 0;
+    for (size_t l = 1; l < h.levels.size(); ++l)
+        for (uint32_t i = h.levels[l].first; i < h.levels[l].first + h.levels[l].count; ++i) {
+            std::vector<uint32_t> stack{i};
+            double area = 0.0;
+            glm::dvec3 mean(0.0);
+            glm::dmat3 second(0.0);
+            while (!stack.empty()) {
+                const uint32_t k = stack.back();
+                stack.pop_back();
+                const shader::DiskNode& e = h.nodes[k];
+                if (shader::nodeIsLeaf(e.links)) {
+                    const glm::dvec3 n(glm::vec3(e.normalRadius));
+                    area += e.positionArea.w;
+                    mean += double(e.positionArea.w) * n;
+                    second += double(e.positionArea.w) * glm::outerProduct(n, n);
+                    continue;
+                }
+                for (uint32_t c = 0; c < shader::nodeChildCount(e.links); ++c) stack.push_back(shader::nodeFirstChild(e.links) + c);
+            }
+            mean /= area;
+            const glm::dmat3 covariance = second / area - glm::outerProduct(mean, mean);
+            const shader::NormalMoments m = shader::normalMoments(h.nodes[i]);
+            worstMean = std::max(worstMean, float(glm::length(glm::dvec3(m.mean) - mean)));
+            worstNormal = std::max(worstNormal, float(glm::length(glm::dvec3(glm::vec3(h.nodes[i].normalRadius)) -
+                                                                  glm::normalize(mean))));
+            const double stored[6] = {m.diagonal.x, m.diagonal.y, m.diagonal.z, m.offDiagonal.x, m.offDiagonal.y, m.offDiagonal.z};
+            const double direct[6] = {covariance[0][0], covariance[1][1], covariance[2][2],
+                                      covariance[0][1], covariance[0][2], covariance[1][2]};
+            for (int c = 0; c < 6; ++c)
+                worstCovariance = std::max(worstCovariance, float(std::abs(stored[c] - direct[c]) / std::max(1e-2, std::abs(direct[c]))));
+            curved += glm::length(mean) < 0.9 ? 1 : 0;
+        }
+    EXPECT_GT(curved, 0u);                 // the scene has curved clusters, so the test means something
+    EXPECT_LE(worstMean, 2e-3f);           // |N| is kept as a half of 1 - |N|
+    EXPECT_LE(worstNormal, 1e-4f);         // the disk's normal is the leaves' mean, normalised
+    EXPECT_LE(worstCovariance, 1e-2f);     // halves, rounded once per level: two to three digits, relative (or of 0.01)
 }
 
 TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
@@ -409,7 +522,7 @@ TEST(Hierarchy, ClusterLimitScalesWithTheClustersElevationAndItsSide) {
     e.normalRadius = glm::vec4(1.0f, 0.0f, 0.0f, 1.0f);  // mean normal +x, bounding radius 1
     const glm::vec3 n(0.0f, 0.0f, 1.0f);
     auto limit = [&](glm::vec3 d, float horizon, float edge) {
-        return shader::clusterLimit(e, n, d, glm::dot(d, d), 8.0f, horizon, edge);
+        return shader::clusterLimit(e, n, d, glm::dot(d, d), 8.0f, horizon, edge, DAO_CLUSTER_NORMALS_MEAN, glm::uvec4(0u));
     };
     EXPECT_EQ(limit({0.0f, 0.0f, 5.0f}, 0.25f, 1.0f), 16.0f);          // overhead: top elevation clamped to 1
     EXPECT_EQ(limit({3.0f, 0.0f, 4.0f}, 0.25f, 1.0f), 16.0f);          // (4 + 1) / 5 = 1

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
     float edgeScale = OcclusionSettings{}.edgeScale;
     std::string coarseTolerance = "auto";
-    std::string receivers = "auto", coverage = "auto";
+    std::string receivers = "auto", coverage = "auto", clusterNormals = "mean";
     HierarchySettings hierarchy;
     CLI::App app{"dao-accuracy: MAE of disk-based accessibility against a ray-traced reference over a grid of settings"};
     app.add_option("--models-dir", modelsDir, "folder with the shared models (each in its own subfolder)")->capture_default_str();
@@ -61,6 +61,7 @@ int main(int argc, char** argv) {
     app.add_option("--near-fields", nears, "near-field factors to try (0 = disks only)")->capture_default_str();
     app.add_option("--directional", directionals, "directional bins off (0) and/or on (1)")->capture_default_str();
     app.add_option("--coverage", coverage, std::string(tool::kCoverageHelp) + ", for every row")->capture_default_str();
+    app.add_option("--cluster-normals", clusterNormals, std::string(tool::kClusterNormalsHelp) + ", for every row")->capture_default_str();
     app.add_option("--horizon-scale", horizonScale, std::string(tool::kHorizonScaleHelp) + ", for every row")
         ->capture_default_str();
     app.add_option("--edge-scale", edgeScale, std::string(tool::kEdgeScaleHelp) + ", for every row")->capture_default_str();
@@ -79,6 +80,7 @@ int main(int argc, char** argv) {
     return tool::run([&] {
         const Receivers receiverMode = tool::parseReceivers(receivers);
         const Coverage coverageMode = tool::parseCoverage(coverage);
+        const ClusterNormals normalsMode = tool::parseClusterNormals(clusterNormals);
         const float tolerance = tool::parseCoarseTolerance(coarseTolerance);
         tool::checkClusterScales(horizonScale, edgeScale);
         tool::checkHierarchy(hierarchy);
@@ -141,6 +143,7 @@ int main(int argc, char** argv) {
                         s.nearField = nearField;
                         s.directional = directional != 0;
                         s.coverage = coverageMode;
+                        s.clusterNormals = normalsMode;
                         s.lodBand = lodBand;
                         s.horizonScale = horizonScale;
                         s.edgeScale = edgeScale;
@@ -169,6 +172,7 @@ int main(int argc, char** argv) {
                                                       {"tau", s.brute ? 0.0f : tau}, {"near_field", nearField},
                                                       {"directional", directional},
                                                       {"coverage", coverageName(s, h.layered())},
+                                                      {"cluster_normals", tool::clusterNormalsName(s.clusterNormals)},
                                                       {"blend", b}, {"mae", e.mae},
                                                       {"p95", e.p95}, {"bias", e.bias}});
                         }

@@ -38,7 +38,7 @@ struct Options {
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
     float edgeScale = OcclusionSettings{}.edgeScale;
-    std::string coarseTolerance = "auto", walk = "auto", coverage = "auto";
+    std::string coarseTolerance = "auto", walk = "auto", coverage = "auto", clusterNormals = "mean";
     bool bins = OcclusionSettings{}.directional;
     bool horizonCull = OcclusionSettings{}.horizonCull;
     bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false, allowExternalFiles = false;
@@ -85,6 +85,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     in.occlusion.coarseTolerance = tool::parseCoarseTolerance(o.coarseTolerance);
     in.occlusion.directional = o.bins;
     in.occlusion.coverage = tool::parseCoverage(o.coverage);
+    in.occlusion.clusterNormals = tool::parseClusterNormals(o.clusterNormals);
     in.occlusion.horizonCull = o.horizonCull;
     in.occlusion.walk = tool::parseWalk(o.walk);
     in.occlusion.indirect = brute ? 0 : o.indirect;  // the gather always walks the hierarchy
@@ -139,6 +140,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     r["timing"] = timing == Timing::Isolated ? "isolated" : "timestamps";
     r["walk"] = walkName(context, in.occlusion.walk);  // (the setting; brute force walks nothing)
     r["coverage"] = coverageName(in.occlusion, hierarchy.layered());
+    r["cluster_normals"] = tool::clusterNormalsName(in.occlusion.clusterNormals);
     r["hierarchy_build_ms"] = prepared.hierarchyMs;
     r["cluster_size"] = o.hierarchy.childrenPerCluster;
     r["normal_threshold"] = o.hierarchy.normalThreshold;
@@ -230,6 +232,7 @@ int run(const Options& o) {
     tool::parseCoarseTolerance(o.coarseTolerance);
     tool::parseWalk(o.walk);
     tool::parseCoverage(o.coverage);
+    tool::parseClusterNormals(o.clusterNormals);
     if (o.popping < 0 || !(o.dt > 0.0f && o.dt < 1e3f)) throw InputError("--popping must be >= 0 and --dt > 0");
     if (!std::isfinite(o.time)) throw InputError("--time must be a finite number of seconds");
     const bool depthMaps = tool::parseMethod(o.method) == Method::DepthMaps;
@@ -304,6 +307,7 @@ int run(const Options& o) {
         settings.coarseTolerance = tool::parseCoarseTolerance(o.coarseTolerance);
         settings.directional = o.bins;
         settings.coverage = tool::parseCoverage(o.coverage);
+        settings.clusterNormals = tool::parseClusterNormals(o.clusterNormals);
         settings.horizonCull = o.horizonCull;
         settings.walk = tool::parseWalk(o.walk);
         const float time = std::clamp(o.time, prepared.start(), std::max(prepared.start(), prepared.end()));
@@ -361,6 +365,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--bins", o.bins, "1: clamp shadow per direction bin or coverage cell, 0: plain sum")->capture_default_str();
     app.add_option("--coverage", o.coverage, tool::kCoverageHelp)->capture_default_str();
+    app.add_option("--cluster-normals", o.clusterNormals, tool::kClusterNormalsHelp)->capture_default_str();
     app.add_option("--horizon-cull", o.horizonCull, "1: the walk skips subtrees wholly below each receiver's horizon, 0: walks them")
         ->capture_default_str();
     app.add_option("--walk", o.walk, tool::kWalkHelp)->capture_default_str();

@@ -100,6 +100,22 @@ Coverage parseCoverage(const std::string& name) {
     throw InputError("--coverage " + name + ": expected auto, bins or cells");
 }
 
+ClusterNormals parseClusterNormals(const std::string& name) {
+    if (name == "mean") return ClusterNormals::Mean;
+    if (name == "limit") return ClusterNormals::Limit;
+    if (name == "shadow") return ClusterNormals::Shadow;
+    throw InputError("--cluster-normals " + name + ": expected mean, limit or shadow");
+}
+
+const char* clusterNormalsName(ClusterNormals c) {
+    return c == ClusterNormals::Mean ? "mean" : c == ClusterNormals::Limit ? "limit" : "shadow";
+}
+
+const char* const kClusterNormalsHelp =
+    "what a cluster's leaf normals say in the walk: mean (the cluster is its disk, with their mean normal) | limit "
+    "(their spread, kept by the refit, says how edge-on the cluster is in its limit) | shadow (and how much of it "
+    "faces the receiver, in its shadow)";
+
 const char* const kCoverageHelp =
     "how the shadow is clamped over the hemisphere (with --bins 1): bins (16 direction bins) | cells (60 coverage "
     "cells: parts pushed into other parts stop counting twice, at more cost) | auto (cells on layered models, with "

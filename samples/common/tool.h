@@ -42,6 +42,9 @@ Coverage parseCoverage(const std::string& name);    ///< --coverage: "auto" | "b
 /// The help text of --walk, the same in every tool.
 extern const char* const kWalkHelp;
 extern const char* const kCoverageHelp;
+ClusterNormals parseClusterNormals(const std::string& name);  ///< --cluster-normals: "mean" | "limit" | "shadow"
+const char* clusterNormalsName(ClusterNormals c);
+extern const char* const kClusterNormalsHelp;
 /// The help texts of --horizon-scale and --edge-scale, the same in every tool.
 extern const char* const kHorizonScaleHelp;
 extern const char* const kEdgeScaleHelp;

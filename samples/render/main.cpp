@@ -30,7 +30,7 @@ namespace {
 struct Options {
     std::string model, scene, anim, out, ply, json, device, size = "640x480", mode = "shaded";
     std::string kernel = "formfactor", facing = "auto", receivers = "auto", method = "disks", coarseTolerance = "auto";
-    std::string walk = "auto", coverage = "auto";
+    std::string walk = "auto", coverage = "auto", clusterNormals = "mean";
     float time = -1.0f, fps = 24.0f;
     int frames = 0, subdiv = 1;
     OcclusionSettings occlusion;
@@ -81,6 +81,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     o.occlusion.method = tool::parseMethod(o.method);
     o.occlusion.walk = tool::parseWalk(o.walk);
     o.occlusion.coverage = tool::parseCoverage(o.coverage);
+    o.occlusion.clusterNormals = tool::parseClusterNormals(o.clusterNormals);
     tool::checkDepthMaps(o.occlusion.directions, o.occlusion.depthMapResolution);
     const Receivers receivers = tool::parseReceivers(o.receivers);
     o.occlusion.coarseTolerance = tool::parseCoarseTolerance(o.coarseTolerance);
@@ -263,6 +264,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
                            {"coverage", coverageName(o.occlusion, hierarchy.layered())},
+                           {"cluster_normals", tool::clusterNormalsName(o.occlusion.clusterNormals)},
                            {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
                            {"coarse_tolerance", carryTolerance(o.occlusion, refinement.level, refinement.carry.receivers.size())}, {"lod_band", o.occlusion.lodBand},
                            {"horizon_cull", o.occlusion.horizonCull}, {"walk", walkName(context, o.occlusion.walk)}};
@@ -345,6 +347,7 @@ int main(int argc, char** argv) {
                    "1: clamp shadow per direction bin or coverage cell (fixes layered occluders), 0: plain sum")
         ->capture_default_str();
     app.add_option("--coverage", o.coverage, tool::kCoverageHelp)->capture_default_str();
+    app.add_option("--cluster-normals", o.clusterNormals, tool::kClusterNormalsHelp)->capture_default_str();
     app.add_option("--horizon-cull", o.occlusion.horizonCull,
                    "1: the walk skips subtrees wholly below each receiver's horizon (same result, fewer evaluations); 0: walks them")
         ->capture_default_str();

@@ -31,7 +31,7 @@ namespace {
 
 struct Options {
     std::string model, scene, screenshot, device, size = "1280x720", anim, method = "disks", walk = "auto";
-    std::string coverage = "auto";
+    std::string coverage = "auto", clusterNormals = "mean";
     int subdiv = 1, frames = 0;
     uint32_t directions = OcclusionSettings{}.directions, indirect = 0;
     bool validate = false, noVsync = false, exerciseWindow = false, exerciseFailures = false, allowExternalFiles = false;
@@ -171,6 +171,7 @@ int run(const Options& o) {
 
     OcclusionSettings occlusion;
     occlusion.coverage = tool::parseCoverage(o.coverage);
+    occlusion.clusterNormals = tool::parseClusterNormals(o.clusterNormals);
     occlusion.method = tool::parseMethod(o.method);
     tool::checkDepthMaps(o.directions, occlusion.depthMapResolution);
     occlusion.directions = o.directions;
@@ -426,6 +427,10 @@ int run(const Options& o) {
             const char* coverageNames[] = {"auto", "bins", "cells"};  // the order of enum class Coverage
             int coverage = int(occlusion.coverage);
             if (ImGui::Combo("coverage", &coverage, coverageNames, 3)) occlusion.coverage = Coverage(coverage);
+            const char* clusterNormalsNames[] = {"mean", "limit", "shadow"};  // the order of enum class ClusterNormals
+            int clusterNormals = int(occlusion.clusterNormals);
+            if (ImGui::Combo("cluster normals", &clusterNormals, clusterNormalsNames, 3))
+                occlusion.clusterNormals = ClusterNormals(clusterNormals);
             ImGui::Checkbox("horizon culling", &occlusion.horizonCull);
             ImGui::Combo("walk", &walk, walkNames, 3);
             ImGui::SliderFloat("LOD band", &occlusion.lodBand, 0.0f, 0.5f);
@@ -480,6 +485,8 @@ int main(int argc, char** argv) {
     app.add_option("--directions", o.directions, "depth maps per frame with --method depthmaps")->capture_default_str();
     app.add_option("--walk", o.walk, std::string(tool::kWalkHelp) + "; also a choice in the panel")->capture_default_str();
     app.add_option("--coverage", o.coverage, std::string(tool::kCoverageHelp) + "; also a choice in the panel")
+        ->capture_default_str();
+    app.add_option("--cluster-normals", o.clusterNormals, std::string(tool::kClusterNormalsHelp) + "; also a choice in the panel")
         ->capture_default_str();
     app.add_option("--indirect", o.indirect, "bounces of indirect light (0, 1 or 2; also in the panel)")
         ->capture_default_str()

@@ -81,11 +81,11 @@ bool operator==(const OcclusionSettings& a, const OcclusionSettings& b) {
     // A frame that keeps the last occlusion compares every setting (FrameInputs::reuseOcclusion).
     // The binding names every field and stops compiling when one is added: add it below too.
     [[maybe_unused]] const auto& [method, directions, depthMapResolution, kernel, facing, threshold, horizonScale,
-                                  edgeScale, passes, blend, brute, nearField, lodBand, directional, coverage, horizonCull, walk, coarseReceivers,
+                                  edgeScale, clusterNormals, passes, blend, brute, nearField, lodBand, directional, coverage, horizonCull, walk, coarseReceivers,
                                   coarseTolerance, iterationLimit, indirect] = a;
     return a.method == b.method && a.directions == b.directions && a.depthMapResolution == b.depthMapResolution &&
            a.kernel == b.kernel && a.facing == b.facing && a.threshold == b.threshold &&
-           a.horizonScale == b.horizonScale && a.edgeScale == b.edgeScale && a.passes == b.passes &&
+           a.horizonScale == b.horizonScale && a.edgeScale == b.edgeScale && a.clusterNormals == b.clusterNormals && a.passes == b.passes &&
            a.blend == b.blend && a.brute == b.brute && a.nearField == b.nearField && a.lodBand == b.lodBand &&
            a.directional == b.directional && a.coverage == b.coverage && a.horizonCull == b.horizonCull && a.walk == b.walk &&
            a.coarseReceivers == b.coarseReceivers &&
@@ -144,26 +144,31 @@ void refitGeometry(Hierarchy& h, const std::vector<shader::Disk>& disks) {
         const shader::Disk& d = disks[shader::nodeVertex(leaf.links)];
         leaf.positionArea = glm::vec4(glm::vec3(d.positionArea), shader::nodeIsBuried(leaf.links) ? 0.0f : d.positionArea.w);
         leaf.normalRadius = d.normal;  // the disk's normal and reach
+        shader::setNormalMoments(leaf, shader::leafNormalMoments(glm::vec3(d.normal)));
     }
     for (size_t l = 1; l < h.levels.size(); ++l)
         for (uint32_t i = 0; i < h.levels[l].count; ++i) {
             shader::DiskNode& node = h.nodes[h.levels[l].first + i];
-            glm::vec3 p(0.0f), n(0.0f);
+            glm::vec3 p(0.0f);
+            shader::NormalMoments sum = shader::leafNormalMoments(glm::vec3(0.0f));
             float area = 0.0f;
             for (uint32_t c = shader::nodeFirstChild(node.links); c < shader::nodeFirstChild(node.links) + shader::nodeChildCount(node.links); ++c) {
                 const shader::DiskNode& child = h.nodes[c];
                 const float a = child.positionArea.w;
                 area += a;
                 p += a * glm::vec3(child.positionArea);
-                n += a * glm::vec3(child.normalRadius);
+                shader::addNormalMoments(sum, shader::normalMoments(child), a);
             }
             const shader::DiskNode& first = h.nodes[shader::nodeFirstChild(node.links)];
-            const float len = glm::length(n);
             node.positionArea = glm::vec4(area > 0.0f ? p / area : glm::vec3(first.positionArea), area);
             float radius = 0.0f;
             for (uint32_t c = shader::nodeFirstChild(node.links); c < shader::nodeFirstChild(node.links) + shader::nodeChildCount(node.links); ++c)
                 radius = shader::boundsRadius(radius, glm::vec3(node.positionArea), glm::vec3(h.nodes[c].positionArea), h.nodes[c].normalRadius.w);
-            node.normalRadius = glm::vec4(len > 0.0f ? n / len : glm::vec3(first.normalRadius), radius);
+            // No area (every leaf buried): the first child's normal and moments stand in.
+            const shader::NormalMoments m = area > 0.0f ? shader::finishNormalMoments(sum, area) : shader::normalMoments(first);
+            const float len = glm::length(m.mean);
+            node.normalRadius = glm::vec4(len > 0.0f ? m.mean / len : glm::vec3(first.normalRadius), radius);
+            shader::setNormalMoments(node, m);
         }
 }
 
@@ -276,7 +281,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
         };
         auto diskShadow = [&](const shader::DiskNode& e, float scale) {
             light = lightOf(e);
-            const glm::vec4 sv = shader::nodeShadow(p, n, e, kernel, facing);
+            const glm::vec4 sv = shader::nodeShadow(p, n, e, kernel, facing, uint32_t(s.clusterNormals), shader::normalMomentBits(e));
             if (sv.w > 0.0f) addShadow(glm::vec3(sv), scale * shader::passWeight(uint32_t(pass), e) * sv.w, false);
         };
         // The weight of a leaf's disk against its faces (1: the disk alone).
@@ -307,7 +312,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
                 const float d2 = glm::dot(d, d);
                 const bool leaf = shader::nodeIsLeaf(e.links);
                 const bool below = shader::nodeBelowHorizon(n, d, e, s.horizonCull ? 1u : 0u);
-                const float limit = shader::clusterLimit(e, n, d, d2, s.threshold, s.horizonScale, s.edgeScale);
+                const float limit = shader::clusterLimit(e, n, d, d2, s.threshold, s.horizonScale, s.edgeScale, uint32_t(s.clusterNormals), shader::normalMomentBits(e));
                 const float w = below ? 1.0f : shader::nodeWeight(e, d2, limit, s.lodBand, blends.full());
                 if (w > 0.0f && !below) {
                     ++count;

@@ -99,6 +99,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.threshold = s.threshold;
     push.horizonScale = s.horizonScale;
     push.edgeScale = s.edgeScale;
+    push.clusterNormals = static_cast<uint32_t>(s.clusterNormals);
     push.blend = s.blend;
     push.nearField = s.nearField;
     push.lodBand = s.lodBand;
