@@ -107,7 +107,7 @@ vec4 nearCells[DAO_CELL_VECTORS] = zeroCells;
 
 // A shadow s from direction v into the cells: its footprint's row shares times its column shares.
 void addCellShadow(vec3 v, float s, bool near) {
-    float w = cellFootprint(s);
+    float w = cellFootprint(s, push.cellFootprint);
     vec4 x0, x1, y0, y1;
     cellShares(dot(v, frameT), w, x0, x1);
     cellShares(dot(v, frameB), w, y0, y1);

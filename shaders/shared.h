@@ -341,6 +341,7 @@ struct OcclusionPush {
     float horizonScale; // clusterLimit's lowest scale for a cluster low over the horizon (1: none)
     float edgeScale;    // clusterLimit's lowest scale for a cluster seen edge-on (1: none)
     uint clusterNormals;  // DAO_CLUSTER_NORMALS_*: what a cluster's leaf normals say in the walk
+    float cellFootprint;  // the least side of a shadow's footprint in the coverage cells (cellFootprint)
 };
 
 // dao-bench --roofline's minimal disk-sum kernels (shaders/roofline.glsl).
@@ -902,10 +903,14 @@ DAO_FN void cellShares(float x, float w, DAO_INOUT(vec4) lo, DAO_INOUT(vec4) hi)
     hi *= inverse;
 }
 
-// A footprint's side: sqrt(pi S), at least 1e-4 (a box narrower than that is a point anyway).
-DAO_FN float cellFootprint(float amount) {
+// A footprint's side: sqrt(pi S), at least `least` (OcclusionSettings::cellFootprint) and 1e-4 (a
+// box narrower than that is a point anyway). A least side of a cell (0.25) spreads a small shadow
+// over two cells at most where it would fall in one, so that it moves from cell to cell as
+// smoothly as a shadow moves between the soft bins: a cluster whose shadow crosses into a full
+// cell fades rather than vanishing within a frame.
+DAO_FN float cellFootprint(float amount, float least) {
     float area = max(DAO_PI * amount, 1e-8f);
-    return area * inversesqrt(area);
+    return max(area * inversesqrt(area), least);
 }
 
 // The measure (cosine-weighted share of the hemisphere: the area of the cell inside the unit disk

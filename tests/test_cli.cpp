@@ -127,7 +127,8 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
                                     std::string("--coarse-tolerance inf"), std::string("--coarse-tolerance ' 0.2'"),
                                     std::string("--walk lockstep"), std::string("--horizon-scale 1.5"),
                                     std::string("--horizon-scale nan"), std::string("--edge-scale -0.5"),
-                                    std::string("--coverage grid"), std::string("--cluster-normals covariance")}) {
+                                    std::string("--coverage grid"), std::string("--cluster-normals covariance"),
+                                    std::string("--cell-footprint -0.1"), std::string("--cell-footprint nan")}) {
         std::string err;
         EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
         EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;

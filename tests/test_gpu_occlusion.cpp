@@ -67,9 +67,10 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
     }
     // Coverage cells instead of the bins (this scene has no buried disks, so Auto takes the bins):
     // both walks, brute force, pass 2, coarse receivers and a wide near field.
-    for (int variant = 0; variant < 6; ++variant) {
+    for (int variant = 0; variant < 7; ++variant) {
         OcclusionSettings c;
         c.coverage = Coverage::Cells;
+        c.cellFootprint = variant == 6 ? 0.25f : c.cellFootprint;  // (with the walk's leaf-normal moments below too)
         c.walk = variant == 1 ? Walk::Subgroup : Walk::Receiver;
         c.brute = variant == 2;
         c.passes = variant == 3 ? 2 : 1;
@@ -88,6 +89,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         c.blend = 0.6f;
         c.coarseReceivers = variant == 4;
         c.coverage = variant == 5 ? Coverage::Cells : c.coverage;
+        c.cellFootprint = variant == 5 ? 0.25f : c.cellFootprint;
         c.facing = variant == 6 ? Facing::Front : c.facing;
         c.kernel = variant == 6 ? Kernel::Bunnell : c.kernel;
         cases.push_back(c);
@@ -98,7 +100,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
                                         << settings.directional << " near " << settings.nearField << " coarse "
                                         << settings.coarseReceivers << " band " << settings.lodBand << " cull "
                                         << settings.horizonCull << " scales " << settings.horizonScale << " " << settings.edgeScale
-                                        << " walk " << int(settings.walk) << " coverage " << int(settings.coverage)
+                                        << " walk " << int(settings.walk) << " coverage " << int(settings.coverage) << " footprint " << settings.cellFootprint
                                         << " cluster normals " << int(settings.clusterNormals));
         renderer.render(inputs(s, 1.7f, settings));
         const std::vector<shader::Disk> disks = renderer.disks();

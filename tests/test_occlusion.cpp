@@ -781,6 +781,16 @@ TEST(Cells, SharesAreABoxFilterThatSumsToOneAndMovesContinuously) {
             EXPECT_NEAR(sum, 1.0f, 1e-5f) << "x " << x << " w " << w;
         }
     EXPECT_LT(worstJump, 5e-3f) << "a box of width w moves its shares by at most dx / w";
+    // A least footprint of a cell's width: a small shadow covers a cell where it would cover a
+    // point, so it crosses into the next cell over a cell's width instead of at once.
+    EXPECT_FLOAT_EQ(shader::cellFootprint(1e-6f, 0.0f), std::sqrt(3.14159265f * 1e-6f));
+    EXPECT_FLOAT_EQ(shader::cellFootprint(1e-6f, 0.25f), 0.25f);
+    EXPECT_FLOAT_EQ(shader::cellFootprint(0.1f, 0.25f), std::sqrt(3.14159265f * 0.1f)) << "a large shadow keeps its own";
+    const std::array<float, 8> point = shares(0.249f, shader::cellFootprint(1e-6f, 0.0f));
+    const std::array<float, 8> spread = shares(0.249f, shader::cellFootprint(1e-6f, 0.25f));
+    EXPECT_FLOAT_EQ(point[4], 1.0f);
+    EXPECT_NEAR(spread[4], 0.504f, 1e-4f);
+    EXPECT_NEAR(spread[5], 0.496f, 1e-4f);
 }
 
 TEST(Cells, LayersClampAndTilesAdd) {
@@ -791,7 +801,7 @@ TEST(Cells, LayersClampAndTilesAdd) {
         glm::vec4 far[DAO_CELL_VECTORS] = {}, near[DAO_CELL_VECTORS] = {};
         void add(float x, float y, float amount, bool isNear) {
             glm::vec4 cx[2], cy[2];
-            const float w = shader::cellFootprint(amount);
+            const float w = shader::cellFootprint(amount, 0.0f);
             shader::cellShares(x, w, cx[0], cx[1]);
             shader::cellShares(y, w, cy[0], cy[1]);
             for (uint32_t j = 0; j < DAO_CELL_ROWS; ++j)

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
     std::vector<float> nears = {0.0f, 16.0f};
     std::vector<int> directionals = {0, 1};
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
-    float edgeScale = OcclusionSettings{}.edgeScale;
+    float edgeScale = OcclusionSettings{}.edgeScale, cellFootprint = OcclusionSettings{}.cellFootprint;
     std::string coarseTolerance = "auto";
     std::string receivers = "auto", coverage = "auto", clusterNormals = "mean";
     HierarchySettings hierarchy;
@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
     app.add_option("--directional", directionals, "directional bins off (0) and/or on (1)")->capture_default_str();
     app.add_option("--coverage", coverage, std::string(tool::kCoverageHelp) + ", for every row")->capture_default_str();
     app.add_option("--cluster-normals", clusterNormals, std::string(tool::kClusterNormalsHelp) + ", for every row")->capture_default_str();
+    app.add_option("--cell-footprint", cellFootprint, std::string(tool::kCellFootprintHelp) + ", for every row")->capture_default_str();
     app.add_option("--horizon-scale", horizonScale, std::string(tool::kHorizonScaleHelp) + ", for every row")
         ->capture_default_str();
     app.add_option("--edge-scale", edgeScale, std::string(tool::kEdgeScaleHelp) + ", for every row")->capture_default_str();
@@ -83,6 +84,7 @@ int main(int argc, char** argv) {
         const ClusterNormals normalsMode = tool::parseClusterNormals(clusterNormals);
         const float tolerance = tool::parseCoarseTolerance(coarseTolerance);
         tool::checkClusterScales(horizonScale, edgeScale);
+        tool::checkCellFootprint(cellFootprint);
         tool::checkHierarchy(hierarchy);
         std::vector<Case> cases;
         for (const std::string& name : builtinSceneNames()) {
@@ -147,6 +149,7 @@ int main(int argc, char** argv) {
                         s.lodBand = lodBand;
                         s.horizonScale = horizonScale;
                         s.edgeScale = edgeScale;
+                        s.cellFootprint = cellFootprint;
                         s.coarseReceivers = coarseReceiversFor(receiverMode, r);
                         s.coarseTolerance = tolerance;
                         std::vector<shader::Occlusion> p1;
@@ -173,6 +176,7 @@ int main(int argc, char** argv) {
                                                       {"directional", directional},
                                                       {"coverage", coverageName(s, h.layered())},
                                                       {"cluster_normals", tool::clusterNormalsName(s.clusterNormals)},
+                                                      {"cell_footprint", s.cellFootprint},
                                                       {"blend", b}, {"mae", e.mae},
                                                       {"p95", e.p95}, {"bias", e.bias}});
                         }

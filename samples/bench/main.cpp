@@ -37,7 +37,7 @@ struct Options {
     uint32_t indirect = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
-    float edgeScale = OcclusionSettings{}.edgeScale;
+    float edgeScale = OcclusionSettings{}.edgeScale, cellFootprint = OcclusionSettings{}.cellFootprint;
     std::string coarseTolerance = "auto", walk = "auto", coverage = "auto", clusterNormals = "mean";
     bool bins = OcclusionSettings{}.directional;
     bool horizonCull = OcclusionSettings{}.horizonCull;
@@ -79,6 +79,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     in.occlusion.threshold = o.threshold;
     in.occlusion.horizonScale = o.horizonScale;
     in.occlusion.edgeScale = o.edgeScale;
+    in.occlusion.cellFootprint = o.cellFootprint;
     in.occlusion.nearField = o.nearField;
     in.occlusion.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), refinement);
     in.occlusion.lodBand = o.lodBand;
@@ -141,6 +142,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     r["walk"] = walkName(context, in.occlusion.walk);  // (the setting; brute force walks nothing)
     r["coverage"] = coverageName(in.occlusion, hierarchy.layered());
     r["cluster_normals"] = tool::clusterNormalsName(in.occlusion.clusterNormals);
+    r["cell_footprint"] = in.occlusion.cellFootprint;
     r["hierarchy_build_ms"] = prepared.hierarchyMs;
     r["cluster_size"] = o.hierarchy.childrenPerCluster;
     r["normal_threshold"] = o.hierarchy.normalThreshold;
@@ -225,6 +227,7 @@ int run(const Options& o) {
     if (o.frames < 1 || o.warmup < 0) throw InputError("--frames must be >= 1 and --warmup >= 0");
     if (!(o.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     tool::checkClusterScales(o.horizonScale, o.edgeScale);
+    tool::checkCellFootprint(o.cellFootprint);
     tool::checkHierarchy(o.hierarchy);
     if (!(o.nearField >= 0.0f && o.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.lodBand >= 0.0f && o.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
@@ -301,6 +304,7 @@ int run(const Options& o) {
         settings.threshold = o.threshold;
         settings.horizonScale = o.horizonScale;
         settings.edgeScale = o.edgeScale;
+        settings.cellFootprint = o.cellFootprint;
         settings.nearField = o.nearField;
         settings.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), prepared.refinement);
         settings.lodBand = o.lodBand;
@@ -366,6 +370,7 @@ int main(int argc, char** argv) {
     app.add_option("--bins", o.bins, "1: clamp shadow per direction bin or coverage cell, 0: plain sum")->capture_default_str();
     app.add_option("--coverage", o.coverage, tool::kCoverageHelp)->capture_default_str();
     app.add_option("--cluster-normals", o.clusterNormals, tool::kClusterNormalsHelp)->capture_default_str();
+    app.add_option("--cell-footprint", o.cellFootprint, tool::kCellFootprintHelp)->capture_default_str();
     app.add_option("--horizon-cull", o.horizonCull, "1: the walk skips subtrees wholly below each receiver's horizon, 0: walks them")
         ->capture_default_str();
     app.add_option("--walk", o.walk, tool::kWalkHelp)->capture_default_str();

@@ -121,6 +121,14 @@ const char* const kCoverageHelp =
     "cells: parts pushed into other parts stop counting twice, at more cost) | auto (cells on layered models, with "
     "at least 1 % of their disks buried inside another closed body, bins elsewhere)";
 
+void checkCellFootprint(float least) {
+    if (!(least >= 0.0f && least <= 2.0f)) throw InputError("--cell-footprint must be in [0, 2]");
+}
+
+const char* const kCellFootprintHelp =
+    "with the coverage cells: the least side of a shadow's footprint, in the units of the unit disk that the cells "
+    "tile (a cell is 0.25 across); 0.25 lets a small shadow move from cell to cell smoothly, 0 puts it in one cell";
+
 const char* const kWalkHelp =
     "the GPU walk's form, with the same results: receiver (each invocation walks on its own) | subgroup (the "
     "subgroup walks its receivers' walks in lockstep, sharing node loads) | auto (receiver on CPU devices such as "

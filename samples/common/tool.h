@@ -45,6 +45,8 @@ extern const char* const kCoverageHelp;
 ClusterNormals parseClusterNormals(const std::string& name);  ///< --cluster-normals: "mean" | "limit" | "shadow"
 const char* clusterNormalsName(ClusterNormals c);
 extern const char* const kClusterNormalsHelp;
+void checkCellFootprint(float least);  ///< --cell-footprint (OcclusionSettings::cellFootprint): in [0, 2]
+extern const char* const kCellFootprintHelp;
 /// The help texts of --horizon-scale and --edge-scale, the same in every tool.
 extern const char* const kHorizonScaleHelp;
 extern const char* const kEdgeScaleHelp;

@@ -93,6 +93,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     if (!(o.occlusion.nearField >= 0.0f && o.occlusion.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.occlusion.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     tool::checkClusterScales(o.occlusion.horizonScale, o.occlusion.edgeScale);
+    tool::checkCellFootprint(o.occlusion.cellFootprint);
     if (!(o.occlusion.lodBand >= 0.0f && o.occlusion.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
     if (!(o.occlusion.blend >= 0.0f && o.occlusion.blend <= 1.0f)) throw InputError("--blend must be in [0, 1]");
     if (!o.model.empty() && !o.scene.empty()) throw InputError("give a MODEL or --scene, not both");
@@ -265,6 +266,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
                            {"coverage", coverageName(o.occlusion, hierarchy.layered())},
                            {"cluster_normals", tool::clusterNormalsName(o.occlusion.clusterNormals)},
+                           {"cell_footprint", o.occlusion.cellFootprint},
                            {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
                            {"coarse_tolerance", carryTolerance(o.occlusion, refinement.level, refinement.carry.receivers.size())}, {"lod_band", o.occlusion.lodBand},
                            {"horizon_cull", o.occlusion.horizonCull}, {"walk", walkName(context, o.occlusion.walk)}};
@@ -348,6 +350,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--coverage", o.coverage, tool::kCoverageHelp)->capture_default_str();
     app.add_option("--cluster-normals", o.clusterNormals, tool::kClusterNormalsHelp)->capture_default_str();
+    app.add_option("--cell-footprint", o.occlusion.cellFootprint, tool::kCellFootprintHelp)->capture_default_str();
     app.add_option("--horizon-cull", o.occlusion.horizonCull,
                    "1: the walk skips subtrees wholly below each receiver's horizon (same result, fewer evaluations); 0: walks them")
         ->capture_default_str();

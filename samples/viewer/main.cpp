@@ -427,6 +427,7 @@ int run(const Options& o) {
             const char* coverageNames[] = {"auto", "bins", "cells"};  // the order of enum class Coverage
             int coverage = int(occlusion.coverage);
             if (ImGui::Combo("coverage", &coverage, coverageNames, 3)) occlusion.coverage = Coverage(coverage);
+            ImGui::SliderFloat("cell footprint", &occlusion.cellFootprint, 0.0f, 0.5f);
             const char* clusterNormalsNames[] = {"mean", "limit", "shadow"};  // the order of enum class ClusterNormals
             int clusterNormals = int(occlusion.clusterNormals);
             if (ImGui::Combo("cluster normals", &clusterNormals, clusterNormalsNames, 3))

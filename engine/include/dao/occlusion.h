@@ -124,6 +124,10 @@ struct OcclusionSettings {
     /// cells, as `coverage` says. false: the plain sum, clamped to 1.
     bool directional = true;
     Coverage coverage = Coverage::Auto;
+    /// With the coverage cells: the least side of a shadow's square footprint, in the units of the
+    /// unit disk the cells tile (a cell is 0.25 across; cellFootprint in shared.h). 0: sqrt(pi S)
+    /// alone, so a small shadow falls in one cell and jumps to the next as it moves.
+    float cellFootprint = 0.0f;
     /// Horizon culling: the walk skips a node whose bounding sphere (DiskNode::bounds, refitted)
     /// lies wholly below the receiver's tangent plane, where everything it holds casts exactly
     /// nothing (nodeBelowHorizon in shared.h). The same result with about half the evaluations

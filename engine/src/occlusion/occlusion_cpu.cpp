@@ -81,13 +81,13 @@ bool operator==(const OcclusionSettings& a, const OcclusionSettings& b) {
     // A frame that keeps the last occlusion compares every setting (FrameInputs::reuseOcclusion).
     // The binding names every field and stops compiling when one is added: add it below too.
     [[maybe_unused]] const auto& [method, directions, depthMapResolution, kernel, facing, threshold, horizonScale,
-                                  edgeScale, clusterNormals, passes, blend, brute, nearField, lodBand, directional, coverage, horizonCull, walk, coarseReceivers,
+                                  edgeScale, clusterNormals, passes, blend, brute, nearField, lodBand, directional, coverage, cellFootprint, horizonCull, walk, coarseReceivers,
                                   coarseTolerance, iterationLimit, indirect] = a;
     return a.method == b.method && a.directions == b.directions && a.depthMapResolution == b.depthMapResolution &&
            a.kernel == b.kernel && a.facing == b.facing && a.threshold == b.threshold &&
            a.horizonScale == b.horizonScale && a.edgeScale == b.edgeScale && a.clusterNormals == b.clusterNormals && a.passes == b.passes &&
            a.blend == b.blend && a.brute == b.brute && a.nearField == b.nearField && a.lodBand == b.lodBand &&
-           a.directional == b.directional && a.coverage == b.coverage && a.horizonCull == b.horizonCull && a.walk == b.walk &&
+           a.directional == b.directional && a.coverage == b.coverage && a.cellFootprint == b.cellFootprint && a.horizonCull == b.horizonCull && a.walk == b.walk &&
            a.coarseReceivers == b.coarseReceivers &&
            a.coarseTolerance == b.coarseTolerance && a.iterationLimit == b.iterationLimit && a.indirect == b.indirect;
 }
@@ -245,7 +245,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
             }
             glm::vec4* bins = near ? nearBins : farBins;
             if (cells) {  // the footprint's row shares times its column shares
-                const float w = shader::cellFootprint(amount);
+                const float w = shader::cellFootprint(amount, s.cellFootprint);
                 glm::vec4 x[2], y[2];
                 shader::cellShares(glm::dot(dir, frameT), w, x[0], x[1]);
                 shader::cellShares(glm::dot(dir, frameB), w, y[0], y[1]);

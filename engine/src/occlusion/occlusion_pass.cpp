@@ -100,6 +100,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.horizonScale = s.horizonScale;
     push.edgeScale = s.edgeScale;
     push.clusterNormals = static_cast<uint32_t>(s.clusterNormals);
+    push.cellFootprint = s.cellFootprint;
     push.blend = s.blend;
     push.nearField = s.nearField;
     push.lodBand = s.lodBand;
