@@ -330,6 +330,7 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
     const nlohmann::json& v = r["versus_rays"];
     const double daoMs = v["dao_ms"].get<double>(), daoMae = v["dao_mae"].get<double>();
     EXPECT_GT(daoMs, 0.0);
+    EXPECT_LE(daoMs, v["dao_ms_median"].get<double>()) << "dao_ms is the fastest frame, as Embree's is its fastest call";
     EXPECT_GT(daoMae, 0.0);
     EXPECT_LT(daoMae, 0.1);
     ASSERT_EQ(v["rays"].size(), 9u);  // 4, 8, ..., 1024

@@ -57,6 +57,7 @@ DaoFrame measureDao(gpu::Context& context, const PreparedScene& s, const Occlusi
     }
     DaoFrame d;
     d.ms = median(aoMs);
+    d.fastestMs = aoMs.empty() ? 0.0 : *std::min_element(aoMs.begin(), aoMs.end());
     for (const glm::vec4& p : renderer.refinedPositions()) d.positions.emplace_back(p);
     for (const shader::Disk& disk : renderer.disks()) d.normals.emplace_back(disk.normal);
     const std::vector<float> dao = accessibilityOf(renderer);
@@ -68,15 +69,16 @@ DaoFrame measureDao(gpu::Context& context, const PreparedScene& s, const Occlusi
     d.truth = rayTracedAccessibility(d.positions, d.normals, s.refinement.triangles, reference);
     tool::endProgress();
     d.mae = compareAccessibility(dao, d.truth).mae;
-    std::printf("dao: %.2f ms of AO work per frame (disks + refit + occlusion), MAE %.4f against 1024 rays\n", d.ms,
-                d.mae);
+    std::printf("dao: %.2f ms of AO work per frame (disks + refit + occlusion; the fastest of %zu frames, median %.2f), "
+                "MAE %.4f against 1024 rays\n",
+                d.fastestMs, aoMs.size(), d.ms, d.mae);
     return d;
 }
 
 nlohmann::json versusRays(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, Timing timing,
                           float time, int frames, int warmup) {
     const DaoFrame d = measureDao(context, s, settings, timing, time, frames, warmup);
-    const double daoMs = d.ms, daoMae = d.mae;
+    const double daoMs = d.fastestMs, daoMae = d.mae;  // the fastest against Embree's fastest
     const std::vector<glm::vec3>&positions = d.positions, &normals = d.normals;
     const std::vector<float>& truth = d.truth;
     std::printf("%8s %12s %8s\n", "rays", "embree ms", "MAE");
@@ -115,7 +117,7 @@ nlohmann::json versusRays(gpu::Context& context, const PreparedScene& s, const O
     else
         std::printf("Embree at dao's MAE: %.2f ms; dao is %.2fx %s\n", equal.get<double>(), ratio.get<double>(),
                     ratio.get<double>() >= 1.0 ? "faster" : "slower (the ratio is Embree's time over dao's)");
-    return {{"dao_ms", daoMs},   {"dao_mae", daoMae}, {"rays", rows},         {"equal_error_ms", equal},
+    return {{"dao_ms", daoMs},   {"dao_ms_median", d.ms}, {"dao_mae", daoMae}, {"rays", rows}, {"equal_error_ms", equal},
             {"ratio", ratio},    {"time", time},      {"reference_rays", 1024},
             {"equal_error_at_fewest_rays", atFewest}};
 }

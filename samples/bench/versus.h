@@ -11,11 +11,12 @@
 
 namespace dao::bench {
 
-/// dao's per-frame AO work on the frame at `time` (the median over `frames` after `warmup` of
-/// disks + refit + occlusion passes) and its MAE against a 1024-ray reference (seed 1), with that
+/// dao's per-frame AO work on the frame at `time` (the median, and the fastest, over `frames`
+/// after `warmup` of disks + refit + occlusion passes) and its MAE against a 1024-ray reference (seed 1), with that
 /// reference and the posed, refined mesh it was traced on, for the comparisons of the same run.
 struct DaoFrame {
     double ms = 0.0, mae = 0.0;
+    double fastestMs = 0.0;  ///< the fastest of the frames, against Embree's fastest call
     std::vector<glm::vec3> positions, normals;
     std::vector<float> truth;
 };
@@ -26,8 +27,11 @@ DaoFrame measureDao(gpu::Context& context, const PreparedScene& scene, const Occ
 /// vertex (another seed; BVH built in every call, as an animated mesh needs), timing each whole call
 /// and measuring its MAE against the same reference. equal_error_ms interpolates Embree's time at
 /// dao's MAE (log-log between the two ray counts around it; null when even 1024 rays are worse);
-/// ratio = equal_error_ms / dao_ms. Prints a table and returns the JSON `versus_rays` object:
-/// {dao_ms, dao_mae, rays: [{rays, ms, mae}], equal_error_ms, ratio, time, reference_rays,
+/// ratio = equal_error_ms / dao_ms. Both sides take their fastest run: Embree's time is the fastest
+/// of at least 3 calls, dao_ms the fastest of its frames (the machine is shared, and a median
+/// against a minimum would count its noise against dao alone); dao_ms_median says how far the
+/// frames spread. Prints a table and returns the JSON `versus_rays` object:
+/// {dao_ms, dao_ms_median, dao_mae, rays: [{rays, ms, mae}], equal_error_ms, ratio, time, reference_rays,
 /// equal_error_at_fewest_rays (true: 4 rays already reach dao's MAE, the time is an upper bound)}.
 nlohmann::json versusRays(gpu::Context& context, const PreparedScene& scene, const OcclusionSettings& settings,
                           Timing timing, float time, int frames, int warmup);
