@@ -60,10 +60,6 @@ uvec2 ownedRange(uint v) { return texelFetch(ownedRanges, int(v)).xy; }
 
 layout(push_constant) uniform Push { OcclusionPush push; };
 
-// The bits of a node's leaf-normal moments (accessibility.yzw, NormalMoments in shared.h), read
-// only when the walk uses them (a uniform branch).
-uvec4 nodeMoments(uint i) { return push.clusterNormals != DAO_CLUSTER_NORMALS_MEAN ? texelFetch(nodeLinkTexels, int(4u * i + 3u)) : uvec4(0u); }
-
 // Which pipeline this is (OcclusionPass creates one per mode): the walk or the brute-force
 // baseline, for pass 1 or 2, or the walk of the indirect light's gather, and the walk's form.
 // Specialization constants
@@ -75,6 +71,13 @@ layout(constant_id = 1) const bool gatherPipeline = false;
 layout(constant_id = 2) const bool secondPass = false;
 layout(constant_id = 3) const bool receiverWalkPipeline = false;
 layout(constant_id = 4) const bool coverageCells = false;  // the cells instead of the bins (usesCoverageCells)
+layout(constant_id = 5) const bool clusterMoments = false;  // the clusters' leaf-normal moments (ClusterNormals::Limit, Shadow)
+
+// The bits of a node's leaf-normal moments (accessibility.yzw, NormalMoments in shared.h), read
+// only by the pipeline that uses them (clusterMoments), and what the walk does with them.
+uint clusterNormals() { return clusterMoments ? push.clusterNormals : DAO_CLUSTER_NORMALS_MEAN; }
+uvec4 nodeMoments(uint i) { return clusterMoments ? texelFetch(nodeLinkTexels, int(4u * i + 3u)) : uvec4(0u); }
+
 const uint pass = gatherPipeline ? DAO_PASS_GATHER : secondPass ? 2u : 1u;
 
 float shadow = 0.0;
@@ -288,7 +291,7 @@ bool nearFaces(vec3 p, vec3 n, uint receiver) {
 
 // Shadow of emitter node e through its disk, scaled by `scale`.
 void diskShadow(vec3 p, vec3 n, DiskNode e, float scale) {
-    vec4 s = nodeShadow(p, n, e, push.kernel, push.facing, push.clusterNormals, emitterMoments);
+    vec4 s = nodeShadow(p, n, e, push.kernel, push.facing, clusterNormals(), emitterMoments);
     if (s.w > 0.0) addShadow(n, s.xyz, scale * passWeight(pass, e) * s.w, false);
 }
 
@@ -373,7 +376,7 @@ float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating) {
     vec3 d = e.positionArea.xyz - p;
     float d2 = dot(d, d);
     bool below = nodeBelowHorizon(n, d, e, push.horizonCull);
-    float limit = clusterLimit(e, n, d, d2, push.threshold, push.horizonScale, push.edgeScale, push.clusterNormals, emitterMoments);
+    float limit = clusterLimit(e, n, d, d2, push.threshold, push.horizonScale, push.edgeScale, clusterNormals(), emitterMoments);
     float w = below ? 1.0 : nodeWeight(e, d2, limit, push.lodBand, blendEnd3 != DAO_NO_NODE);
     if (evaluating && w > 0.0 && !below) {
         count++;
@@ -447,7 +450,7 @@ bool subgroupWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             e.links = subgroupShuffle(runLinks, c);
             e.accessibility = vec4(secondPass ? subgroupShuffle(runAccessibility, c) : 1.0, 0.0, 0.0, 0.0);
             emitterLight = gather ? subgroupShuffle(runRadiance, c).rgb : vec3(0.0);
-            emitterMoments = push.clusterNormals != DAO_CLUSTER_NORMALS_MEAN ? subgroupShuffle(runMoments, c) : uvec4(0u);
+            emitterMoments = clusterMoments ? subgroupShuffle(runMoments, c) : uvec4(0u);
             uint index = node + c;
             if (waiting && index == resume) waiting = false;
             float w = walkStep(p, n, e, index, !waiting);

@@ -675,7 +675,10 @@ DAO_FN float lodWeight(float d2, float limit, float band) {
 // C = mean(n n^T) - N N^T (trace 1 - |N|^2), as six halves in the node's accessibility.yzw:
 // (Cxx, Cyy), (Cxy, Cxz), (Cyz, 1 - |N|). C is stored rather than the second moment because C is
 // small where a cluster is nearly flat, where halves keep their relative digits; Czz comes from
-// the trace. The walk reads them as raw bits (a uint view), so no float rule can touch them.
+// the trace. The walk reads them as raw bits (a uint view), so no float rule can touch them. N's
+// direction is the node's normal (normalRadius.xyz): the refit takes it from the same sums, so a
+// cluster's normal is its leaves' mean normal, normalised (a child's |N| comes back from its half
+// of 1 - |N|, which rounds it by at most (1 - |N|) / 2048: nothing for a flat child).
 #define DAO_CLUSTER_NORMALS_MEAN 0u    // a cluster is its disk (mean normal only)
 #define DAO_CLUSTER_NORMALS_LIMIT 1u   // the moments say how edge-on a cluster is (clusterLimit)
 #define DAO_CLUSTER_NORMALS_SHADOW 2u  // and how much of it faces a receiver (nodeShadow)
@@ -708,7 +711,7 @@ DAO_FN NormalMoments unpackNormalMoments(uvec4 bits, vec3 normal) {
     float size = 1.0f - c.y;
     NormalMoments m;
     m.mean = size * normal;
-    m.diagonal = vec3(a.x, a.y, max(1.0f - size * size - a.x - a.y, 0.0f));
+    m.diagonal = vec3(a.x, a.y, max(c.y * (2.0f - c.y) - a.x - a.y, 0.0f));  // trace 1 - |N|^2
     m.offDiagonal = vec3(b.x, b.y, c.x);
     return m;
 }
@@ -742,8 +745,8 @@ DAO_FN NormalMoments finishNormalMoments(NormalMoments sum, float area) {
 }
 
 // The leaves' mean |n_i . v| along unit v, estimated from the moments: sqrt((N . v)^2 + 0.8 v^T C v).
-// 1 in place of 0.8 would be the Cauchy-Schwarz bound; 0.8 makes it exact for a sphere and for a
-// cylinder seen from its side.
+// 1 in place of 0.8 would be the Cauchy-Schwarz bound; 0.8 is within 1 % for a cylinder seen from
+// its side (exact there: 8 / pi^2) and 4 % for a sphere (exact there: 0.75).
 DAO_FN float meanAbsoluteCosine(NormalMoments m, vec3 v) {
     float nv = dot(m.mean, v);
     float cv = dot(v * v, m.diagonal) + 2.0f * (v.x * v.y * m.offDiagonal.x + v.x * v.z * m.offDiagonal.y + v.y * v.z * m.offDiagonal.z);

@@ -121,6 +121,18 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         EXPECT_LE(worstPass1, 1e-4f);
         EXPECT_LE(worstFinal, 1e-4f);
         EXPECT_LE(worstBent, 1e-3f);
+        if (settings.clusterNormals != ClusterNormals::Mean || settings.cellFootprint > 0.0f) {
+            // The setting changes what this scene computes, so that matching means something.
+            OcclusionSettings plain = settings;
+            plain.clusterNormals = ClusterNormals::Mean;
+            plain.cellFootprint = 0.0f;
+            Hierarchy other = s.hierarchy;
+            const std::vector<shader::Occlusion> cpuPlain = computeOcclusion(other, s.refinement, disks, plain);
+            float changed = 0.0f;
+            for (size_t v = 0; v < disks.size(); ++v)
+                changed = std::max(changed, std::abs(cpuPlain[v].bentAccessibility.w - cpuFinal[v].bentAccessibility.w));
+            EXPECT_GT(changed, 1e-3f);
+        }
         if (!settings.brute && !settings.coarseReceivers && settings.passes == 1) {
             // Either walk evaluates exactly each receiver's own emitters (culled or not).
             std::vector<uint32_t> cpuEvaluations;

@@ -101,10 +101,10 @@ public:
 
 private:
     /// The pipeline of one mode (shaders/occlusion.comp's specialization constants: brute force,
-    /// gather, second pass, the receiver walk, coverage cells), created at its first use but for pass 1's default
+    /// gather, second pass, the receiver walk, coverage cells, the clusters' leaf-normal moments), created at its first use but for pass 1's default
     /// walk: most runs use no other, and each pipeline costs a shader compile on lavapipe.
     // (plain constants: they combine with | and ?: as uint32_t)
-    static constexpr uint32_t BruteForce = 1, Gather = 2, SecondPass = 4, ReceiverWalk = 8, Cells = 16, ModeCount = 32;
+    static constexpr uint32_t BruteForce = 1, Gather = 2, SecondPass = 4, ReceiverWalk = 8, Cells = 16, Moments = 32, ModeCount = 64;
     gpu::ComputePipeline& pipeline(uint32_t mode);
     /// ReceiverWalk when `walk` resolves to the receiver walk on this device.
     uint32_t walkMode(Walk walk) const { return resolvedWalk(context_, walk) == Walk::Receiver ? ReceiverWalk : 0u; }
@@ -114,6 +114,11 @@ private:
     VkDescriptorSet sets_[ModeCount] = {};
     /// Cells when these settings clamp per coverage cell on this hierarchy (usesCoverageCells).
     uint32_t cellsMode(const OcclusionSettings& s) const;
+    /// Moments when the walk uses the clusters' leaf-normal moments (ClusterNormals::Limit, Shadow):
+    /// only then does it read them (brute force walks no cluster).
+    static uint32_t momentsMode(const OcclusionSettings& s) {
+        return !s.brute && s.clusterNormals != ClusterNormals::Mean ? Moments : 0u;
+    }
     uint32_t receivers_, coarseReceivers_, carried_, root_, leaves_;
     bool layered_;  ///< the hierarchy has buried leaves (Coverage::Auto takes the cells)
 };

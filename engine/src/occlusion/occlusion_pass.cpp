@@ -61,7 +61,7 @@ gpu::ComputePipeline& OcclusionPass::pipeline(uint32_t mode) {
     if (!pipelines_[mode]) {  // (kept only once both the pipeline and its set exist)
         const std::vector<uint32_t> constants = {(mode & BruteForce) ? 1u : 0u, (mode & Gather) ? 1u : 0u,
                                                  (mode & SecondPass) ? 1u : 0u, (mode & ReceiverWalk) ? 1u : 0u,
-                                                 (mode & Cells) ? 1u : 0u};
+                                                 (mode & Cells) ? 1u : 0u, (mode & Moments) ? 1u : 0u};
         auto made = std::make_unique<gpu::ComputePipeline>(context_, occlusion_comp_spv, sizeof(occlusion_comp_spv),
                                                            DAO_OCCLUSION_BINDINGS, sizeof(shader::OcclusionPush), constants,
                                                            kTexelBindings);
@@ -74,10 +74,14 @@ gpu::ComputePipeline& OcclusionPass::pipeline(uint32_t mode) {
 uint32_t OcclusionPass::cellsMode(const OcclusionSettings& s) const { return usesCoverageCells(s, layered_) ? Cells : 0u; }
 
 void OcclusionPass::prepare(const OcclusionSettings& settings) {
-    const uint32_t brute = (settings.brute ? BruteForce : walkMode(settings.walk)) | cellsMode(settings);
+    const uint32_t brute = (settings.brute ? BruteForce : walkMode(settings.walk)) | cellsMode(settings) | momentsMode(settings);
     if (settings.method == Method::Disks) pipeline(brute);
     if (settings.method == Method::Disks && settings.passes == 2) pipeline(brute | SecondPass);
-    if (settings.indirect > 0) pipeline(Gather | walkMode(settings.walk) | cellsMode(settings));
+    if (settings.indirect > 0) {
+        OcclusionSettings gather = settings;
+        gather.brute = false;
+        pipeline(Gather | walkMode(settings.walk) | cellsMode(settings) | momentsMode(gather));
+    }
 }
 
 void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined) {
@@ -108,7 +112,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.horizonCull = s.horizonCull ? 1u : 0u;
     push.iterationLimit = s.iterationLimit;
     const uint32_t mode = (pass == DAO_PASS_GATHER ? Gather : (s.brute ? BruteForce : 0u) | (pass == 2 ? SecondPass : 0u)) |
-                          (s.brute ? 0u : walkMode(s.walk)) | cellsMode(s);
+                          (s.brute ? 0u : walkMode(s.walk)) | cellsMode(s) | momentsMode(s);
     gpu::ComputePipeline& chosen = pipeline(mode);
     if (!s.brute) {
         push.chunkFlags = DAO_CHUNK_FIRST | DAO_CHUNK_LAST;
