@@ -126,7 +126,7 @@ void addCellShadow(vec3 v, float s, bool near) {
 // sum of the emitters' light, and the plain sum of their shadows.
 #define gather gatherPipeline
 vec3 emitterLight = vec3(0.0);
-uvec4 emitterMoments = uvec4(0u);  // the bits of the emitter's leaf-normal moments (nodeMoments)
+NormalMoments emitterNormals;  // the emitter's leaf-normal moments (nodeMoments; unused without clusterMoments)
 vec3 gathered = vec3(0.0);
 float rawShadow = 0.0;
 
@@ -291,7 +291,7 @@ bool nearFaces(vec3 p, vec3 n, uint receiver) {
 
 // Shadow of emitter node e through its disk, scaled by `scale`.
 void diskShadow(vec3 p, vec3 n, DiskNode e, float scale) {
-    vec4 s = nodeShadow(p, n, e, push.kernel, push.facing, clusterNormals(), emitterMoments);
+    vec4 s = nodeShadow(p, n, e, push.kernel, push.facing, clusterNormals(), emitterNormals);
     if (s.w > 0.0) addShadow(n, s.xyz, scale * passWeight(pass, e) * s.w, false);
 }
 
@@ -376,7 +376,7 @@ float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating) {
     vec3 d = e.positionArea.xyz - p;
     float d2 = dot(d, d);
     bool below = nodeBelowHorizon(n, d, e, push.horizonCull);
-    float limit = clusterLimit(e, n, d, d2, push.threshold, push.horizonScale, push.edgeScale, clusterNormals(), emitterMoments);
+    float limit = clusterLimit(e, n, d, d2, push.threshold, push.horizonScale, push.edgeScale, clusterNormals(), emitterNormals);
     float w = below ? 1.0 : nodeWeight(e, d2, limit, push.lodBand, blendEnd3 != DAO_NO_NODE);
     if (evaluating && w > 0.0 && !below) {
         count++;
@@ -401,7 +401,7 @@ bool receiverWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         e.links = nodeLinks(node);
         e.accessibility = vec4(secondPass ? nodeVec(node, 3u).x : 1.0, 0.0, 0.0, 0.0);  // (pass 1 has none to pass on)
         if (gather) emitterLight = radiance[node].rgb;
-        emitterMoments = nodeMoments(node);
+        emitterNormals = unpackNormalMoments(nodeMoments(node), e.normalRadius.xyz);
         float w = walkStep(p, n, e, node, true);
         if (w < 1.0) {
             if (w > 0.0) enterBlend(nodeNext(e.links), w);
@@ -450,7 +450,7 @@ bool subgroupWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             e.links = subgroupShuffle(runLinks, c);
             e.accessibility = vec4(secondPass ? subgroupShuffle(runAccessibility, c) : 1.0, 0.0, 0.0, 0.0);
             emitterLight = gather ? subgroupShuffle(runRadiance, c).rgb : vec3(0.0);
-            emitterMoments = clusterMoments ? subgroupShuffle(runMoments, c) : uvec4(0u);
+            emitterNormals = unpackNormalMoments(clusterMoments ? subgroupShuffle(runMoments, c) : uvec4(0u), e.normalRadius.xyz);
             uint index = node + c;
             if (waiting && index == resume) waiting = false;
             float w = walkStep(p, n, e, index, !waiting);

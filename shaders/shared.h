@@ -397,13 +397,17 @@ DAO_FN float kernelShadow(float d2, float cosE, float cosR, float ae, float soft
     return s;
 }
 
+// An emitter's own cosine towards the receiver (v: from the receiver to it) by its face convention.
+DAO_FN float facingCosine(vec3 ne, vec3 v, uint facing) {
+    return facing == DAO_FACING_FRONT ? -dot(ne, v) : facing == DAO_FACING_BACK ? dot(ne, v) : abs(dot(ne, v));
+}
+
 DAO_FN vec4 softenedShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, float softening, uint kernel, uint facing) {
     vec3 d = pe - pr;
     float d2 = dot(d, d);
     if (d2 <= 1e-30f) return vec4(0.0f);
     vec3 v = d * inversesqrt(d2);
-    float cosE = facing == DAO_FACING_FRONT ? -dot(ne, v) : facing == DAO_FACING_BACK ? dot(ne, v) : abs(dot(ne, v));
-    return vec4(v, kernelShadow(d2, cosE, dot(nr, v), ae, softening, kernel));
+    return vec4(v, kernelShadow(d2, facingCosine(ne, v, facing), dot(nr, v), ae, softening, kernel));
 }
 
 DAO_FN vec4 emitterShadow(vec3 pr, vec3 nr, vec3 pe, vec3 ne, float ae, uint kernel, uint facing) {
@@ -744,19 +748,27 @@ DAO_FN NormalMoments finishNormalMoments(NormalMoments sum, float area) {
     return m;
 }
 
-// The leaves' mean |n_i . v| along unit v, estimated from the moments: sqrt((N . v)^2 + 0.8 v^T C v).
-// 1 in place of 0.8 would be the Cauchy-Schwarz bound; 0.8 is within 1 % for a cylinder seen from
-// its side (exact there: 8 / pi^2) and 4 % for a sphere (exact there: 0.75).
-DAO_FN float meanAbsoluteCosine(NormalMoments m, vec3 v) {
+// The leaves' mean |n_i . v| along unit v, estimated from the moments: sqrt((N . v)^2 + k v^T C v).
+// With k = DAO_SPREAD_EXACT (0.8) it is within 1 % for a cylinder seen from its side (exact there:
+// 8 / pi^2) and 4 % for a sphere (exact there: 0.75); 1 would be the Cauchy-Schwarz bound, 0 the
+// cluster's disk at the length of its mean normal. The walk takes k = DAO_SPREAD_WALK (0.3): a
+// cluster then casts between its disk and its leaves, smoothly in v either way. That measured best
+// against the rays: brute force is too dark where occluders stack (with the bins, and less so with
+// the cells), and a cluster a little lighter than its leaves keeps the hierarchy's cancellation of
+// it (docs/PERFORMANCE.md, "Session 19").
+#define DAO_SPREAD_EXACT 0.8f
+#define DAO_SPREAD_WALK 0.3f
+DAO_FN float meanAbsoluteCosine(NormalMoments m, vec3 v, float k) {
     float nv = dot(m.mean, v);
     float cv = dot(v * v, m.diagonal) + 2.0f * (v.x * v.y * m.offDiagonal.x + v.x * v.z * m.offDiagonal.y + v.y * v.z * m.offDiagonal.z);
-    return sqrt(nv * nv + 0.8f * max(cv, 0.0f));
+    return sqrt(nv * nv + k * max(cv, 0.0f));
 }
 
 // The leaves' mean cosine towards the receiver under a face convention, from the moments: the
-// mean of max(c, 0) for c = n_i . v (BACK) or -n_i . v (FRONT) is (mean |c| + mean c) / 2.
-DAO_FN float meanFacingCosine(NormalMoments m, vec3 v, uint facing) {
-    float absolute = meanAbsoluteCosine(m, v);
+// mean of max(c, 0) for c = n_i . v (BACK) or -n_i . v (FRONT) is (mean |c| + mean c) / 2 (k as
+// in meanAbsoluteCosine).
+DAO_FN float meanFacingCosine(NormalMoments m, vec3 v, uint facing, float k) {
+    float absolute = meanAbsoluteCosine(m, v, k);
     float nv = dot(m.mean, v);
     return facing == DAO_FACING_BOTH ? absolute : 0.5f * (absolute + (facing == DAO_FACING_BACK ? nv : -nv));
 }
@@ -776,12 +788,12 @@ DAO_FN float meanFacingCosine(NormalMoments m, vec3 v, uint facing) {
 // its bounding sphere (d^2 <= r^2) where tau * area would not. The limit is a continuous function
 // of the pose, so lodWeight's blends stay continuous too.
 DAO_FN float clusterLimit(DiskNode e, vec3 n, vec3 d, float d2, float threshold, float horizonScale, float edgeScale,
-                          uint normals, uvec4 moments) {
+                          uint normals, NormalMoments moments) {
     float inverse = inversesqrt(max(d2, 1e-30f));
     float top = clamp((dot(n, d) + e.normalRadius.w) * inverse, 0.0f, 1.0f);
     float edge = normals == DAO_CLUSTER_NORMALS_MEAN
                      ? abs(dot(vec3(e.normalRadius), d)) * inverse
-                     : meanAbsoluteCosine(unpackNormalMoments(moments, vec3(e.normalRadius)), d * inverse);
+                     : meanAbsoluteCosine(moments, d * inverse, DAO_SPREAD_WALK);
     float side = min(edge + edgeScale, 1.0f);
     float horizon = horizonScale >= 1.0f ? 1.0f : max(top, horizonScale);
     float plain = threshold * e.positionArea.w;
@@ -838,20 +850,21 @@ DAO_FN float passWeight(uint pass, DiskNode e) { return pass == 2u ? e.accessibi
 // lone disk's + A, a cluster that stands in from close by, low over the horizon or seen edge-on,
 // cast up to a third less than its leaves: docs/ACCURACY.md, "A cluster's kernel".) At the default
 // tau a cluster's share stays small (the limit's scales bring d^2 down only where the cosines in
-// the share are small too); softenedShadow caps it at 1 for any tau.
-DAO_FN vec4 nodeShadow(vec3 p, vec3 n, DiskNode e, uint kernel, uint facing, uint normals, uvec4 moments) {
+// the share are small too); kernelShadow caps it at 1 for any tau.
+DAO_FN vec4 nodeShadow(vec3 p, vec3 n, DiskNode e, uint kernel, uint facing, uint normals, NormalMoments moments) {
     float area = e.positionArea.w;
+    bool leaf = nodeIsLeaf(e.links);
     uint f = emitterFacing(facing, e.links);
-    if (normals != DAO_CLUSTER_NORMALS_SHADOW || nodeIsLeaf(e.links))
-        return softenedShadow(p, n, vec3(e.positionArea), vec3(e.normalRadius), area, nodeIsLeaf(e.links) ? area : 0.0f,
-                              kernel, f);
-    // The cluster casts with its leaves' mean facing cosine (meanFacingCosine) for its disk's.
     vec3 d = vec3(e.positionArea) - p;
     float d2 = dot(d, d);
     if (d2 <= 1e-30f) return vec4(0.0f);
     vec3 v = d * inversesqrt(d2);
-    float cosE = meanFacingCosine(unpackNormalMoments(moments, vec3(e.normalRadius)), v, f);
-    return vec4(v, kernelShadow(d2, cosE, dot(n, v), area, 0.0f, kernel));
+    // With DAO_CLUSTER_NORMALS_SHADOW a cluster casts with its leaves' mean facing cosine
+    // (meanFacingCosine, at the walk's weight) for its disk's. One kernel either way: on a GPU (and
+    // always on llvmpipe) both sides of a branch would run.
+    float cosE = normals == DAO_CLUSTER_NORMALS_SHADOW && !leaf ? meanFacingCosine(moments, v, f, DAO_SPREAD_WALK)
+                                                                : facingCosine(vec3(e.normalRadius), v, f);
+    return vec4(v, kernelShadow(d2, cosE, dot(n, v), area, leaf ? area : 0.0f, kernel));
 }
 
 // The shares of a shadow `amount` from direction v in the 16 bins, as the four bin vectors:

@@ -147,11 +147,11 @@ TEST(Kernels, AClusterCastsWhatItsSurfaceCastsWhereTheLimitLetsItStandIn) {
         cluster.positionArea = glm::vec4(centre, 1.0f);
         cluster.normalRadius = glm::vec4(ne, std::sqrt(0.5f));
         cluster.links = glm::uvec4(1u, DAO_NO_NODE, 4u, 0u);  // not a leaf
-        const float cast = shader::nodeShadow(glm::vec3(0.0f), nr, cluster, uint32_t(Kernel::FormFactor), uint32_t(Facing::Front), DAO_CLUSTER_NORMALS_MEAN, glm::uvec4(0u)).w;
+        const float cast = shader::nodeShadow(glm::vec3(0.0f), nr, cluster, uint32_t(Kernel::FormFactor), uint32_t(Facing::Front), DAO_CLUSTER_NORMALS_MEAN, shader::NormalMoments{}).w;
         EXPECT_NEAR(cast / exact, 1.0, c.tolerance) << "tilt " << c.tilt << " elevation " << c.elevation << " d2/A " << c.d2OverA;
         shader::DiskNode leaf = cluster;
         leaf.links.x = DAO_NO_NODE;
-        const float lone = shader::nodeShadow(glm::vec3(0.0f), nr, leaf, uint32_t(Kernel::FormFactor), uint32_t(Facing::Front), DAO_CLUSTER_NORMALS_MEAN, glm::uvec4(0u)).w;
+        const float lone = shader::nodeShadow(glm::vec3(0.0f), nr, leaf, uint32_t(Kernel::FormFactor), uint32_t(Facing::Front), DAO_CLUSTER_NORMALS_MEAN, shader::NormalMoments{}).w;
         EXPECT_NEAR(lone, cast * pi * c.d2OverA / (pi * c.d2OverA + 1.0f), 1e-6f) << "a leaf keeps its softening";
         if (c.tilt >= 80.0f) {
             EXPECT_LT(std::abs(cast / exact - 1.0), std::abs(lone / exact - 1.0));
@@ -295,7 +295,7 @@ CosineEstimate meanCosines(const std::vector<glm::vec3>& normals, glm::vec3 v) {
     const float len = glm::length(m.mean);
     const glm::vec3 unit = len > 0.0f ? m.mean / len : glm::vec3(0, 0, 1);
     const shader::NormalMoments stored = shader::unpackNormalMoments(shader::packNormalMoments(m), unit);
-    return {exact / float(normals.size()), shader::meanAbsoluteCosine(stored, v)};
+    return {exact / float(normals.size()), shader::meanAbsoluteCosine(stored, v, DAO_SPREAD_EXACT)};
 }
 
 }  // namespace
@@ -337,9 +337,9 @@ TEST(ClusterNormals, TheMomentsSayHowMuchOfACurvedClusterFacesAReceiver) {
         EXPECT_NEAR(meanCosines(flat, v).estimated, std::abs(v.z), 2e-3f);
     // The facing cosines: a flat cluster facing away casts nothing under BACK, fully under FRONT.
     const shader::NormalMoments plate = shader::leafNormalMoments(glm::vec3(0, 0, 1));
-    EXPECT_NEAR(shader::meanFacingCosine(plate, glm::vec3(0, 0, 1), DAO_FACING_BACK), 1.0f, 1e-6f);
-    EXPECT_NEAR(shader::meanFacingCosine(plate, glm::vec3(0, 0, 1), DAO_FACING_FRONT), 0.0f, 1e-6f);
-    EXPECT_NEAR(shader::meanFacingCosine(plate, glm::vec3(0, 0, -1), DAO_FACING_FRONT), 1.0f, 1e-6f);
+    EXPECT_NEAR(shader::meanFacingCosine(plate, glm::vec3(0, 0, 1), DAO_FACING_BACK, DAO_SPREAD_WALK), 1.0f, 1e-6f);
+    EXPECT_NEAR(shader::meanFacingCosine(plate, glm::vec3(0, 0, 1), DAO_FACING_FRONT, DAO_SPREAD_WALK), 0.0f, 1e-6f);
+    EXPECT_NEAR(shader::meanFacingCosine(plate, glm::vec3(0, 0, -1), DAO_FACING_FRONT, DAO_SPREAD_WALK), 1.0f, 1e-6f);
 }
 
 TEST(ClusterNormals, TheRefitKeepsEachClustersLeafNormalMoments) {
@@ -522,7 +522,7 @@ TEST(Hierarchy, ClusterLimitScalesWithTheClustersElevationAndItsSide) {
     e.normalRadius = glm::vec4(1.0f, 0.0f, 0.0f, 1.0f);  // mean normal +x, bounding radius 1
     const glm::vec3 n(0.0f, 0.0f, 1.0f);
     auto limit = [&](glm::vec3 d, float horizon, float edge) {
-        return shader::clusterLimit(e, n, d, glm::dot(d, d), 8.0f, horizon, edge, DAO_CLUSTER_NORMALS_MEAN, glm::uvec4(0u));
+        return shader::clusterLimit(e, n, d, glm::dot(d, d), 8.0f, horizon, edge, DAO_CLUSTER_NORMALS_MEAN, shader::NormalMoments{});
     };
     EXPECT_EQ(limit({0.0f, 0.0f, 5.0f}, 0.25f, 1.0f), 16.0f);          // overhead: top elevation clamped to 1
     EXPECT_EQ(limit({3.0f, 0.0f, 4.0f}, 0.25f, 1.0f), 16.0f);          // (4 + 1) / 5 = 1

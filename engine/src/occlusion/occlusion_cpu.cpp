@@ -281,7 +281,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
         };
         auto diskShadow = [&](const shader::DiskNode& e, float scale) {
             light = lightOf(e);
-            const glm::vec4 sv = shader::nodeShadow(p, n, e, kernel, facing, uint32_t(s.clusterNormals), shader::normalMomentBits(e));
+            const glm::vec4 sv = shader::nodeShadow(p, n, e, kernel, facing, uint32_t(s.clusterNormals), shader::normalMoments(e));
             if (sv.w > 0.0f) addShadow(glm::vec3(sv), scale * shader::passWeight(uint32_t(pass), e) * sv.w, false);
         };
         // The weight of a leaf's disk against its faces (1: the disk alone).
@@ -312,7 +312,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
                 const float d2 = glm::dot(d, d);
                 const bool leaf = shader::nodeIsLeaf(e.links);
                 const bool below = shader::nodeBelowHorizon(n, d, e, s.horizonCull ? 1u : 0u);
-                const float limit = shader::clusterLimit(e, n, d, d2, s.threshold, s.horizonScale, s.edgeScale, uint32_t(s.clusterNormals), shader::normalMomentBits(e));
+                const float limit = shader::clusterLimit(e, n, d, d2, s.threshold, s.horizonScale, s.edgeScale, uint32_t(s.clusterNormals), shader::normalMoments(e));
                 const float w = below ? 1.0f : shader::nodeWeight(e, d2, limit, s.lodBand, blends.full());
                 if (w > 0.0f && !below) {
                     ++count;
