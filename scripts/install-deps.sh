@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Installs the Debian packages dao needs, only those missing. Safe to run repeatedly.
+# Extra package names as arguments are installed too (scripts/count-instructions.sh: valgrind).
 set -euo pipefail
 
 packages=(
@@ -8,6 +9,7 @@ packages=(
   libglm-dev libglfw3-dev libosd-dev libtinygltf-dev libstb-dev nlohmann-json3-dev
   libembree-dev libgtest-dev libcli11-dev libimgui-dev libdraco-dev libmeshoptimizer-dev gltfpack
   xvfb xauth assimp-testmodels clang libclang-rt-14-dev
+  "$@"
 )
 
 missing=()

@@ -351,20 +351,29 @@ void closeNearBlock() {
     openMask = 0u;
 }
 
-// Lists leaf `index` for its faces at the current subtree weight; false when the list is full.
-bool listNearLeaf(uint index) {
+// Lists leaf `index` for its faces at the current subtree weight when `wanted`; false when it is
+// not wanted or the list is full. Selects rather than branches and early returns: llvmpipe runs
+// this in every step of the walk, masked, whether any lane lists a leaf or not, and the masks of
+// the branches cost more than the few selects (docs/PERFORMANCE.md, session 20). Only a block
+// that closes is stored, at the lane's own index.
+bool listNearLeaf(uint index, bool wanted) {
     uint block = index >> 5u;
     uint bit = 1u << (index & 31u);
-    if (openMask != 0u && block == openBlock && scale == openScale) {
-        openMask |= bit;
-        return true;
+    bool open = openMask != 0u;
+    bool sameBlock = open && block == openBlock && scale == openScale;
+    bool listed = wanted && (sameBlock || !open || nearCount + 1u < DAO_NEAR_BLOCKS);
+    bool closing = listed && open && !sameBlock;
+    if (closing) {
+        nearBlocks[nearCount] = openBlock;
+        nearMasks[nearCount] = openMask;
+        nearScales[nearCount] = openScale;
     }
-    if (openMask != 0u && nearCount + 1u >= DAO_NEAR_BLOCKS) return false;
-    closeNearBlock();
-    openBlock = block;
-    openMask = bit;
-    openScale = scale;
-    return true;
+    nearCount += closing ? 1u : 0u;
+    bool opening = listed && !sameBlock;
+    openBlock = opening ? block : openBlock;
+    openScale = opening ? scale : openScale;
+    openMask = !listed ? openMask : sameBlock ? openMask | bit : bit;
+    return listed;
 }
 
 // One step of either walk at node `index` (e): returns the node's weight against its children (1
@@ -383,7 +392,7 @@ float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating) {
         float share = w;  // of the disk
         if (nodeIsLeaf(e.links)) {
             float disk = diskShare(d2, e.positionArea.w, push.nearField, push.lodBand);
-            if (disk < 1.0 && listNearLeaf(index)) share = disk;
+            if (listNearLeaf(index, disk < 1.0)) share = disk;
         }
         if (share > 0.0) diskShadow(p, n, e, scale * share);
     }
