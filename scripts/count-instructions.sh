@@ -19,7 +19,7 @@
 #
 # Options: --bin DIR: the folder of the dao-bench to run (default build/release/bin); --frames N:
 # frames counted (default 4); --model FILE: the model (default CesiumMan from ../shared/models when
-# present, else dao-bench's built-in scene). Everything else goes to dao-bench (--subdiv 1 unless
+# present and no --scene is given, else dao-bench's built-in scene). Everything else goes to dao-bench (--subdiv 1 unless
 # given). About a minute at CesiumMan subdiv 1. Installs valgrind when it is missing.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -39,6 +39,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 case " ${args[*]-} " in *" --subdiv "*) ;; *) args+=(--subdiv 1) ;; esac
+case " ${args[*]} " in *" --scene "*) model="" ;; esac  # a built-in scene instead of the model
 if ! [[ "$frames" =~ ^[1-9][0-9]*$ ]]; then echo "error: --frames must be a positive integer" >&2; exit 1; fi
 if [ ! -x "$bin/dao-bench" ]; then echo "error: no dao-bench in $bin (scripts/build.sh release builds it)" >&2; exit 1; fi
 command -v valgrind >/dev/null || scripts/install-deps.sh valgrind
@@ -60,8 +61,9 @@ count() {  # frames -> instructions of the whole run
   fi
   sed -n 's/^==[0-9]*== I *refs: *//p' "$log" | tr -d ,
 }
-base=$(count 2)
-more=$(count $((2 + frames)))
+base=$(count 2) || exit 1  # (an error inside $(...) ends only the subshell)
+more=$(count $((2 + frames))) || exit 1
+if [ -z "$base" ] || [ -z "$more" ]; then echo "error: valgrind printed no instruction count" >&2; exit 1; fi
 per=$(( (more - base) / frames ))
 awk -v n="$per" -v last=$((2 + frames)) -v what="${model:-(built-in scene)} ${args[*]}" \
   'BEGIN { printf "instructions per frame: %d (%.3f G), frames 3-%d of dao-bench %s\n", n, n / 1e9, last, what }'
