@@ -9,61 +9,72 @@
 # instruction of lavapipe's JIT-compiled shaders counted, threads serialised) twice, with 2 and
 # 2 + N frames, and prints the difference over N: the instructions of one frame, with the load,
 # the hierarchy build and the shader compilation (the shader cache is off) cancelled out.
-# The same settings give the same count to the last digit; instructions are not time (divisions
+# The same settings give the same count to the last digit. Instructions are not time (divisions
 # and cache misses cost more than one), so a change that the count favours is still timed before
-# it lands (docs/PERFORMANCE.md, "Method").
+# it lands (docs/PERFORMANCE.md, session 20).
 #
 # The frames step through the clip as dao-bench's timed frames do. A whole frame counts: skin,
 # refine, disks, refit, occlusion, carry and the shade pass; `--threshold 0.0001 --near-field 0`
 # leaves almost nothing to the walk and measures the rest.
 #
-# Options: --bin DIR: the folder of the dao-bench to run (default build/release/bin); --frames N:
-# frames counted (default 4); --model FILE: the model (default CesiumMan from ../shared/models when
-# present and no --scene is given, else dao-bench's built-in scene). Everything else goes to dao-bench (--subdiv 1 unless
-# given). About a minute at CesiumMan subdiv 1. Installs valgrind when it is missing.
+# --bin DIR: the folder of the dao-bench to run (default build/release/bin); --frames N: frames
+# counted (default 4); --model FILE: the model (default CesiumMan from ../shared/models when
+# present and no --scene is given, else dao-bench's built-in scene). Everything else goes to
+# dao-bench (--subdiv 1 unless given; the script sets --frames and --warmup). Relative paths are
+# taken from where it is called. About a minute at CesiumMan subdiv 1. When valgrind is missing
+# it runs scripts/install-deps.sh valgrind, which also installs any other missing package.
 set -euo pipefail
-cd "$(dirname "$0")/.."
+root="$(cd "$(dirname "$0")/.." && pwd)"
 
-bin=build/release/bin
+fail() { echo "error: $*" >&2; exit 1; }
+
+bin="$root/build/release/bin"
 frames=4
 model=""
-[ -f ../shared/models/CesiumMan/CesiumMan.glb ] && model=../shared/models/CesiumMan/CesiumMan.glb
+[ -f "$root/../shared/models/CesiumMan/CesiumMan.glb" ] && model="$root/../shared/models/CesiumMan/CesiumMan.glb"
 args=()
+subdiv=0
 while [ $# -gt 0 ]; do
   case "$1" in
-    --bin) bin="$2"; shift 2 ;;
-    --frames) frames="$2"; shift 2 ;;
-    --model) model="$2"; shift 2 ;;
-    -h|--help) sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
-    *) args+=("$1"); shift ;;
+    --bin|--frames|--model)
+      [ $# -ge 2 ] || fail "$1 needs a value"
+      case "$1" in --bin) bin="$2" ;; --frames) frames="$2" ;; --model) model="$2" ;; esac
+      shift 2 ;;
+    --bin=*) bin="${1#*=}"; shift ;;
+    --frames=*) frames="${1#*=}"; shift ;;
+    --model=*) model="${1#*=}"; shift ;;
+    --warmup|--warmup=*) fail "the script sets dao-bench's --warmup (0) and --frames itself" ;;
+    -h|--help) sed -n '2,25p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *)
+      case "$1" in --subdiv|--subdiv=*) subdiv=1 ;; --scene|--scene=*) model="" ;; esac
+      args+=("$1"); shift ;;
   esac
 done
-case " ${args[*]-} " in *" --subdiv "*) ;; *) args+=(--subdiv 1) ;; esac
-case " ${args[*]} " in *" --scene "*) model="" ;; esac  # a built-in scene instead of the model
-if ! [[ "$frames" =~ ^[1-9][0-9]*$ ]]; then echo "error: --frames must be a positive integer" >&2; exit 1; fi
-if [ ! -x "$bin/dao-bench" ]; then echo "error: no dao-bench in $bin (scripts/build.sh release builds it)" >&2; exit 1; fi
-command -v valgrind >/dev/null || scripts/install-deps.sh valgrind
+[ "$subdiv" = 1 ] || args+=(--subdiv 1)
+[[ "$frames" =~ ^[1-9][0-9]*$ ]] || fail "--frames must be a positive integer"
+[ -x "$bin/dao-bench" ] || fail "no dao-bench in $bin (scripts/build.sh release builds it)"
+command -v valgrind >/dev/null || "$root/scripts/install-deps.sh" valgrind || fail "could not install valgrind"
 
 export MESA_SHADER_CACHE_DISABLE=true
-if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
-  export XDG_RUNTIME_DIR
-  XDG_RUNTIME_DIR=$(mktemp -d)
-fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+if [ -z "${XDG_RUNTIME_DIR:-}" ]; then
+  export XDG_RUNTIME_DIR="$work/runtime"
+  mkdir -m 700 "$XDG_RUNTIME_DIR"
+fi
 
 count() {  # frames -> instructions of the whole run
   local log="$work/run$1.log"
   if ! valgrind --tool=cachegrind --cache-sim=no --cachegrind-out-file=/dev/null \
       "$bin/dao-bench" ${model:+"$model"} "${args[@]}" --frames "$1" --warmup 0 >"$work/out$1.txt" 2>"$log"; then
-    grep -m1 "^error:" "$log" >&2 || echo "error: dao-bench failed under valgrind (see $log)" >&2
+    grep -m1 "^error:" "$log" >&2 || { echo "error: dao-bench failed under valgrind; its last lines:" >&2; tail -5 "$log" >&2; }
     exit 1
   fi
   sed -n 's/^==[0-9]*== I *refs: *//p' "$log" | tr -d ,
 }
 base=$(count 2) || exit 1  # (an error inside $(...) ends only the subshell)
 more=$(count $((2 + frames))) || exit 1
-if [ -z "$base" ] || [ -z "$more" ]; then echo "error: valgrind printed no instruction count" >&2; exit 1; fi
+[ -n "$base" ] && [ -n "$more" ] || fail "valgrind printed no instruction count"
 per=$(( (more - base) / frames ))
-awk -v n="$per" -v last=$((2 + frames)) -v what="${model:-(built-in scene)} ${args[*]}" \
-  'BEGIN { printf "instructions per frame: %d (%.3f G), frames 3-%d of dao-bench %s\n", n, n / 1e9, last, what }'
+giga=$(awk -v n="$per" 'BEGIN { printf "%.3f", n / 1e9 }')
+echo "instructions per frame: $per ($giga G), frames 3-$((2 + frames)) of dao-bench ${model:-(built-in scene)} ${args[*]}"
