@@ -44,6 +44,7 @@ layout(std430, binding = DAO_OCCLUSION_RECEIVER_LEAVES) readonly buffer Receiver
 layout(std430, binding = DAO_OCCLUSION_REFINE_LIST) readonly buffer RefineList { uint refineCount; uint refineWords[]; };
 layout(std430, binding = DAO_OCCLUSION_RADIANCE) readonly buffer Radiance { vec4 radiance[]; };
 layout(std430, binding = DAO_OCCLUSION_INDIRECT) buffer Indirect { vec4 indirect[]; };
+layout(std430, binding = DAO_OCCLUSION_FRAME_NEIGHBORS) readonly buffer FrameNeighbors { uint frameNeighbors[]; };
 layout(binding = DAO_OCCLUSION_NODE_TEXELS) uniform samplerBuffer nodeTexels;
 layout(binding = DAO_OCCLUSION_NODE_LINK_TEXELS) uniform usamplerBuffer nodeLinkTexels;
 layout(binding = DAO_OCCLUSION_DISK_TEXELS) uniform samplerBuffer diskTexels;
@@ -506,8 +507,8 @@ void main() {
     vec3 p = disks[v].positionArea.xyz;
     vec3 n = disks[v].normal.xyz;
     bent = n;
-    frameT = tangentOf(n);
-    frameB = bitangentOf(n);
+    frameT = frameTangent(n, disks[frameNeighbors[v]].positionArea.xyz - p);
+    frameB = cross(n, frameT);
     // llvmpipe ends any invocation's loops after 65535 iterations in total
     // (LP_MAX_TGSI_LOOP_ITERATIONS); a walk cut short is flagged so the host can refuse the result.
     bool complete = true;

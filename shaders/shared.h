@@ -115,7 +115,8 @@ using glm::sqrt;
 #define DAO_OCCLUSION_NODE_TEXELS 12
 #define DAO_OCCLUSION_NODE_LINK_TEXELS 13
 #define DAO_OCCLUSION_DISK_TEXELS 14
-#define DAO_OCCLUSION_BINDINGS 15
+#define DAO_OCCLUSION_FRAME_NEIGHBORS 15  // Refinement::frameNeighbors (frameTangent)
+#define DAO_OCCLUSION_BINDINGS 16
 #define DAO_CARRY_RESULTS 0
 #define DAO_CARRY_CARRIED 1
 #define DAO_CARRY_RANGES 2
@@ -554,6 +555,19 @@ DAO_FN vec3 tangentOf(vec3 n) {
 }
 
 DAO_FN vec3 bitangentOf(vec3 n) { return cross(n, tangentOf(n)); }
+
+// The first axis of a receiver's bins and coverage cells: the direction to its frame neighbour
+// (Refinement::frameNeighbors, a corner of one of its faces) in the tangent plane of n, with
+// `toNeighbor` = the neighbour's position - the receiver's; the second axis is cross(n, t). The
+// bins then turn with the surface: a part that moves rigidly keeps each shadow in the same bin,
+// where tangentOf's fixed world axis turned the bins under the shadows, and the bins that clamp
+// changed (Bins.TheFrameTurnsWithTheSurface). tangentOf(n) where the neighbour lies (nearly)
+// along n, or is the receiver itself (a vertex without faces).
+DAO_FN vec3 frameTangent(vec3 n, vec3 toNeighbor) {
+    vec3 t = toNeighbor - dot(toNeighbor, n) * n;
+    float l2 = dot(t, t);
+    return l2 > 1e-6f * dot(toNeighbor, toNeighbor) && l2 > 0.0f ? t * inversesqrt(l2) : tangentOf(n);
+}
 
 // The share of each direction bin in unit vector v, seen in the hemisphere of n (tangent frame t,
 // b): a partition of unity that changes continuously with v, so an emitter crossing a bin

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <set>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 
 #include "dao/occlusion.h"
@@ -683,6 +684,42 @@ TEST(Hierarchy, SmoothLevelOfDetailRemovesTheJumps) {
     const float hard = worstChange(0.0f), smooth = worstChange(0.1f);
     std::printf("worst change over 1 ms: hard switches %.5f, blended %.5f\n", hard, smooth);
     EXPECT_GT(hard, 2.5f * smooth);
+}
+
+TEST(Bins, TheFrameTurnsWithTheSurface) {
+    // The same bent tube turned as a whole (a rigid rotation of every disk): each receiver sees the
+    // same emitters in the same directions of its own surface, so with the bins' frame fixed to the
+    // surface (frameTangent in shared.h) its accessibility stays the same, clamp included. A frame
+    // that depends on the world's axes (tangentOf alone) turns its bins under the shadows, and
+    // the bins that clamp change.
+    Refinement r;
+    const std::vector<shader::Disk> disks = builtinDisks(1, &r, 1.5f);
+    const glm::mat3 turn = glm::mat3(glm::rotate(glm::mat4(1.0f), 1.1f, glm::normalize(glm::vec3(0.3f, 1.0f, -0.5f))));
+    std::vector<shader::Disk> turned = disks;
+    for (shader::Disk& d : turned) {
+        d.positionArea = glm::vec4(turn * glm::vec3(d.positionArea), d.positionArea.w);
+        d.normal = glm::vec4(turn * glm::vec3(d.normal), d.normal.w);
+    }
+    Hierarchy h = buildHierarchy(disks);
+    for (const bool brute : {true, false}) {
+        OcclusionSettings s;
+        s.brute = brute;
+        s.passes = 1;
+        s.coarseReceivers = false;
+        const auto a = computeOcclusion(h, r, disks, s), b = computeOcclusion(h, r, turned, s);
+        float worst = 0.0f, clamped = 0.0f;
+        OcclusionSettings plain = s;
+        plain.directional = false;
+        const auto sum = computeOcclusion(h, r, disks, plain);
+        for (size_t v = 0; v < disks.size(); ++v) {
+            worst = std::max(worst, std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w));
+            clamped = std::max(clamped, a[v].bentAccessibility.w - sum[v].bentAccessibility.w);
+        }
+        std::printf("%s: the bins' clamp lifts accessibility by up to %.4f; turning the tube changes it by %.6f\n",
+                    brute ? "brute force" : "walk", clamped, worst);
+        EXPECT_GT(clamped, 0.01f);  // the scene has bins that clamp
+        EXPECT_LT(worst, 2e-4f);
+    }
 }
 
 TEST(Bins, WeightsAreAPartitionOfUnityThatMovesContinuously) {

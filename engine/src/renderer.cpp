@@ -117,6 +117,13 @@ ReceiverCarry inLeafOrder(const ReceiverCarry& c, const Hierarchy& h) {
     return sorted;
 }
 
+// Refinement::frameNeighbors, each vertex its own where a refinement built by hand has none.
+std::vector<uint32_t> frameNeighborsOf(const Refinement& r) {
+    std::vector<uint32_t> out(r.vertexCount());
+    for (uint32_t v = 0; v < out.size(); ++v) out[v] = v < r.frameNeighbors.size() ? r.frameNeighbors[v] : v;
+    return out;
+}
+
 // The leaves of the coarse receivers, ascending: neighbouring invocations stay neighbours.
 std::vector<uint32_t> receiverLeaves(const Hierarchy& h, const std::vector<uint32_t>& receivers) {
     std::vector<uint32_t> leaves;
@@ -167,6 +174,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       adjacentFaces_(makeStorage(context, refinement.adjacentFaces)),
       ownedRanges_(makeStorage(context, refinement.ownedRanges)),
       ownedPolygons_(makeStorage(context, refinement.ownedPolygons)),
+      frameNeighbors_(makeStorage(context, frameNeighborsOf(refinement))),
       disks_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Disk))),
       nodes_(makeStorage(context, hierarchy.nodes)),
       pass1_(gpu::storageBuffer(context, refinedCount_ * sizeof(shader::Occlusion))),
@@ -200,7 +208,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
     refit_ = std::make_unique<RefitPass>(context, disks_, pass1_, nodes_, albedo_, final_, indirect_, radiance_,
                                          hierarchy.levels);
     occlusion_ = std::make_unique<OcclusionPass>(context, disks_, nodes_, pass1_, final_, evaluations_,
-                                                 ownedRanges_, ownedPolygons_, bruteStates_, receiverLeaves_,
+                                                 ownedRanges_, ownedPolygons_, frameNeighbors_, bruteStates_, receiverLeaves_,
                                                  static_cast<uint32_t>(coarseReceivers_.size()), refineList_,
                                                  static_cast<uint32_t>(refinement.carry.carried.size()), radiance_,
                                                  indirect_, hierarchy);

@@ -166,6 +166,11 @@ struct Refinement {
     std::vector<uint32_t> triangles;                  ///< faces split into triangles (the ray-traced reference, PLY)
     std::vector<shader::AdjacencyRange> adjacencyRanges;  ///< one per refined vertex
     std::vector<uint32_t> adjacentFaces;              ///< indices into faces, ascending per vertex
+    /// One per refined vertex: the corner after it in its first adjacent face (the vertex itself
+    /// when it has none). The direction to it, in the vertex's tangent plane, is the first axis of
+    /// the receiver's direction bins and coverage cells (frameTangent in shaders/shared.h), so the
+    /// bins turn with the surface.
+    std::vector<uint32_t> frameNeighbors;
     /// The near field's polygons (buildNearPolygons): the faces, with pairs of adjacent, nearly
     /// coplanar triangles of Loop parts joined into quads. Every polygon belongs to exactly one of its corners,
     /// and a near leaf casts the polygons its vertex owns (so each face is cast once, not once per

@@ -86,7 +86,7 @@ class OcclusionPass {
 public:
     OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes, const gpu::Buffer& pass1,
                   const gpu::Buffer& final, const gpu::Buffer& evaluations, const gpu::Buffer& ownedRanges,
-                  const gpu::Buffer& ownedPolygons, const gpu::Buffer& bruteStates,
+                  const gpu::Buffer& ownedPolygons, const gpu::Buffer& frameNeighbors, const gpu::Buffer& bruteStates,
                   const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount, const gpu::Buffer& refineList,
                   uint32_t carriedCount, const gpu::Buffer& radiance, const gpu::Buffer& indirect,
                   const Hierarchy& hierarchy);

@@ -111,7 +111,7 @@ private:
     gpu::Buffer cage_, palette_, skinned_, influenceRanges_, influences_, morphRanges_, morphDeltas_, morphWeights_;
     uint32_t morphTargetCount_ = 0;
     gpu::Buffer stencilRanges_, stencilSources_, stencilWeights_, refined_;
-    gpu::Buffer faces_, adjacencyRanges_, adjacentFaces_, ownedRanges_, ownedPolygons_, disks_;
+    gpu::Buffer faces_, adjacencyRanges_, adjacentFaces_, ownedRanges_, ownedPolygons_, frameNeighbors_, disks_;
     gpu::Buffer nodes_, pass1_, final_, evaluations_, bruteStates_;
     std::vector<uint32_t> coarseReceivers_;  ///< Refinement::carry.receivers
     bool lastCoarse_ = false;                ///< the last frame used coarseReceivers

@@ -20,7 +20,7 @@ constexpr uint32_t kTexelBindings = 1u << DAO_OCCLUSION_OWNED_RANGES | 1u << DAO
 OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes,
                              const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& evaluations,
                              const gpu::Buffer& ownedRanges, const gpu::Buffer& ownedPolygons,
-                             const gpu::Buffer& bruteStates,
+                             const gpu::Buffer& frameNeighbors, const gpu::Buffer& bruteStates,
                              const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount,
                              const gpu::Buffer& refineList, uint32_t carriedCount, const gpu::Buffer& radiance,
                              const gpu::Buffer& indirect, const Hierarchy& hierarchy)
@@ -34,7 +34,8 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
                  {DAO_OCCLUSION_INDIRECT, &indirect},
                  {DAO_OCCLUSION_NODE_TEXELS, &nodes, VK_FORMAT_R32G32B32A32_SFLOAT},
                  {DAO_OCCLUSION_NODE_LINK_TEXELS, &nodes, VK_FORMAT_R32G32B32A32_UINT},
-                 {DAO_OCCLUSION_DISK_TEXELS, &disks, VK_FORMAT_R32G32B32A32_SFLOAT}}),
+                 {DAO_OCCLUSION_DISK_TEXELS, &disks, VK_FORMAT_R32G32B32A32_SFLOAT},
+                 {DAO_OCCLUSION_FRAME_NEIGHBORS, &frameNeighbors}}),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
       coarseReceivers_(coarseReceiverCount),
       carried_(carriedCount),

@@ -295,6 +295,16 @@ Refinement buildRefinement(const Cage& cage, int level) {
             shader::AdjacencyRange& a = r.adjacencyRanges[v];
             r.adjacentFaces[a.begin + a.count++] = fi;
         }
+    r.frameNeighbors.resize(r.vertexCount());
+    for (uint32_t v = 0; v < r.vertexCount(); ++v) {
+        r.frameNeighbors[v] = v;
+        const shader::AdjacencyRange a = r.adjacencyRanges[v];
+        if (a.count == 0) continue;
+        const glm::uvec4 f = r.faces[r.adjacentFaces[a.begin]];
+        const int corners = f.w == DAO_NO_VERTEX ? 3 : 4;
+        for (int k = 0; k < corners; ++k)
+            if (f[k] == v) r.frameNeighbors[v] = f[(k + 1) % corners];
+    }
     std::vector<glm::vec3> rest(cage.vertices.size());
     for (size_t i = 0; i < rest.size(); ++i) rest[i] = glm::vec3(cage.vertices[i].restPosition);
     buildNearPolygons(r, applyStencils(r, rest));
