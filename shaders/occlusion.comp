@@ -507,7 +507,7 @@ void main() {
     vec3 p = disks[v].positionArea.xyz;
     vec3 n = disks[v].normal.xyz;
     bent = n;
-    frameT = frameTangent(n, disks[frameNeighbors[v]].positionArea.xyz - p);
+    frameT = frameTangent(n, diskPosition(frameNeighbors[v]) - p);
     frameB = cross(n, frameT);
     // llvmpipe ends any invocation's loops after 65535 iterations in total
     // (LP_MAX_TGSI_LOOP_ITERATIONS); a walk cut short is flagged so the host can refuse the result.

@@ -115,7 +115,8 @@ using glm::sqrt;
 #define DAO_OCCLUSION_NODE_TEXELS 12
 #define DAO_OCCLUSION_NODE_LINK_TEXELS 13
 #define DAO_OCCLUSION_DISK_TEXELS 14
-#define DAO_OCCLUSION_FRAME_NEIGHBORS 15  // Refinement::frameNeighbors (frameTangent)
+// A storage buffer again: Refinement::frameNeighbors, read once per invocation (frameTangent).
+#define DAO_OCCLUSION_FRAME_NEIGHBORS 15
 #define DAO_OCCLUSION_BINDINGS 16
 #define DAO_CARRY_RESULTS 0
 #define DAO_CARRY_CARRIED 1
@@ -539,10 +540,10 @@ DAO_FN vec4 polygonShadow(vec3 p, vec3 n, vec3 q[4], uint count, uint facing) {
     return vec4(ml > 0.0f ? c.middle / ml : n, min(abs(c.sum) / (2.0f * DAO_PI), 1.0f));
 }
 
-// An orthonormal tangent frame (t, b) around the unit normal n: a fixed, odd axis projected on the
-// tangent plane. It turns continuously with n everywhere except where n is (anti)parallel to the
-// axis, so the direction bins of a receiver do not jump as it moves (a frame such as Duff et al.'s
-// flips along a whole great circle of normals).
+// A unit tangent of the unit normal n: a fixed, odd axis projected on the tangent plane. It turns
+// continuously with n everywhere except where n is (anti)parallel to the axis (a frame such as
+// Duff et al.'s flips along a whole great circle of normals). It does not turn with the surface,
+// so the bins take frameTangent (below) and use it only where that has no direction.
 DAO_FN vec3 tangentOf(vec3 n) {
     vec3 a = vec3(0.26726124f, 0.53452248f, 0.80178373f);  // (1, 2, 3) / sqrt(14)
     vec3 t = a - dot(a, n) * n;

@@ -701,9 +701,11 @@ TEST(Bins, TheFrameTurnsWithTheSurface) {
         d.normal = glm::vec4(turn * glm::vec3(d.normal), d.normal.w);
     }
     Hierarchy h = buildHierarchy(disks);
-    for (const bool brute : {true, false}) {
+    for (const auto& [brute, coverage] : {std::pair{true, Coverage::Bins}, std::pair{false, Coverage::Bins},
+                                          std::pair{true, Coverage::Cells}, std::pair{false, Coverage::Cells}}) {
         OcclusionSettings s;
         s.brute = brute;
+        s.coverage = coverage;
         s.passes = 1;
         s.coarseReceivers = false;
         const auto a = computeOcclusion(h, r, disks, s), b = computeOcclusion(h, r, turned, s);
@@ -715,9 +717,9 @@ TEST(Bins, TheFrameTurnsWithTheSurface) {
             worst = std::max(worst, std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w));
             clamped = std::max(clamped, a[v].bentAccessibility.w - sum[v].bentAccessibility.w);
         }
-        std::printf("%s: the bins' clamp lifts accessibility by up to %.4f; turning the tube changes it by %.6f\n",
-                    brute ? "brute force" : "walk", clamped, worst);
-        EXPECT_GT(clamped, 0.01f);  // the scene has bins that clamp
+        std::printf("%s, %s: the clamp lifts accessibility by up to %.4f; turning the tube changes it by %.6f\n",
+                    brute ? "brute force" : "walk", coverage == Coverage::Cells ? "cells" : "bins", clamped, worst);
+        EXPECT_GT(clamped, 0.01f);  // the scene has bins (cells) that clamp
         EXPECT_LT(worst, 2e-4f);
     }
 }

@@ -120,7 +120,7 @@ ReceiverCarry inLeafOrder(const ReceiverCarry& c, const Hierarchy& h) {
 // Refinement::frameNeighbors, each vertex its own where a refinement built by hand has none.
 std::vector<uint32_t> frameNeighborsOf(const Refinement& r) {
     std::vector<uint32_t> out(r.vertexCount());
-    for (uint32_t v = 0; v < out.size(); ++v) out[v] = v < r.frameNeighbors.size() ? r.frameNeighbors[v] : v;
+    for (uint32_t v = 0; v < out.size(); ++v) out[v] = frameNeighborOf(r, v);
     return out;
 }
 

@@ -190,6 +190,13 @@ struct Refinement {
     uint32_t vertexCount() const { return static_cast<uint32_t>(stencilRanges.size()); }
 };
 
+/// Refined vertex v's frame neighbour (Refinement::frameNeighbors), or v itself where the refinement
+/// has none for it (one built by hand) or names no vertex of it.
+inline uint32_t frameNeighborOf(const Refinement& r, uint32_t v) {
+    const uint32_t n = v < r.frameNeighbors.size() ? r.frameNeighbors[v] : v;
+    return n < r.vertexCount() ? n : v;
+}
+
 /// Most refined faces buildRefinement accepts (about 1.6 GB of faces, stencils and adjacency).
 constexpr uint64_t kMaxRefinedFaces = 16u << 20;
 

@@ -227,8 +227,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
         glm::vec3 bent = n;
         uint32_t count = 0;
         const uint32_t receiver = v;
-        const uint32_t neighbor = v < r.frameNeighbors.size() ? r.frameNeighbors[v] : v;
-        const glm::vec3 frameT = shader::frameTangent(n, glm::vec3(disks[neighbor].positionArea) - p);
+        const glm::vec3 frameT = shader::frameTangent(n, glm::vec3(disks[frameNeighborOf(r, v)].positionArea) - p);
         const glm::vec3 frameB = glm::cross(n, frameT);
         // DAO_BINS: bin b is component b % 4 of vector b / 4 in the first four; or the DAO_CELL_VECTORS
         // coverage cells
