@@ -679,11 +679,15 @@ DAO_FN uint emitterFacing(uint facing, uvec4 links) {
 // Smooth level of detail (after Hoberock & Jia, GPU Gems 3 ch. 12): the weight of the coarse
 // stand-in (a cluster against its children at limit = tau * A, a leaf's disk against its faces at
 // limit = K * A) as a function of d^2. 0 below limit * (1 - band), 1 above limit * (1 + band), a
-// smoothstep between; band 0 is the hard switch (1 when d^2 > limit).
+// linear ramp between; band 0 is the hard switch (1 when d^2 > limit). Where parts move against
+// each other a band is crossed within a frame or two, and the frame-to-frame change it adds follows
+// the ramp's steepest slope: a straight ramp has the least any blend across the band can have
+// (a smoothstep's middle is 1.5 times as steep). Measured: CesiumMan's popping p99.9 0.0078 ->
+// 0.0076 at t = 1 (max 0.023 -> 0.015), 0.0124 -> 0.0110 at t = 0.5, the same accuracy
+// (docs/PERFORMANCE.md, session 21). The carry's refine weight uses it too (refineWeight).
 DAO_FN float lodWeight(float d2, float limit, float band) {
     if (band <= 0.0f || limit <= 0.0f || limit > 1e37f) return d2 > limit ? 1.0f : 0.0f;
-    float t = clamp((d2 - limit * (1.0f - band)) / (2.0f * band * limit), 0.0f, 1.0f);
-    return t * t * (3.0f - 2.0f * t);
+    return clamp((d2 - limit * (1.0f - band)) / (2.0f * band * limit), 0.0f, 1.0f);
 }
 
 // ---- A cluster's leaf normals (refit, the walk) ----
