@@ -34,16 +34,16 @@ void main() {
     uvec2 r = texelFetch(ranges, int(i)).xy;  // (begin, count)
     uint carried = texelFetch(carriedTexels, int(i)).x;
     vec4 sum = vec4(0.0);
-    float lo = 2.0, hi = -1.0;
+    vec4 range = vec4(2.0, -1.0, 2.0, -1.0);  // (carrySpread)
     for (uint k = r.x; k < r.x + r.y; ++k) {
         vec4 source = texelFetch(resultTexels, int(texelFetch(sources, int(k)).x));
-        sum += uintBitsToFloat(texelFetch(weights, int(k)).x) * source;
-        lo = min(lo, source.w);
-        hi = max(hi, source.w);
+        float w = uintBitsToFloat(texelFetch(weights, int(k)).x);
+        sum += w * source;
+        range = carryRange(range, source.w, w);
     }
     // One atomic per subgroup, lanes in order: the list keeps the order of `carried` (leaf order,
     // so neighbouring receivers walk together in the occlusion pass) within each subgroup's run.
-    float weight = refineWeight(hi - lo, push.tolerance);
+    float weight = refineWeight(carrySpread(range, sum.w), push.tolerance);
     bool refine = push.collect != 0u && weight > 0.0;
     uvec4 ballot = subgroupBallot(refine);
     uint total = subgroupBallotBitCount(ballot);

@@ -971,10 +971,24 @@ DAO_FN void addResolvedCells(DAO_INOUT(float) shadow, vec4 nearCells, vec4 farCe
     shadow += r.w;
 }
 
-// Coarse receivers: how much of a carried vertex's own result replaces the carried one, from
-// the spread of its parents' accessibility (0 up to 0.75 * tolerance, 1 from 1.25 * tolerance), so
-// that a vertex moves smoothly between the two as the pose changes. The refine list holds the
-// vertices with a weight > 0, two words each: vertex, weight (float bits).
+// Coarse receivers: the range of a carried vertex's parents' accessibility, as the carry
+// accumulates it from (2, -1, 2, -1): (lo, hi) of the parents it weights (those it lies between:
+// ReceiverCarry in engine/include/dao/geometry.h), then (lo, hi) of those listed at weight 0.
+DAO_FN vec4 carryRange(vec4 range, float a, float weight) {
+    return weight != 0.0f ? vec4(min(range.x, a), max(range.y, a), range.z, range.w)
+                          : vec4(range.x, range.y, min(range.z, a), max(range.w, a));
+}
+// The spread the refine weight reads, from carryRange and the carried value: the range of the
+// parents the vertex lies between (how fast accessibility changes along them), plus half of how
+// far the farthest of the others lies from the carried value (how much it bends across them).
+DAO_FN float carrySpread(vec4 range, float carried) {
+    float apart = range.z <= range.w ? max(max(range.w - carried, carried - range.z), 0.0f) : 0.0f;
+    return range.y - range.x + 0.5f * apart;
+}
+// How much of a carried vertex's own result replaces the carried one, from its carrySpread (0 up
+// to 0.75 * tolerance, 1 from 1.25 * tolerance), so that a vertex moves smoothly between the two
+// as the pose changes. The refine list holds the vertices with a weight > 0, two words each:
+// vertex, weight (float bits).
 DAO_FN float refineWeight(float spread, float tolerance) { return lodWeight(spread, tolerance, 0.25f); }
 
 // carried + w * (direct - carried), bent normal renormalised.

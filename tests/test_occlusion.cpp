@@ -902,6 +902,35 @@ TEST(RefineList, BlocksSpreadEvenlyOverTheDispatch) {
     EXPECT_EQ(shader::spreadBlock(1u, 65535u, 2u), DAO_NO_VERTEX);  // (below: spread)
 }
 
+TEST(CoarseReceivers, TheRefineListReadsHowFastAndHowMuchAccessibilityBends) {
+    // One carried vertex (4) between receivers 0 and 1, with 2 and 3 the subdivision's other
+    // parents at weight 0 (ReceiverCarry): its spread is the range of 0 and 1 plus half of how far
+    // 2 or 3 lies from the carried mean (carrySpread in shared.h). refineWeight ramps from 0 at
+    // 0.75 * tolerance to 1 at 1.25 * tolerance.
+    ReceiverCarry c;
+    c.receivers = {0, 1, 2, 3};
+    c.carried = {4};
+    c.ranges = {{0, 4}};
+    c.sources = {0, 1, 2, 3};
+    c.weights = {0.5f, 0.5f, 0.0f, 0.0f};
+    auto weightOf = [&](std::array<float, 4> a) {
+        std::vector<shader::Occlusion> o(5, shader::Occlusion{glm::vec4(0, 0, 1, 1)});
+        for (int i = 0; i < 4; ++i) o[i].bentAccessibility.w = a[i];
+        const std::vector<RefinedVertex> r = refineByTolerance(c, o, 0.2f);
+        return r.empty() ? 0.0f : r[0].weight;
+    };
+    EXPECT_EQ(weightOf({0.8f, 0.8f, 0.8f, 0.8f}), 0.0f);           // flat
+    EXPECT_EQ(weightOf({0.8f, 0.8f, 0.84f, 0.8f}), 0.0f);          // spread 0.02
+    EXPECT_NEAR(weightOf({0.8f, 0.8f, 0.6f, 0.8f}), 0.0f, 1e-6f);  // spread 0.1: below 0.15
+    EXPECT_NEAR(weightOf({0.8f, 0.8f, 0.4f, 0.8f}), 0.5f, 1e-5f);  // bends: 0 + 0.4 / 2
+    EXPECT_NEAR(weightOf({0.7f, 0.9f, 0.8f, 0.8f}), 0.5f, 1e-5f);  // changes fast: 0.2 + 0
+    EXPECT_NEAR(weightOf({0.7f, 0.9f, 0.9f, 1.0f}), 1.0f, 1e-6f);  // both: 0.2 + 0.2 / 2
+    EXPECT_NEAR(weightOf({0.9f, 0.8f, 0.85f, 0.45f}), 1.0f, 1e-6f);  // the farther of the two counts
+    // With the subdivision's own weights (none at 0), the spread is the range of every parent.
+    c.weights = {0.375f, 0.375f, 0.125f, 0.125f};
+    EXPECT_NEAR(weightOf({0.8f, 0.8f, 0.6f, 0.8f}), 0.5f, 1e-5f);
+}
+
 TEST(CoarseReceivers, CarryToleranceDoublesWhereTheReceiversAreDense) {
     // By default the carry refines at a spread of 0.15, and 0.3 where the receivers are a
     // subdivided level of kDenseReceiversFrom vertices or more, whose carry is twice as accurate;

@@ -150,11 +150,15 @@ TEST(Refinement, StencilsReproducePrimvarRefiner) {
     }
 }
 
-TEST(Refinement, ReceiverCarryReproducesPrimvarRefiner) {
+TEST(Refinement, ReceiverCarryTakesTheMeanOfTheParentsAVertexLiesBetween) {
     // Coarse receivers: the vertex children of level L - 1 receive, and each other vertex of level
-    // L is carried from them with the L - 1 -> L weights. Carrying the level L - 1 positions (put at
-    // their vertex children) must give Far::PrimvarRefiner's level-L positions, on Catmull-Clark
-    // (the tube) and Loop (the octahedron) alike.
+    // L is carried from them: the mean of the parents it lies between (an edge's ends, a face's
+    // corners), the subdivision's other parents listed at weight 0. Checked against
+    // the level L - 1 faces and Far::PrimvarRefiner's level-L positions, on Catmull-Clark (the
+    // tube) and Loop (the octahedron): the parents a vertex weights are the two ends of an edge
+    // or the corners of a face of level L - 1, and carrying the level L - 1 positions lands each
+    // carried vertex within a quarter of its parents' spacing of its refined position (the
+    // subdivision's smoothing).
     for (const Scene& scene : {builtinScene(), splitOctahedron()}) {
         const Cage cage = buildCage(scene);
         std::vector<glm::vec3> cagePos;
@@ -176,14 +180,48 @@ TEST(Refinement, ReceiverCarryReproducesPrimvarRefiner) {
                     ASSERT_EQ(c.receivers[next++], fine.parts[part].firstVertex + i);
                     parentOf[fine.parts[part].firstVertex + i] = coarse.parts[part].firstVertex + i;
                 }
-            float worst = 0.0f;
+            std::set<std::vector<uint32_t>> edgesAndFaces;  // of level L - 1, sorted corners
+            for (const glm::uvec4& f : coarse.faces) {
+                const uint32_t corners = f.w == DAO_NO_VERTEX ? 3u : 4u;
+                std::vector<uint32_t> face;
+                for (uint32_t k = 0; k < corners; ++k) {
+                    face.push_back(f[k]);
+                    edgesAndFaces.insert({std::min(f[k], f[(k + 1) % corners]), std::max(f[k], f[(k + 1) % corners])});
+                }
+                std::sort(face.begin(), face.end());
+                edgesAndFaces.insert(face);
+            }
+            std::vector<glm::vec3> carried(fine.vertexCount(), glm::vec3(0.0f));
             for (int axis = 0; axis < 3; ++axis) {
                 std::vector<shader::Occlusion> values(fine.vertexCount(), shader::Occlusion{glm::vec4(0, 0, 1, -1)});
                 for (uint32_t v : c.receivers) values[v].bentAccessibility.w = parents[parentOf[v]][axis];
                 carryToRefined(c, values);
-                for (uint32_t v : c.carried) worst = std::max(worst, std::abs(values[v].bentAccessibility.w - reference[v][axis]));
+                for (uint32_t v : c.carried) carried[v][axis] = values[v].bentAccessibility.w;
             }
-            EXPECT_LE(worst, 1e-5f * test::diagonal(reference)) << "level " << level;
+            size_t leftOut = 0;
+            for (size_t i = 0; i < c.carried.size(); ++i) {
+                const uint32_t v = c.carried[i];
+                float weighted = 0.0f, spacing = 0.0f;
+                std::vector<uint32_t> between;
+                std::vector<float> weights;
+                for (uint32_t k = c.ranges[i].begin; k < c.ranges[i].begin + c.ranges[i].count; ++k) {
+                    if (c.weights[k] == 0.0f) {
+                        ++leftOut;
+                        continue;
+                    }
+                    weighted += c.weights[k];
+                    weights.push_back(c.weights[k]);
+                    between.push_back(parentOf[c.sources[k]]);
+                    spacing = std::max(spacing, glm::length(parents[between.back()] - carried[v]));
+                }
+                EXPECT_NEAR(weighted, 1.0f, 1e-6f) << "vertex " << v;
+                for (float w : weights) EXPECT_EQ(w, 1.0f / float(weights.size())) << "vertex " << v << ": equal weights";
+                std::sort(between.begin(), between.end());
+                EXPECT_TRUE(edgesAndFaces.count(between)) << "level " << level << " vertex " << v << ": "
+                                                          << between.size() << " parents, not an edge or a face";
+                EXPECT_LE(glm::length(carried[v] - reference[v]), 0.25f * 2.0f * spacing) << "level " << level << " vertex " << v;
+            }
+            EXPECT_GT(leftOut, 0u) << "the subdivision's other parents are listed";
         }
     }
 }

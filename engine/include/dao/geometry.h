@@ -143,15 +143,22 @@ struct RefinedPart {
 
 /// Receivers one level coarser (OcclusionSettings::coarseReceivers): at level L >= 1 only the
 /// vertex children of level L - 1 receive (about a quarter of the vertices for quads, half for
-/// triangles). Every other refined vertex (an edge or face child) takes the weighted sum of its
-/// parents' results, with the L - 1 -> L subdivision weights of Far::PrimvarRefiner, each parent's
-/// result read at its vertex child. At level 0 every vertex receives and nothing is carried.
+/// triangles). Every other refined vertex (an edge or face child) takes the mean of the results of
+/// the parents it lies between, each read at its vertex child: the two ends of its edge, or the
+/// corners of its face. Those are the parents to which Far::PrimvarRefiner's L - 1 -> L weights
+/// give at least half of their largest weight. The subdivision's other parents (a Loop edge's two
+/// opposite corners) are listed at weight 0: the refine list reads them (carrySpread in
+/// shaders/shared.h). Carried this way rather than with the subdivision's own weights, the
+/// vertices where accessibility bends are refined and the others carried more accurately: the same
+/// tolerance computes a quarter fewer vertices directly at CesiumMan subdiv 1 and 40 % fewer at
+/// subdiv 2, and both are more accurate (docs/PERFORMANCE.md, session 22). At level 0 every vertex
+/// receives and nothing is carried.
 struct ReceiverCarry {
     std::vector<uint32_t> receivers;                  ///< refined vertices that receive, ascending
     std::vector<uint32_t> carried;                    ///< the other refined vertices, ascending
     std::vector<shader::StencilRange> ranges;         ///< one per carried vertex, into sources/weights
     std::vector<uint32_t> sources;                    ///< receivers (refined vertex indices)
-    std::vector<float> weights;
+    std::vector<float> weights;                       ///< 1 / (parents between) or 0, per source
 };
 
 /// The refined surface of the whole cage at one level: stencils (refined vertex = weighted sum of
@@ -250,9 +257,9 @@ struct RefinedVertex {
     float weight = 0.0f;  ///< refineWeight in shared.h: 0 < weight <= 1
 };
 
-/// The carried vertices (ascending) whose parents' accessibility spans about `tolerance` or more
-/// (refineWeight > 0): there the carry is unreliable and the vertex receives itself (same test as
-/// shaders/carry.comp).
+/// The carried vertices (ascending) whose parents' accessibility changes or bends by about
+/// `tolerance` or more (carrySpread and refineWeight > 0 in shaders/shared.h): there the carry is
+/// unreliable and the vertex receives itself (same test as shaders/carry.comp).
 std::vector<RefinedVertex> refineByTolerance(const ReceiverCarry& carry, const std::vector<shader::Occlusion>& occlusion,
                                              float tolerance);
 

@@ -136,11 +136,13 @@ struct OcclusionSettings {
     bool horizonCull = true;
     Walk walk = Walk::Auto;  ///< the GPU walk's form (the same results either way)
     /// Receivers one subdivision level coarser (Refinement::carry): only the vertex children of
-    /// level L - 1 receive; the other vertices take the subdivision-weighted sum of their
-    /// parents' results. Emitters stay the fine disks and faces. No effect at subdiv 0.
+    /// level L - 1 receive; the other vertices take the mean of the results of the parents they
+    /// lie between (ReceiverCarry in geometry.h). Emitters stay the fine disks and faces. No
+    /// effect at subdiv 0.
     bool coarseReceivers = false;
-    /// With coarseReceivers: a carried vertex whose parents' pass-1 accessibility spans more than
-    /// this (a contact, a crease) is computed directly instead (refineByTolerance in geometry.h).
+    /// With coarseReceivers: a carried vertex whose parents' pass-1 accessibility changes or bends
+    /// by more than this (a contact, a crease) is computed directly instead (refineByTolerance in
+    /// geometry.h).
     /// 10 = carry everything. kCoarseToleranceAuto (the default) picks it by the number of
     /// receivers: carryTolerance() below.
     float coarseTolerance = kCoarseToleranceAuto;

@@ -124,10 +124,17 @@ ReceiverCarry receiverCarry(const Far::TopologyRefiner& refiner, int level) {
         }
         c.carried.push_back(uint32_t(v));
         shader::StencilRange range{uint32_t(c.sources.size()), 0};
+        // The parents the vertex lies between (an edge's two ends, a face's corners) are those the
+        // subdivision weights at least half as much as its largest weight; the carry weights them
+        // equally and lists the others at weight 0, for the refine list's spread (carrySpread).
+        float most = 0.0f;
+        uint32_t between = 0;
+        for (const auto& [p, w] : terms) most = std::max(most, w);
+        for (const auto& [p, w] : terms) between += w >= 0.5f * most ? 1u : 0u;
         for (const auto& [p, w] : terms)
             if (w != 0.0f) {
                 c.sources.push_back(uint32_t(childOf[p]));
-                c.weights.push_back(w);
+                c.weights.push_back(w >= 0.5f * most ? 1.0f / float(between) : 0.0f);
                 range.count++;
             }
         c.ranges.push_back(range);
@@ -345,13 +352,15 @@ std::vector<RefinedVertex> refineByTolerance(const ReceiverCarry& c, const std::
                                              float tolerance) {
     std::vector<RefinedVertex> refined;
     for (size_t i = 0; i < c.carried.size(); ++i) {
-        float lo = 2.0f, hi = -1.0f;
+        glm::vec4 spread(2.0f, -1.0f, 2.0f, -1.0f);
+        float carried = 0.0f;
         const shader::StencilRange range = c.ranges[i];
         for (uint32_t k = range.begin; k < range.begin + range.count; ++k) {
-            lo = std::min(lo, occlusion[c.sources[k]].bentAccessibility.w);
-            hi = std::max(hi, occlusion[c.sources[k]].bentAccessibility.w);
+            const float a = occlusion[c.sources[k]].bentAccessibility.w;
+            carried += c.weights[k] * a;
+            spread = shader::carryRange(spread, a, c.weights[k]);
         }
-        const float weight = shader::refineWeight(hi - lo, tolerance);
+        const float weight = shader::refineWeight(shader::carrySpread(spread, carried), tolerance);
         if (weight > 0.0f) refined.push_back({c.carried[i], weight});
     }
     return refined;
