@@ -232,7 +232,7 @@ TEST(RenderTool, TheReportSaysWhatTheClustersLeafNormalsDo) {
         ASSERT_EQ(runRender(args + " --subdiv 0 --size 32x32 --out " + png + " --json " + json), 0) << args;
         std::ifstream in(json);
         const nlohmann::json r = nlohmann::json::parse(in);
-        EXPECT_EQ(r["occlusion"]["cluster_normals"], *mode ? mode : "mean") << args;
+        EXPECT_EQ(r["occlusion"]["cluster_normals"], *mode ? mode : "shadow") << args;  // (the default)
     }
 }
 

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
     float edgeScale = OcclusionSettings{}.edgeScale, cellFootprint = OcclusionSettings{}.cellFootprint;
     std::string coarseTolerance = "auto";
-    std::string receivers = "auto", coverage = "auto", clusterNormals = "mean";
+    std::string receivers = "auto", coverage = "auto", clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
     HierarchySettings hierarchy;
     CLI::App app{"dao-accuracy: MAE of disk-based accessibility against a ray-traced reference over a grid of settings"};
     app.add_option("--models-dir", modelsDir, "folder with the shared models (each in its own subfolder)")->capture_default_str();

@@ -38,7 +38,7 @@ struct Options {
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
     float edgeScale = OcclusionSettings{}.edgeScale, cellFootprint = OcclusionSettings{}.cellFootprint;
-    std::string coarseTolerance = "auto", walk = "auto", coverage = "auto", clusterNormals = "mean";
+    std::string coarseTolerance = "auto", walk = "auto", coverage = "auto", clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
     bool bins = OcclusionSettings{}.directional;
     bool horizonCull = OcclusionSettings{}.horizonCull;
     bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false, allowExternalFiles = false;

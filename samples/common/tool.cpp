@@ -182,8 +182,8 @@ float parseCoarseTolerance(const std::string& text) {
 }
 
 const char* const kCoarseToleranceHelp =
-    "coarse receivers: a carried vertex whose parents' accessibility differs by about this much is computed "
-    "directly (auto: 0.15, and 0.3 where the receivers are a subdivided level of 4096 vertices or more, whose carry is twice as accurate)";
+    "coarse receivers: a carried vertex whose parents' accessibility changes or bends by about this much is "
+    "computed directly (auto: 0.15, and 0.3 where the receivers are a subdivided level of 4096 vertices or more, whose carry is twice as accurate)";
 
 Receivers parseReceivers(const std::string& name) {
     if (name == "coarse") return Receivers::Coarse;

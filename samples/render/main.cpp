@@ -30,7 +30,7 @@ namespace {
 struct Options {
     std::string model, scene, anim, out, ply, json, device, size = "640x480", mode = "shaded";
     std::string kernel = "formfactor", facing = "auto", receivers = "auto", method = "disks", coarseTolerance = "auto";
-    std::string walk = "auto", coverage = "auto", clusterNormals = "mean";
+    std::string walk = "auto", coverage = "auto", clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
     float time = -1.0f, fps = 24.0f;
     int frames = 0, subdiv = 1;
     OcclusionSettings occlusion;
@@ -341,7 +341,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--receivers", o.receivers,
                    "fine: every refined vertex receives; coarse: the vertices of subdiv level - 1 receive, the others "
-                   "take their subdivision-weighted results or, where those differ, receive too; auto: coarse from "
+                   "take the mean of the parents they lie between or, where those differ, receive too; auto: coarse from "
                    "subdiv 2, and at subdiv 1 from 4096 vertices")
         ->capture_default_str();
     app.add_option("--coarse-tolerance", o.coarseTolerance, tool::kCoarseToleranceHelp)->capture_default_str();

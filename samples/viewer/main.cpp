@@ -31,7 +31,7 @@ namespace {
 
 struct Options {
     std::string model, scene, screenshot, device, size = "1280x720", anim, method = "disks", walk = "auto";
-    std::string coverage = "auto", clusterNormals = "mean";
+    std::string coverage = "auto", clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
     int subdiv = 1, frames = 0;
     uint32_t directions = OcclusionSettings{}.directions, indirect = 0;
     bool validate = false, noVsync = false, exerciseWindow = false, exerciseFailures = false, allowExternalFiles = false;

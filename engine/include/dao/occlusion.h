@@ -79,7 +79,9 @@ enum class Coverage : uint32_t { Auto, Bins, Cells };
 /// What a cluster's leaf normals say in the walk (DAO_CLUSTER_NORMALS_* in shared.h; the refit
 /// keeps their mean at its length and their covariance, NormalMoments). Mean: a cluster is its
 /// disk, with the mean normal. Limit: the moments say how edge-on it is, in clusterLimit's edge
-/// factor. Shadow: also how much of it faces the receiver, in the cluster's shadow (nodeShadow).
+/// factor. Shadow (the default since session 22): also how much of it faces the receiver, in the
+/// cluster's shadow (nodeShadow). On CesiumMan at subdiv 1 it pops a quarter less than Mean and is
+/// a little more accurate, for about 11 % more instructions (docs/PERFORMANCE.md, session 22).
 enum class ClusterNormals : uint32_t { Mean = DAO_CLUSTER_NORMALS_MEAN, Limit = DAO_CLUSTER_NORMALS_LIMIT, Shadow = DAO_CLUSTER_NORMALS_SHADOW };
 
 /// How accessibility is computed: dao's disks, or the outside-in depth-map baseline that the seed
@@ -108,7 +110,7 @@ struct OcclusionSettings {
     /// open those that cast much from sqrt(2) times as far, where the hierarchy's error is.
     float horizonScale = 0.125f;
     float edgeScale = 0.3f;
-    ClusterNormals clusterNormals = ClusterNormals::Mean;
+    ClusterNormals clusterNormals = ClusterNormals::Shadow;
     int passes = 1;          ///< 1 or 2 (with directional bins, pass 1 alone measures best: docs/ACCURACY.md)
     float blend = 0.25f;     ///< final = blend * pass2 + (1 - blend) * pass1 (passes == 2)
     bool brute = false;      ///< every disk against every disk, no hierarchy
