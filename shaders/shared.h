@@ -877,7 +877,7 @@ DAO_FN vec4 nodeShadow(vec3 p, vec3 n, DiskNode e, uint kernel, uint facing, uin
     vec3 d = vec3(e.positionArea) - p;
     float d2 = dot(d, d);
     if (d2 <= 1e-30f) return vec4(0.0f);
-    vec3 v = d * inversesqrt(d2);
+    vec3 v = d * inversesqrt(max(d2, 1e-30f));  // (as clusterLimit has it: the compiler computes the moments' cosine once)
     // With DAO_CLUSTER_NORMALS_SHADOW a cluster casts with its leaves' mean facing cosine
     // (meanFacingCosine, at the walk's weight) for its disk's. One kernel either way: on a GPU (and
     // always on llvmpipe) both sides of a branch would run.
