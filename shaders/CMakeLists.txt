@@ -1,6 +1,6 @@
 # Compiles every shader to SPIR-V at build time and wraps it as a C header (uint32_t array named
 # <stem>_<stage>_spv, e.g. skin_comp_spv), so the tools carry their shaders and run from anywhere.
-set(DAO_SHADERS skin.comp stencil.comp disks.comp refit.comp occlusion.comp carry.comp roofline_direct.comp roofline_shared.comp shade.vert shade.frag depth_map.vert depth_visibility.comp)
+set(DAO_SHADERS skin.comp stencil.comp disks.comp refit.comp occlusion.comp carry.comp order.comp roofline_direct.comp roofline_shared.comp shade.vert shade.frag depth_map.vert depth_visibility.comp)
 set(DAO_SHADER_OUT ${CMAKE_BINARY_DIR}/shaders)
 file(MAKE_DIRECTORY ${DAO_SHADER_OUT})
 

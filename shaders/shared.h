@@ -126,6 +126,11 @@ using glm::sqrt;
 #define DAO_CARRY_REFINE_LIST 5
 #define DAO_CARRY_RESULT_TEXELS 6  // the results again, as a texel view to read the receivers' from
 #define DAO_CARRY_BINDINGS 7
+#define DAO_ORDER_LEAVES 0       // the coarse receivers' leaves, ascending (as the hierarchy lists them)
+#define DAO_ORDER_VERTICES 1     // the vertex of each
+#define DAO_ORDER_EVALUATIONS 2  // the last frame's evaluation words, per vertex
+#define DAO_ORDER_ORDERED 3      // the leaves, ordered: what the occlusion pass reads (DAO_OCCLUSION_RECEIVER_LEAVES)
+#define DAO_ORDER_BINDINGS 4
 #define DAO_SHADE_SURFACE 0
 #define DAO_SHADE_POSITIONS 1
 #define DAO_SHADE_DISKS 2
@@ -358,6 +363,14 @@ struct CarryPush {
     uint collect;     // 1: list the carried vertices whose parents differ by more than tolerance
     float tolerance;  // carryTolerance() in occlusion.h
     uint plain;       // 1: the results are plain vectors (indirect light): the weighted sum, as it is
+};
+
+// Receiver order (shaders/order.comp): the `count` coarse receivers' leaves, sorted within each
+// block of DAO_GROUP_SIZE by the evaluations of their last walks when `sort` is 1 (else kept as
+// they are).
+struct OrderPush {
+    uint count;
+    uint sort;
 };
 
 #define DAO_RECEIVERS_LEAVES 0u

@@ -141,6 +141,29 @@ private:
     shader::CarryPush push_{};
 };
 
+/// Receiver order (compute, coarse receivers): the coarse receivers sorted within each block of
+/// DAO_GROUP_SIZE by their last walks' evaluations (shaders/order.comp), so that the lanes of a
+/// subgroup walk about as long as each other. For the receiver walk on llvmpipe, where a subgroup
+/// runs until its longest walk ends; the subgroup walk wants neighbours together, and gets the
+/// leaves in their own order (sort false). The results do not depend on the order. (Sorting the
+/// refine list by its vertices' last counts costs more than it saves: it changes from frame to
+/// frame, so most keys are stale, and it loses the list's own order of neighbours.)
+class OrderPass {
+public:
+    /// leaves: the coarse receivers' leaves (ascending), vertices: the vertex of each, evaluations:
+    /// the walks' evaluation words per vertex (read before the frame's walks overwrite them),
+    /// ordered: receives the leaves in order.
+    OrderPass(gpu::Context& context, const gpu::Buffer& leaves, const gpu::Buffer& vertices, const gpu::Buffer& evaluations,
+              const gpu::Buffer& ordered, uint32_t receiverCount);
+    /// The leaves into `ordered`, sorted when `sort`, else as they are.
+    void record(VkCommandBuffer cmd, bool sort);
+
+private:
+    gpu::ComputePipeline pipeline_;
+    VkDescriptorSet set_;
+    uint32_t receiverCount_;
+};
+
 /// Depth maps (raster + compute), the outside-in baseline: per direction a depth-only orthographic
 /// view of the refined surface (depth_map.vert), copied to a buffer; per batch of batchFor(resolution)
 /// maps one lookup of every vertex (depth_visibility.comp), the last of which writes the final

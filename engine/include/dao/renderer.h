@@ -115,7 +115,7 @@ private:
     gpu::Buffer nodes_, pass1_, final_, evaluations_, bruteStates_;
     std::vector<uint32_t> coarseReceivers_;  ///< Refinement::carry.receivers
     bool lastCoarse_ = false;                ///< the last frame used coarseReceivers
-    gpu::Buffer receiverLeaves_, carried_, carryRanges_, carrySources_, carryWeights_, refineList_;
+    gpu::Buffer receiverLeaves_, receiverVertices_, orderedLeaves_, carried_, carryRanges_, carrySources_, carryWeights_, refineList_;
     gpu::Buffer surfacePoints_, surfaceTriangles_, clusters_;
     gpu::Buffer albedo_, radiance_, indirect_;  ///< indirect light: per vertex, per node, per vertex
     bool lastIndirect_ = false;
@@ -133,6 +133,7 @@ private:
     std::unique_ptr<RefitPass> refit_;
     std::unique_ptr<OcclusionPass> occlusion_;
     std::unique_ptr<CarryPass> carry_;
+    std::unique_ptr<OrderPass> order_;
     std::unique_ptr<BaseColorTextures> textures_;
     std::unique_ptr<ShadePass> shade_;
     std::vector<uint32_t> triangles_;           ///< Refinement::triangles, for the depth maps
