@@ -25,6 +25,10 @@ layout(binding = DAO_CARRY_WEIGHTS) uniform usamplerBuffer weights;  // float bi
 // refineWeight: the occlusion pass then computes them directly and mixes (DAO_RECEIVERS_REFINED).
 // The host zeroes refineCount each frame.
 layout(std430, binding = DAO_CARRY_REFINE_LIST) buffer RefineList { uint refineCount; uint refineWords[]; };
+// Each listed vertex's key for the receiver order (OrderPass): the evaluations its parents' walks
+// made in this pass, summed (a walk's length is about its neighbours').
+layout(binding = DAO_CARRY_EVALUATIONS) uniform usamplerBuffer evaluationTexels;
+layout(std430, binding = DAO_CARRY_REFINE_KEYS) writeonly buffer RefineKeys { uint refineKeys[]; };
 
 layout(push_constant) uniform Push { CarryPush push; };
 
@@ -35,8 +39,11 @@ void main() {
     uint carried = texelFetch(carriedTexels, int(i)).x;
     vec4 sum = vec4(0.0);
     vec4 range = vec4(2.0, -1.0, 2.0, -1.0);  // (carrySpread)
+    uint key = 0u;
     for (uint k = r.x; k < r.x + r.y; ++k) {
-        vec4 source = texelFetch(resultTexels, int(texelFetch(sources, int(k)).x));
+        int parent = int(texelFetch(sources, int(k)).x);
+        vec4 source = texelFetch(resultTexels, parent);
+        if (push.collect != 0u) key += texelFetch(evaluationTexels, parent).x & ~DAO_WALK_CUT_SHORT;
         float w = uintBitsToFloat(texelFetch(weights, int(k)).x);
         sum += w * source;
         range = carryRange(range, source.w, w);
@@ -54,6 +61,7 @@ void main() {
         uint slot = base + subgroupBallotExclusiveBitCount(ballot);
         refineWords[2u * slot] = carried;
         refineWords[2u * slot + 1u] = floatBitsToUint(weight);
+        refineKeys[slot] = key;
     }
     if (push.plain != 0u) {  // the indirect light: the weighted sum itself
         results[carried].bentAccessibility = sum;

@@ -6,6 +6,11 @@
 // only the lanes within it change (docs/PERFORMANCE.md, session 22). A receiver's result does not
 // depend on its lane, so the results are the same in any order. The blocks are the occlusion
 // pass's workgroups (its invocation i takes listed receiver i).
+// The refine list (push.refine 1) is sorted in place the same way, after the carry wrote it, by
+// the keys the carry gave its entries: their parents' evaluations in this pass, summed (the list
+// changes from frame to frame, so its vertices' own last counts are mostly stale). Each group
+// reads its block before the barrier and writes it back after; the blocks are the refine
+// dispatch's (spreadBlock in shared.h).
 #extension GL_GOOGLE_include_directive : require
 #include "shared.h"
 
@@ -15,6 +20,8 @@ layout(std430, binding = DAO_ORDER_LEAVES) readonly buffer Leaves { uint leaves[
 layout(std430, binding = DAO_ORDER_VERTICES) readonly buffer Vertices { uint vertices[]; };
 layout(std430, binding = DAO_ORDER_EVALUATIONS) readonly buffer Evaluations { uint evaluations[]; };
 layout(std430, binding = DAO_ORDER_ORDERED) writeonly buffer Ordered { uint ordered[]; };
+layout(std430, binding = DAO_ORDER_REFINE_LIST) buffer RefineList { uint refineCount; uint refineWords[]; };
+layout(std430, binding = DAO_ORDER_REFINE_KEYS) readonly buffer RefineKeys { uint refineKeys[]; };
 
 layout(push_constant) uniform Push { OrderPush push; };
 
@@ -25,9 +32,14 @@ shared uvec4 keys[DAO_GROUP_SIZE / 4u];
 void main() {
     uint i = DAO_INVOCATION_INDEX;
     uint local = gl_LocalInvocationID.x;
-    bool listed = i < push.count;
+    bool refine = push.refine != 0u;
+    bool listed = i < (refine ? min(refineCount, push.count) : push.count);
+    uint word = listed ? (refine ? refineWords[2u * i] : leaves[i]) : 0u;
+    uint weight = listed && refine ? refineWords[2u * i + 1u] : 0u;
     // Past the list: last. The count without the cut-short flag; with sort 0 every key ties.
-    uint key = !listed ? 0xFFFFFFFFu : push.sort != 0u ? evaluations[vertices[i]] & ~DAO_WALK_CUT_SHORT : 0u;
+    uint key = !listed ? 0xFFFFFFFFu
+             : push.sort == 0u ? 0u
+             : refine ? refineKeys[i] : evaluations[vertices[i]] & ~DAO_WALK_CUT_SHORT;
     keys[local / 4u][local % 4u] = key;
     barrier();
     uint rank = 0u;
@@ -37,5 +49,12 @@ void main() {
         bvec4 before = bvec4(uvec4(lessThan(k, uvec4(key))) | (uvec4(equal(k, uvec4(key))) & uvec4(lessThan(index, uvec4(local)))));
         rank += uint(before.x) + uint(before.y) + uint(before.z) + uint(before.w);
     }
-    if (listed) ordered[i - local + rank] = leaves[i];
+    if (!listed) return;
+    uint slot = i - local + rank;
+    if (refine) {
+        refineWords[2u * slot] = word;
+        refineWords[2u * slot + 1u] = weight;
+    } else {
+        ordered[slot] = word;
+    }
 }

@@ -125,12 +125,16 @@ using glm::sqrt;
 #define DAO_CARRY_WEIGHTS 4
 #define DAO_CARRY_REFINE_LIST 5
 #define DAO_CARRY_RESULT_TEXELS 6  // the results again, as a texel view to read the receivers' from
-#define DAO_CARRY_BINDINGS 7
+#define DAO_CARRY_EVALUATIONS 7    // the walks' evaluation words per vertex (texel view), for the refine keys
+#define DAO_CARRY_REFINE_KEYS 8    // per refine list entry: its parents' evaluations, summed (OrderPass)
+#define DAO_CARRY_BINDINGS 9
 #define DAO_ORDER_LEAVES 0       // the coarse receivers' leaves, ascending (as the hierarchy lists them)
 #define DAO_ORDER_VERTICES 1     // the vertex of each
 #define DAO_ORDER_EVALUATIONS 2  // the last frame's evaluation words, per vertex
 #define DAO_ORDER_ORDERED 3      // the leaves, ordered: what the occlusion pass reads (DAO_OCCLUSION_RECEIVER_LEAVES)
-#define DAO_ORDER_BINDINGS 4
+#define DAO_ORDER_REFINE_LIST 4  // the refine list (count, then vertex and weight per entry), ordered in place
+#define DAO_ORDER_REFINE_KEYS 5  // its entries' keys (DAO_CARRY_REFINE_KEYS)
+#define DAO_ORDER_BINDINGS 6
 #define DAO_SHADE_SURFACE 0
 #define DAO_SHADE_POSITIONS 1
 #define DAO_SHADE_DISKS 2
@@ -367,10 +371,11 @@ struct CarryPush {
 
 // Receiver order (shaders/order.comp): the `count` coarse receivers' leaves, sorted within each
 // block of DAO_GROUP_SIZE by the evaluations of their last walks when `sort` is 1 (else kept as
-// they are).
+// they are); or (refine 1) the refine list's entries, at most `count`, by their keys.
 struct OrderPush {
     uint count;
     uint sort;
+    uint refine;
 };
 
 #define DAO_RECEIVERS_LEAVES 0u

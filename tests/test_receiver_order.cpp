@@ -1,6 +1,6 @@
 // The receiver order pass (shaders/order.comp, OrderPass in passes.h): within each block of
-// DAO_GROUP_SIZE listed receivers, sorted by their last walks' evaluations, ties in list order;
-// and the renderer's results with it, which must not depend on the order.
+// DAO_GROUP_SIZE listed receivers, sorted by their last walks' evaluations (the refine list by its
+// keys), ties in list order; and the renderer's results with it, which must not depend on the order.
 #include <algorithm>
 #include <cstdint>
 #include <vector>
@@ -59,7 +59,17 @@ TEST_F(ReceiverOrder, SortsEachBlockByTheLastWalksAndKeepsTiesInOrder) {
     gpu::Buffer leavesBuffer = filled(*context, leaves), verticesBuffer = filled(*context, vertices);
     gpu::Buffer evaluationsBuffer = filled(*context, evaluations);
     gpu::Buffer ordered = filled(*context, std::vector<uint32_t>(receivers, 0xDEADu));
-    OrderPass pass(*context, leavesBuffer, verticesBuffer, evaluationsBuffer, ordered, receivers);
+    // A refine list of 137 entries (vertex, weight bits) in room for 200, with a key per entry.
+    const uint32_t refineCapacity = 200, refineCount = 137;
+    std::vector<uint32_t> refine = {refineCount}, refineKeys;
+    for (uint32_t i = 0; i < refineCapacity; ++i) {
+        refine.push_back((i * 53u + 5u) % vertexCount);
+        refine.push_back(0x3f000000u + i);  // distinct per entry
+        refineKeys.push_back((i * 31u) % 17u);
+    }
+    gpu::Buffer refineBuffer = filled(*context, refine), refineKeysBuffer = filled(*context, refineKeys);
+    OrderPass pass(*context, leavesBuffer, verticesBuffer, evaluationsBuffer, ordered, refineBuffer, refineKeysBuffer,
+                   receivers, refineCapacity);
 
     context->submitAndWait([&](VkCommandBuffer cmd) { pass.record(cmd, true); });
     const std::vector<uint32_t> sorted = downloaded(ordered, receivers);
@@ -68,11 +78,25 @@ TEST_F(ReceiverOrder, SortsEachBlockByTheLastWalksAndKeepsTiesInOrder) {
 
     context->submitAndWait([&](VkCommandBuffer cmd) { pass.record(cmd, false); });
     EXPECT_EQ(downloaded(ordered, receivers), leaves) << "without sorting the leaves keep their order";
+
+    // The refine list in place: its listed entries (vertex with weight) by their keys, block by
+    // block; the room past the count untouched.
+    context->submitAndWait([&](VkCommandBuffer cmd) { pass.recordRefineList(cmd); });
+    const std::vector<uint32_t> after = downloaded(refineBuffer, refine.size());
+    EXPECT_EQ(after[0], refineCount);
+    std::vector<uint32_t> entries, sortedEntries;
+    for (uint32_t i = 0; i < refineCapacity; ++i) entries.push_back(i);
+    sortedEntries = sortedInBlocks(entries, refineCount, refineKeys);
+    for (uint32_t i = 0; i < refineCapacity; ++i) {
+        EXPECT_EQ(after[1 + 2 * i], refine[1 + 2 * sortedEntries[i]]) << "entry " << i;
+        EXPECT_EQ(after[2 + 2 * i], refine[2 + 2 * sortedEntries[i]]) << "entry " << i;
+    }
 }
 
 TEST_F(ReceiverOrder, ConsecutiveFramesMatchTheCpuReferenceInTheirNewOrder) {
     // Coarse receivers with the receiver walk: from the second frame on the receivers walk in
-    // the order of the frame before. Each frame must still match the CPU.
+    // the order of the frame before, and the refine list in its parents' order. Each frame must
+    // still match the CPU.
     const PreparedScene s(builtinScene("hand"), SceneOptions{2});
     Renderer renderer(*context, s, 16, 16);
     for (float t : {0.4f, 0.9f}) {

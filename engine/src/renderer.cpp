@@ -198,6 +198,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       carrySources_(makeStorage(context, refinement.carry.sources)),
       carryWeights_(makeStorage(context, refinement.carry.weights)),
       refineList_(gpu::storageBuffer(context, (1 + 2 * refinement.carry.carried.size()) * sizeof(uint32_t))),
+      refineKeys_(gpu::storageBuffer(context, refinement.carry.carried.size() * sizeof(uint32_t))),
       surfacePoints_(makeStorage(context, refinement.surfacePoints)),
       surfaceTriangles_(makeStorage(context, refinement.surfaceTriangles)),
       clusters_(makeStorage(context, clusterTable(hierarchy))),
@@ -222,9 +223,10 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                                                  static_cast<uint32_t>(refinement.carry.carried.size()), radiance_,
                                                  indirect_, hierarchy);
     carry_ = std::make_unique<CarryPass>(context, pass1_, final_, indirect_, carried_, carryRanges_, carrySources_, carryWeights_,
-                                         refineList_, static_cast<uint32_t>(refinement.carry.carried.size()));
-    order_ = std::make_unique<OrderPass>(context, receiverLeaves_, receiverVertices_, evaluations_, orderedLeaves_,
-                                         static_cast<uint32_t>(coarseReceivers_.size()));
+                                         refineList_, evaluations_, refineKeys_, static_cast<uint32_t>(refinement.carry.carried.size()));
+    order_ = std::make_unique<OrderPass>(context, receiverLeaves_, receiverVertices_, evaluations_, orderedLeaves_, refineList_,
+                                         refineKeys_, static_cast<uint32_t>(coarseReceivers_.size()),
+                                         static_cast<uint32_t>(refinement.carry.carried.size()));
     textures_ = std::make_unique<BaseColorTextures>(context, cage.images, cage.textures);
     shade_ = std::make_unique<ShadePass>(context, surfacePoints_, refined_, disks_, final_, clusters_, indirect_,
                                          surfaceTriangles_,
@@ -304,8 +306,8 @@ void Renderer::recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& in
     const bool carry = in.occlusion.coarseReceivers;
     const bool onePass = in.occlusion.passes == 1;
     const VkPipelineStageFlags2 kComputeOrVertex = kCompute | VK_PIPELINE_STAGE_2_VERTEX_SHADER_BIT;
-    // The receiver walk takes the coarse receivers in the order of their last walks' lengths
-    // (OrderPass; on llvmpipe 3.6 % fewer instructions per frame at CesiumMan subdiv 1).
+    // The receiver walk takes the coarse receivers in the order of their last walks' lengths, and
+    // the refine list in the order of its parents' walks (OrderPass).
     const bool ordered = carry && resolvedWalk(context_, in.occlusion.walk) == Walk::Receiver;
     cmd = recorder.begin("occlusion1");
     if (carry) {
@@ -320,6 +322,10 @@ void Renderer::recordDiskOcclusion(PassRecorder& recorder, const FrameInputs& in
         carry_->record(cmd, CarryPass::Target::Pass1, true, carryTolerance(in.occlusion, refinementLevel_, coarseReceivers_.size()));
         if (onePass) carry_->record(cmd, CarryPass::Target::Final);  // one pass: its result is also the final one
         gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
+        if (ordered) {  // the refine list too, by its parents' walks
+            order_->recordRefineList(cmd);
+            gpu::memoryBarrier(cmd, kCompute, kWrite, kCompute, kRead | kWrite);
+        }
         occlusion_->record(cmd, in.occlusion, 1, true);
         gpu::memoryBarrier(cmd, kCompute, kWrite, kComputeOrVertex, kRead | kWrite);
     }

@@ -127,9 +127,12 @@ private:
 /// (ReceiverCarry in geometry.h), in place in pass 1's or the final results.
 class CarryPass {
 public:
+    /// evaluations: the walks' evaluation words per vertex; refineKeys: receives a key per refine
+    /// list entry (OrderPass).
     CarryPass(gpu::Context& context, const gpu::Buffer& pass1, const gpu::Buffer& final, const gpu::Buffer& indirect,
               const gpu::Buffer& carried, const gpu::Buffer& ranges, const gpu::Buffer& sources,
-              const gpu::Buffer& weights, const gpu::Buffer& refineList, uint32_t carriedCount);
+              const gpu::Buffer& weights, const gpu::Buffer& refineList, const gpu::Buffer& evaluations,
+              const gpu::Buffer& refineKeys, uint32_t carriedCount);
     enum class Target { Pass1, Final, Indirect };  ///< Indirect: plain vectors (CarryPush.plain)
     /// collect: also append the vertices to refine (parents differing by more than tolerance) to
     /// the refine list, whose count the caller has zeroed.
@@ -145,23 +148,28 @@ private:
 /// DAO_GROUP_SIZE by their last walks' evaluations (shaders/order.comp), so that the lanes of a
 /// subgroup walk about as long as each other. For the receiver walk on llvmpipe, where a subgroup
 /// runs until its longest walk ends; the subgroup walk wants neighbours together, and gets the
-/// leaves in their own order (sort false). The results do not depend on the order. (Sorting the
-/// refine list by its vertices' last counts costs more than it saves: it changes from frame to
-/// frame, so most keys are stale, and it loses the list's own order of neighbours.)
+/// leaves in their own order (sort false). The refine list is sorted in place by the keys the
+/// carry gives its entries (their parents' evaluations in this pass: its vertices' own last counts
+/// are mostly stale, and sorting by them cost more than it saved). The results do not depend on
+/// the order.
 class OrderPass {
 public:
     /// leaves: the coarse receivers' leaves (ascending), vertices: the vertex of each, evaluations:
     /// the walks' evaluation words per vertex (read before the frame's walks overwrite them),
-    /// ordered: receives the leaves in order.
+    /// ordered: receives the leaves in order; refineList and refineKeys: the carry's refine list
+    /// (count, pairs) of at most refineCapacity entries, and a key per entry.
     OrderPass(gpu::Context& context, const gpu::Buffer& leaves, const gpu::Buffer& vertices, const gpu::Buffer& evaluations,
-              const gpu::Buffer& ordered, uint32_t receiverCount);
+              const gpu::Buffer& ordered, const gpu::Buffer& refineList, const gpu::Buffer& refineKeys,
+              uint32_t receiverCount, uint32_t refineCapacity);
     /// The leaves into `ordered`, sorted when `sort`, else as they are.
     void record(VkCommandBuffer cmd, bool sort);
+    /// The refine list sorted in place by its keys (after the carry pass that wrote both).
+    void recordRefineList(VkCommandBuffer cmd);
 
 private:
     gpu::ComputePipeline pipeline_;
     VkDescriptorSet set_;
-    uint32_t receiverCount_;
+    uint32_t receiverCount_, refineCapacity_;
 };
 
 /// Depth maps (raster + compute), the outside-in baseline: per direction a depth-only orthographic

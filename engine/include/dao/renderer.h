@@ -115,7 +115,7 @@ private:
     gpu::Buffer nodes_, pass1_, final_, evaluations_, bruteStates_;
     std::vector<uint32_t> coarseReceivers_;  ///< Refinement::carry.receivers
     bool lastCoarse_ = false;                ///< the last frame used coarseReceivers
-    gpu::Buffer receiverLeaves_, receiverVertices_, orderedLeaves_, carried_, carryRanges_, carrySources_, carryWeights_, refineList_;
+    gpu::Buffer receiverLeaves_, receiverVertices_, orderedLeaves_, carried_, carryRanges_, carrySources_, carryWeights_, refineList_, refineKeys_;
     gpu::Buffer surfacePoints_, surfaceTriangles_, clusters_;
     gpu::Buffer albedo_, radiance_, indirect_;  ///< indirect light: per vertex, per node, per vertex
     bool lastIndirect_ = false;

@@ -29,7 +29,7 @@ static_assert(sizeof(SkinPush) == 4 && sizeof(StencilPush) == 4 && sizeof(DisksP
 static_assert(sizeof(RefitPush) == 20 && offsetof(RefitPush, mode) == 12 && offsetof(RefitPush, bounce) == 16);
 static_assert(sizeof(OcclusionPush) == 84 && offsetof(OcclusionPush, clusterNormals) == 76 && offsetof(OcclusionPush, cellFootprint) == 80 && offsetof(OcclusionPush, horizonScale) == 68 && offsetof(OcclusionPush, edgeScale) == 72 && offsetof(OcclusionPush, horizonCull) == 64 && offsetof(OcclusionPush, iterationLimit) == 60 && offsetof(OcclusionPush, threshold) == 24 &&
               offsetof(OcclusionPush, listed) == 52 && offsetof(OcclusionPush, lodBand) == 56);
-static_assert(sizeof(OrderPush) == 8 && offsetof(OrderPush, sort) == 4);
+static_assert(sizeof(OrderPush) == 12 && offsetof(OrderPush, sort) == 4 && offsetof(OrderPush, refine) == 8);
 static_assert(sizeof(RooflinePush) == 8 && sizeof(CarryPush) == 16 && offsetof(CarryPush, tolerance) == 8 && offsetof(CarryPush, plain) == 12);
 static_assert(sizeof(ShadePush) == 112 && offsetof(ShadePush, vertexCount) == 104 && offsetof(ShadePush, indirect) == 108);
 static_assert(sizeof(DepthMapView) == 80 && offsetof(DepthMapView, direction) == 64 && sizeof(DepthSum) == 32);
