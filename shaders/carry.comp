@@ -21,8 +21,8 @@ layout(binding = DAO_CARRY_CARRIED) uniform usamplerBuffer carriedTexels;
 layout(binding = DAO_CARRY_RANGES) uniform usamplerBuffer ranges;    // StencilRange
 layout(binding = DAO_CARRY_SOURCES) uniform usamplerBuffer sources;
 layout(binding = DAO_CARRY_WEIGHTS) uniform usamplerBuffer weights;  // float bits
-// Carried vertices whose parents' accessibility spans about push.tolerance or more, with their
-// refineWeight: the occlusion pass then computes them directly and mixes (DAO_RECEIVERS_REFINED).
+// Carried vertices whose parents' accessibility changes or bends by about push.tolerance or more
+// (carrySpread), with their refineWeight: the occlusion pass then computes them directly and mixes (DAO_RECEIVERS_REFINED).
 // The host zeroes refineCount each frame.
 layout(std430, binding = DAO_CARRY_REFINE_LIST) buffer RefineList { uint refineCount; uint refineWords[]; };
 // Each listed vertex's key for the receiver order (OrderPass): the evaluations its parents' walks
@@ -49,7 +49,8 @@ void main() {
         range = carryRange(range, source.w, w);
     }
     // One atomic per subgroup, lanes in order: the list keeps the order of `carried` (leaf order,
-    // so neighbouring receivers walk together in the occlusion pass) within each subgroup's run.
+    // so neighbouring receivers walk together in the occlusion pass) within each subgroup's run;
+    // with the receiver walk OrderPass then sorts each block of the list by the keys.
     float weight = refineWeight(carrySpread(range, sum.w), push.tolerance);
     bool refine = push.collect != 0u && weight > 0.0;
     uvec4 ballot = subgroupBallot(refine);

@@ -501,7 +501,8 @@ void main() {
     bool hasReceiver = index < (refined ? refineCount : push.receiverCount);
     if (subgroupAll(!hasReceiver)) return;  // (a refine list is dispatched at its largest size)
     // Receiver = the vertex of leaf `leaf` (leaves are the first nodes); coarse receivers are a
-    // list of leaves, ascending, so a subgroup still holds neighbours.
+    // list of leaves, ascending (or sorted within each workgroup's block by OrderPass for the
+    // receiver walk), so a workgroup still holds neighbours.
     uint leaf = !hasReceiver || refined ? 0u : push.listed == DAO_RECEIVERS_LISTED ? receiverLeaves[index] : index;
     uint v = !hasReceiver ? 0u : refined ? refineWords[2u * index] : nodeVertex(nodes[leaf].links);
     vec3 p = disks[v].positionArea.xyz;

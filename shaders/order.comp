@@ -33,7 +33,9 @@ void main() {
     uint i = DAO_INVOCATION_INDEX;
     uint local = gl_LocalInvocationID.x;
     bool refine = push.refine != 0u;
-    bool listed = i < (refine ? min(refineCount, push.count) : push.count);
+    uint count = refine ? min(refineCount, push.count) : push.count;
+    if (i - local >= count) return;  // (the whole group: the refine list is dispatched at its largest size)
+    bool listed = i < count;
     uint word = listed ? (refine ? refineWords[2u * i] : leaves[i]) : 0u;
     uint weight = listed && refine ? refineWords[2u * i + 1u] : 0u;
     // Past the list: last. The count without the cut-short flag; with sort 0 every key ties.
@@ -41,6 +43,7 @@ void main() {
              : push.sort == 0u ? 0u
              : refine ? refineKeys[i] : evaluations[vertices[i]] & ~DAO_WALK_CUT_SHORT;
     keys[local / 4u][local % 4u] = key;
+    memoryBarrierBuffer();  // (the refine list is rewritten in place below: every read first)
     barrier();
     uint rank = 0u;
     for (uint j = 0u; j < DAO_GROUP_SIZE / 4u; ++j) {

@@ -364,7 +364,7 @@ struct RooflinePush {
 // Carry of the receivers' results to the other refined vertices (ReceiverCarry in geometry.h).
 struct CarryPush {
     uint carriedCount;
-    uint collect;     // 1: list the carried vertices whose parents differ by more than tolerance
+    uint collect;     // 1: list the carried vertices whose carrySpread reaches about tolerance
     float tolerance;  // carryTolerance() in occlusion.h
     uint plain;       // 1: the results are plain vectors (indirect light): the weighted sum, as it is
 };

@@ -99,6 +99,7 @@ TEST_F(ReceiverOrder, ConsecutiveFramesMatchTheCpuReferenceInTheirNewOrder) {
     // still match the CPU.
     const PreparedScene s(builtinScene("hand"), SceneOptions{2});
     Renderer renderer(*context, s, 16, 16);
+    std::vector<uint32_t> lastCounts;  // per vertex, the frame before's
     for (float t : {0.4f, 0.9f}) {
         FrameInputs in = s.frameAt(t);
         in.occlusion.coarseReceivers = true;
@@ -111,6 +112,23 @@ TEST_F(ReceiverOrder, ConsecutiveFramesMatchTheCpuReferenceInTheirNewOrder) {
         float worst = 0.0f;
         for (size_t v = 0; v < got.size(); ++v) worst = std::max(worst, std::abs(got[v].bentAccessibility.w - expected[v].bentAccessibility.w));
         EXPECT_LE(worst, 1e-4f) << "t = " << t;
+        // The walks took the receivers sorted, block by block, by the frame before's counts.
+        const std::vector<uint32_t> order = renderer.orderedReceivers();
+        ASSERT_EQ(order.size(), s.refinement.carry.receivers.size());
+        if (!lastCounts.empty()) {
+            size_t moved = 0;
+            for (size_t i = 0; i < order.size(); ++i) {
+                moved += i > 0 && order[i] < order[i - 1] ? 1 : 0;  // (the leaves' own order ascends)
+                if (i % DAO_GROUP_SIZE == 0) continue;
+                const uint32_t before = lastCounts[shader::nodeVertex(s.hierarchy.nodes[order[i - 1]].links)];
+                const uint32_t here = lastCounts[shader::nodeVertex(s.hierarchy.nodes[order[i]].links)];
+                EXPECT_LE(before, here) << "receiver " << i;
+            }
+            EXPECT_GT(moved, 0u) << "some receivers should leave their leaf order";
+        }
+        lastCounts.assign(s.refinement.vertexCount(), 0);
+        const std::vector<uint32_t> counts = renderer.evaluations();  // (coarse: in the receivers' order)
+        for (size_t i = 0; i < counts.size(); ++i) lastCounts[s.refinement.carry.receivers[i]] = counts[i];
     }
 }
 

@@ -467,6 +467,10 @@ std::vector<uint32_t> Renderer::evaluations() {
     return v;
 }
 
+std::vector<uint32_t> Renderer::orderedReceivers() {
+    return download<uint32_t>(orderedLeaves_, coarseReceivers_.size());
+}
+
 std::vector<uint32_t> Renderer::refinedEvaluations() {
     if (!lastCoarse_) return {};
     std::vector<uint32_t> v = receiverCounts(true);

@@ -81,7 +81,8 @@ Walk resolvedWalk(const gpu::Context& context, Walk walk);
 const char* walkName(const gpu::Context& context, Walk walk);
 
 /// Occlusion (compute): pass 1 or 2 for every receiver over the hierarchy (or brute force).
-/// receiverLeaves: the leaves of the coarse receivers, ascending (used with coarseReceivers).
+/// receiverLeaves: the leaves of the coarse receivers, ascending or, for the receiver walk, sorted
+/// within each block of DAO_GROUP_SIZE (OrderPass; used with coarseReceivers).
 class OcclusionPass {
 public:
     OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, const gpu::Buffer& nodes, const gpu::Buffer& pass1,
@@ -134,8 +135,8 @@ public:
               const gpu::Buffer& weights, const gpu::Buffer& refineList, const gpu::Buffer& evaluations,
               const gpu::Buffer& refineKeys, uint32_t carriedCount);
     enum class Target { Pass1, Final, Indirect };  ///< Indirect: plain vectors (CarryPush.plain)
-    /// collect: also append the vertices to refine (parents differing by more than tolerance) to
-    /// the refine list, whose count the caller has zeroed.
+    /// collect: also append the vertices to refine (carrySpread about tolerance or more, in
+    /// shared.h) to the refine list, whose count the caller has zeroed, with their keys.
     void record(VkCommandBuffer cmd, Target target, bool collect = false, float tolerance = 1.0f);
 
 private:

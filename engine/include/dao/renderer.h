@@ -84,6 +84,9 @@ public:
     /// Emitters evaluated by each carried vertex the last frame computed directly (coarse
     /// receivers' refine list, in list order; empty with fine receivers).
     std::vector<uint32_t> refinedEvaluations();
+    /// The coarse receivers' leaves in the order the last frame's walks took them (OrderPass: for
+    /// the receiver walk sorted within each block of DAO_GROUP_SIZE by the frame before's counts).
+    std::vector<uint32_t> orderedReceivers();
     /// Throws DeviceError when the device cut an occlusion walk short in the last frame (lavapipe
     /// ends a shader invocation after 65535 loop iterations: brute force over ~15k disks).
     void checkWalksComplete();
