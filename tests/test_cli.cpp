@@ -1,6 +1,7 @@
 // dao-render end to end: exit codes of the contract, no partial output on failure, PLY export of
 // the posed cage (subdiv 0) against CPU skinning of the file's own unwelded vertices, and of the
 // refined mesh (subdiv 1, 2) against Far::PrimvarRefiner on that posed cage.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -375,6 +376,21 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
         }
     }
     EXPECT_EQ(vertices.size(), worst.size()) << "ten different vertices";
+    // The p99.9 without the 1 % and the 5 % of vertices whose change is largest. Once more than the
+    // ten listed are gone, no change left can exceed the tenth's largest; with them in, the p99.9
+    // of this scene's few samples is one of the largest changes.
+    const nlohmann::json& without = p["without_worst"];
+    ASSERT_EQ(without.size(), 2u);
+    for (size_t i = 0; i < without.size(); ++i) {
+        const double share = i == 0 ? 0.01 : 0.05;
+        EXPECT_DOUBLE_EQ(without[i]["share"].get<double>(), share);
+        EXPECT_EQ(without[i]["vertices"].get<size_t>(), size_t(std::ceil(share * r["disks"].get<double>())));
+        EXPECT_GE(without[i]["p999"].get<double>(), 0.0);
+        EXPECT_LE(without[i]["p999"].get<double>(), p["max"].get<double>());
+    }
+    ASSERT_GE(without[1]["vertices"].get<size_t>(), worst.size());
+    EXPECT_LE(without[1]["p999"].get<double>(), worst[worst.size() - 1]["change"].get<double>() + 1e-9);
+    EXPECT_LT(worst[worst.size() - 1]["change"].get<double>(), p["p999"].get<double>()) << "the check above can fail";
     // A walk that opens every cluster evaluates what brute force does: no popping at all. (Without
     // the near field: on this coarse cage nearly every leaf is near every receiver, more than the
     // walk's near-field list holds.)

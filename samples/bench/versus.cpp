@@ -148,6 +148,29 @@ nlohmann::json worstVertices(Renderer& renderer, const std::vector<float>& large
     return out;
 }
 
+// How much of the p99.9 a few vertices hold: for each share f, the p99.9 of the changes of every
+// vertex but the f of them whose largest change is largest (ties by index). A tail that falls
+// away when 5 % of the vertices leave lives at those vertices, and a setting given to them alone
+// would remove it (docs/PERFORMANCE.md, session 23).
+nlohmann::json withoutWorst(const std::vector<float>& changes, const std::vector<float>& largest) {
+    const size_t vertices = largest.size();
+    std::vector<uint32_t> order(vertices);
+    std::iota(order.begin(), order.end(), 0u);
+    std::sort(order.begin(), order.end(),
+              [&](uint32_t a, uint32_t b) { return largest[a] > largest[b] || (largest[a] == largest[b] && a < b); });
+    nlohmann::json out = nlohmann::json::array();
+    for (const double share : {0.01, 0.05}) {
+        const size_t removed = std::min(vertices, size_t(std::ceil(share * double(vertices))));
+        std::vector<char> gone(vertices, 0);
+        for (size_t i = 0; i < removed; ++i) gone[order[i]] = 1;
+        std::vector<float> kept;  // changes are stored step by step, vertex by vertex
+        for (size_t i = 0; i < changes.size(); ++i)
+            if (!gone[i % vertices]) kept.push_back(changes[i]);
+        out.push_back({{"share", share}, {"vertices", removed}, {"p999", quantile(kept, 0.999)}});
+    }
+    return out;
+}
+
 }  // namespace
 
 nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, float time,
@@ -192,6 +215,7 @@ nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const Occl
         tool::progress("popping: frame " + std::to_string(k + 1) + "/" + std::to_string(steps + 1));
     }
     tool::endProgress();
+    const nlohmann::json tail = withoutWorst(changes, largest);  // (before the quantiles reorder `changes`)
     const double p99 = quantile(changes, 0.99), p999 = quantile(changes, 0.999);
     const double most = changes.empty() ? 0.0 : *std::max_element(changes.begin(), changes.end());
     const double jump999 = quantile(jumps, 0.999);
@@ -199,6 +223,8 @@ nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const Occl
     std::printf("popping over %d steps of %.4f s: frame-to-frame change of (hierarchy - brute): p99 %.4f  p99.9 %.4f  "
                 "max %.4f; second difference (jumps): p99.9 %.4f  max %.4f\n",
                 steps, dt, p99, p999, most, jump999, jumpMax);
+    std::printf("p99.9 without the 1 %% / 5 %% of vertices whose change is largest: %.4f / %.4f\n",
+                tail[0]["p999"].get<double>(), tail[1]["p999"].get<double>());
     const double count = double(std::max<size_t>(differenceCount, 1));
     const nlohmann::json difference = {{"mean", absoluteSum / count}, {"bias", differenceSum / count}, {"max", differenceMax}};
     std::printf("hierarchy - brute over the %d frames: mean |.| %.4f  bias %+.4f  max %.4f\n", steps + 1,
@@ -206,7 +232,7 @@ nlohmann::json popping(gpu::Context& context, const PreparedScene& s, const Occl
     return {{"frames", steps}, {"dt", dt},           {"time", time},
             {"p99", p99},       {"p999", p999},       {"max", most},
             {"jumps_p999", jump999}, {"jumps_max", jumpMax}, {"difference", difference},
-            {"worst", worstVertices(renderer, largest, previous)}};
+            {"without_worst", tail}, {"worst", worstVertices(renderer, largest, previous)}};
 }
 
 }  // namespace dao::bench
