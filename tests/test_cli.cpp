@@ -376,9 +376,10 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
         }
     }
     EXPECT_EQ(vertices.size(), worst.size()) << "ten different vertices";
-    // The p99.9 without the 1 % and the 5 % of vertices whose change is largest. Once more than the
-    // ten listed are gone, no change left can exceed the tenth's largest; with them in, the p99.9
-    // of this scene's few samples is one of the largest changes.
+    // The p99.9 without the 1 % and the 5 % of vertices whose largest change is largest. Once at
+    // least the ten listed are gone, no change left can exceed the tenth's largest. With them in,
+    // the p99.9 of this scene's samples (about 2,800: fewer than 10,000, so the p99.9 is one of the
+    // ten largest) lies above it, so the bound can fail; and some change is left (as max > 0).
     const nlohmann::json& without = p["without_worst"];
     ASSERT_EQ(without.size(), 2u);
     for (size_t i = 0; i < without.size(); ++i) {
@@ -390,6 +391,7 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
     }
     ASSERT_GE(without[1]["vertices"].get<size_t>(), worst.size());
     EXPECT_LE(without[1]["p999"].get<double>(), worst[worst.size() - 1]["change"].get<double>() + 1e-9);
+    EXPECT_GT(without[1]["p999"].get<double>(), 0.0);
     EXPECT_LT(worst[worst.size() - 1]["change"].get<double>(), p["p999"].get<double>()) << "the check above can fail";
     // A walk that opens every cluster evaluates what brute force does: no popping at all. (Without
     // the near field: on this coarse cage nearly every leaf is near every receiver, more than the
