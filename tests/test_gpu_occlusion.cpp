@@ -262,7 +262,9 @@ TEST_F(GpuOcclusion, AWalkCutShortIsFlaggedAndRefused) {
 
 TEST_F(GpuOcclusion, ChunkedBruteForceMatchesCpu) {
     // 14k disks: brute force runs as two chunks of DAO_BRUTE_CHUNK emitters on the GPU, which
-    // carry their bins, or their coverage cells, from one chunk to the next (BruteState).
+    // carry their bins, or their coverage cells, from one chunk to the next (BruteState). Every
+    // receiver goes through both chunks, so the CPU side checks every 7th of them, against all
+    // 14k emitters (the whole CPU brute force took 4 minutes under AddressSanitizer).
     const PreparedScene s = makeSetup(builtinScene(), 2);
     ASSERT_GT(s.refinement.vertexCount(), DAO_BRUTE_CHUNK);
     Renderer renderer(*context, s, 32, 32);
@@ -276,13 +278,18 @@ TEST_F(GpuOcclusion, ChunkedBruteForceMatchesCpu) {
         renderer.checkWalksComplete();
         const std::vector<shader::Disk> disks = renderer.disks();
         Hierarchy cpu = s.hierarchy;
-        const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings);
+        refitGeometry(cpu, disks);
+        std::vector<uint32_t> sample;
+        for (uint32_t v = 0; v < disks.size(); v += 7) sample.push_back(v);
+        sample.push_back(uint32_t(disks.size() - 1));
+        const std::vector<shader::Occlusion> cpuPass = occlusionPassFor(cpu, s.refinement, disks, settings, 1, sample);
         const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
         const std::vector<uint32_t> evaluations = renderer.evaluations();
+        for (size_t v = 0; v < disks.size(); ++v) ASSERT_EQ(evaluations[v], s.hierarchy.leafCount());
         float worst = 0.0f;
-        for (size_t v = 0; v < disks.size(); ++v) {
-            worst = std::max(worst, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
-            ASSERT_EQ(evaluations[v], s.hierarchy.leafCount());
+        for (uint32_t v : sample) {
+            ASSERT_GT(glm::length(glm::vec3(cpuPass[v].bentAccessibility)), 0.5f) << "vertex " << v << " was not computed on the CPU";
+            worst = std::max(worst, std::abs(cpuPass[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
         }
         EXPECT_LE(worst, 1e-4f);
     }

@@ -229,6 +229,15 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const R
                                              const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                              int pass, std::vector<uint32_t>* evaluations = nullptr);
 
+/// occlusionPass for the listed receivers only (refined vertex indices, each receiving under
+/// `settings`), in the same math: a sampled reference for a test whose every receiver would take
+/// too long on the CPU. The other results are left zero; `evaluations`, when given, follows the
+/// order of `receivers`.
+std::vector<shader::Occlusion> occlusionPassFor(const Hierarchy& hierarchy, const Refinement& refinement,
+                                                const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
+                                                int pass, const std::vector<uint32_t>& receivers,
+                                                std::vector<uint32_t>* evaluations = nullptr);
+
 /// The whole CPU reference: refit, pass 1 (carried to every vertex), accessibility refit, pass 2,
 /// blend, carry. Returns the final per-vertex result (bent normal, accessibility); pass1, when
 /// given, receives pass 1.

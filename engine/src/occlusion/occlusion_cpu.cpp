@@ -2,6 +2,7 @@
 // (emitterShadow in shaders/shared.h) and the same walk as the compute shaders.
 #include <algorithm>
 #include <stdexcept>
+#include <string>
 
 #include "dao/error.h"
 #include "dao/occlusion.h"
@@ -375,6 +376,15 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinemen
                                              const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
                                              int pass, std::vector<uint32_t>* evaluations) {
     return occlusionPassAt(h, r, disks, s, pass, receiverList(r, s, disks.size()), evaluations);
+}
+
+std::vector<shader::Occlusion> occlusionPassFor(const Hierarchy& h, const Refinement& r,
+                                                const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
+                                                int pass, const std::vector<uint32_t>& receivers,
+                                                std::vector<uint32_t>* evaluations) {
+    for (uint32_t v : receivers)
+        if (v >= disks.size()) throw std::invalid_argument("occlusionPassFor: receiver " + std::to_string(v) + " is not a refined vertex");
+    return occlusionPassAt(h, r, disks, s, pass, receivers, evaluations);
 }
 
 std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& r,
