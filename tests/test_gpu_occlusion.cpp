@@ -263,7 +263,7 @@ TEST_F(GpuOcclusion, AWalkCutShortIsFlaggedAndRefused) {
 TEST_F(GpuOcclusion, ChunkedBruteForceMatchesCpu) {
     // 14k disks: brute force runs as two chunks of DAO_BRUTE_CHUNK emitters on the GPU, which
     // carry their bins, or their coverage cells, from one chunk to the next (BruteState). Every
-    // receiver goes through both chunks, so the CPU side checks every 7th of them, against all
+    // receiver goes through both chunks, so the CPU side checks every 7th of them and the last, against all
     // 14k emitters (the whole CPU brute force took 4 minutes under AddressSanitizer).
     const PreparedScene s = makeSetup(builtinScene(), 2);
     ASSERT_GT(s.refinement.vertexCount(), DAO_BRUTE_CHUNK);

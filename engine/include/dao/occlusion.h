@@ -229,10 +229,13 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const R
                                              const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                              int pass, std::vector<uint32_t>* evaluations = nullptr);
 
-/// occlusionPass for the listed receivers only (refined vertex indices, each receiving under
-/// `settings`), in the same math: a sampled reference for a test whose every receiver would take
-/// too long on the CPU. The other results are left zero; `evaluations`, when given, follows the
-/// order of `receivers`.
+/// occlusionPass for the listed refined vertices only, in the same math and with the same
+/// preconditions (the hierarchy refitted to `disks` by refitGeometry; for pass 2 also
+/// refitAccessibility): a sampled reference for a test whose every receiver would take too long on
+/// the CPU. Each listed vertex is computed directly by its own walk, also where coarseReceivers
+/// would carry it instead; a vertex listed twice is computed twice, with the same result. The
+/// other results are left zero. `evaluations`, when given, has one entry per list entry, in its
+/// order. Throws std::invalid_argument for an index that is not a refined vertex (>= disks.size()).
 std::vector<shader::Occlusion> occlusionPassFor(const Hierarchy& hierarchy, const Refinement& refinement,
                                                 const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                                 int pass, const std::vector<uint32_t>& receivers,
