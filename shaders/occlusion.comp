@@ -2,7 +2,8 @@
 // Occlusion pass (1 or 2), or the indirect light's gather (DAO_PASS_GATHER in shared.h, the walk of
 // pass 1 that also sums each emitter's shadow times the light it reflects, into `indirect`): for
 // every receiver, the shadow of the emitters of the disk hierarchy
-// (emitterShadow in shared.h). A cluster with d^2 > tau * area stands in for its subtree; leaves
+// (emitterShadow in shared.h). A cluster with d^2 > tau * area stands in for its subtree, tau being
+// the receiver's own (receiverThreshold: higher where the receiver is dark over the clip); leaves
 // always count. Both switches (cluster or children, disk or faces) blend across a band of d^2
 // (lodWeight in shared.h, push.lodBand), so the result is a continuous function of the pose. Pass 2 scales each emitter's shadow by that emitter's own pass-1 accessibility
 // (accessibility.x, refitted) and blends with the receiver's pass 1. In the near field
@@ -45,6 +46,7 @@ layout(std430, binding = DAO_OCCLUSION_REFINE_LIST) readonly buffer RefineList {
 layout(std430, binding = DAO_OCCLUSION_RADIANCE) readonly buffer Radiance { vec4 radiance[]; };
 layout(std430, binding = DAO_OCCLUSION_INDIRECT) buffer Indirect { vec4 indirect[]; };
 layout(std430, binding = DAO_OCCLUSION_FRAME_NEIGHBORS) readonly buffer FrameNeighbors { uint frameNeighbors[]; };
+layout(std430, binding = DAO_OCCLUSION_DARKNESS) readonly buffer Darkness { float darkness[]; };
 layout(binding = DAO_OCCLUSION_NODE_TEXELS) uniform samplerBuffer nodeTexels;
 layout(binding = DAO_OCCLUSION_NODE_LINK_TEXELS) uniform usamplerBuffer nodeLinkTexels;
 layout(binding = DAO_OCCLUSION_DISK_TEXELS) uniform samplerBuffer diskTexels;
@@ -83,6 +85,7 @@ const uint pass = gatherPipeline ? DAO_PASS_GATHER : secondPass ? 2u : 1u;
 
 float shadow = 0.0;
 vec3 bent;
+float threshold;  // this receiver's tau (receiverThreshold)
 uint count = 0u;
 // Loop iterations so far, against push.iterationLimit: every loop below stops there, and the walk
 // is complete only when it reached its own end first. (A test of the loop variable after a loop
@@ -386,7 +389,7 @@ float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating) {
     vec3 d = e.positionArea.xyz - p;
     float d2 = dot(d, d);
     bool below = nodeBelowHorizon(n, d, e, push.horizonCull);
-    float limit = clusterLimit(e, n, d, d2, push.threshold, push.horizonScale, push.edgeScale, clusterNormals(), emitterNormals);
+    float limit = clusterLimit(e, n, d, d2, threshold, push.horizonScale, push.edgeScale, clusterNormals(), emitterNormals);
     float w = below ? 1.0 : nodeWeight(e, d2, limit, push.lodBand, blendEnd3 != DAO_NO_NODE);
     if (evaluating && w > 0.0 && !below) {
         count++;
@@ -508,6 +511,7 @@ void main() {
     vec3 p = disks[v].positionArea.xyz;
     vec3 n = disks[v].normal.xyz;
     bent = n;
+    threshold = receiverThreshold(push.threshold, push.darkThreshold, darkness[v], push.darkFrom, push.darkTo);
     frameT = frameTangent(n, diskPosition(frameNeighbors[v]) - p);
     frameB = cross(n, frameT);
     // llvmpipe ends any invocation's loops after 65535 iterations in total

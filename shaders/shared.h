@@ -117,7 +117,10 @@ using glm::sqrt;
 #define DAO_OCCLUSION_DISK_TEXELS 14
 // A storage buffer again: Refinement::frameNeighbors, read once per invocation (frameTangent).
 #define DAO_OCCLUSION_FRAME_NEIGHBORS 15
-#define DAO_OCCLUSION_BINDINGS 16
+// And the clip's darkness per refined vertex (Renderer::calibrateDarkness), read once per invocation
+// (receiverThreshold).
+#define DAO_OCCLUSION_DARKNESS 16
+#define DAO_OCCLUSION_BINDINGS 17
 #define DAO_CARRY_RESULTS 0
 #define DAO_CARRY_CARRIED 1
 #define DAO_CARRY_RANGES 2
@@ -353,6 +356,9 @@ struct OcclusionPush {
     float edgeScale;    // clusterLimit's lowest scale for a cluster seen edge-on (1: none)
     uint clusterNormals;  // DAO_CLUSTER_NORMALS_*: what a cluster's leaf normals say in the walk
     float cellFootprint;  // the least side of a shadow's footprint in the coverage cells (cellFootprint)
+    float darkThreshold;  // tau for receivers dark over the clip (receiverThreshold; 0: tau everywhere)
+    float darkFrom;       // receiverThreshold's ramp over the clip's darkness: from `threshold` at darkFrom
+    float darkTo;         // to darkThreshold at darkTo
 };
 
 // dao-bench --roofline's minimal disk-sum kernels (shaders/roofline.glsl).
@@ -836,6 +842,20 @@ DAO_FN float clusterLimit(DiskNode e, vec3 n, vec3 d, float d2, float threshold,
     float plain = threshold * e.positionArea.w;
     float scaled = plain * horizon * (edgeScale >= 1.0f ? 1.0f : side);
     return max(scaled, min(plain, e.normalRadius.w * e.normalRadius.w));
+}
+
+// The tau of a receiver whose largest darkness over the clip (1 - its pass-1 accessibility at the
+// calibration poses: Renderer::calibrateDarkness) is `darkness`: `threshold` up to darkFrom, then a
+// straight ramp to darkThreshold at darkTo (a step at darkFrom when darkTo <= darkFrom). Lit
+// receivers keep the cheap tau; those that are ever dark, where the hierarchy's error moves most
+// from frame to frame, take a higher one (docs/PERFORMANCE.md, session 25). The darkness is one
+// value per receiver for the whole clip, so a receiver's tau never changes from frame to frame.
+// darkThreshold 0: tau everywhere.
+DAO_FN float receiverThreshold(float threshold, float darkThreshold, float darkness, float darkFrom, float darkTo) {
+    if (!(darkThreshold > 0.0f)) return threshold;
+    float ramp = darkTo > darkFrom ? clamp((darkness - darkFrom) / (darkTo - darkFrom), 0.0f, 1.0f)
+                                   : (darkness >= darkFrom ? 1.0f : 0.0f);
+    return threshold + ramp * (darkThreshold - threshold);
 }
 
 // The weight of node e against its children at squared distance d2 (a leaf stands for itself):

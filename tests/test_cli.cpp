@@ -129,7 +129,10 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
                                     std::string("--walk lockstep"), std::string("--horizon-scale 1.5"),
                                     std::string("--horizon-scale nan"), std::string("--edge-scale -0.5"),
                                     std::string("--coverage grid"), std::string("--cluster-normals covariance"),
-                                    std::string("--cell-footprint -0.1"), std::string("--cell-footprint nan")}) {
+                                    std::string("--cell-footprint -0.1"), std::string("--cell-footprint nan"),
+                                    std::string("--dark-threshold -1"), std::string("--dark-threshold nan"),
+                                    std::string("--dark-threshold 32 --dark-from 0.5 --dark-to 0.2"),
+                                    std::string("--dark-to 1.5")}) {
         std::string err;
         EXPECT_EQ(runRender(args + " --out " + png + " --export-ply " + ply, &err), 1) << args;
         EXPECT_EQ(err.rfind("error: ", 0), 0u) << args << ": " << err;
@@ -234,6 +237,22 @@ TEST(RenderTool, TheReportSaysWhatTheClustersLeafNormalsDo) {
         std::ifstream in(json);
         const nlohmann::json r = nlohmann::json::parse(in);
         EXPECT_EQ(r["occlusion"]["cluster_normals"], *mode ? mode : "shadow") << args;  // (the default)
+    }
+}
+
+TEST(RenderTool, ADarkThresholdTakesTheClipsDarknessOnceAndTheReportSaysSo) {
+    DAO_REQUIRE_DEVICE();
+    const std::string json = temp("dark_threshold.json"), png = temp("dark_threshold.png");
+    for (const char* tau : {"0", "32"}) {
+        const std::string args = std::string("--validate --dark-threshold ") + tau + " --dark-from 0.1 --dark-to 0.3";
+        ASSERT_EQ(runRender(args + " --subdiv 0 --size 32x32 --out " + png + " --json " + json), 0) << args;
+        std::ifstream in(json);
+        const nlohmann::json r = nlohmann::json::parse(in);
+        EXPECT_EQ(r["occlusion"]["dark_threshold"].get<float>(), std::stof(tau));
+        EXPECT_EQ(r["occlusion"]["dark_ramp"], nlohmann::json({0.1f, 0.3f}));
+        // The darkness is taken only when a frame needs it, before that frame.
+        EXPECT_EQ(r.contains("darkness_ms"), std::string(tau) != "0") << args;
+        if (r.contains("darkness_ms")) EXPECT_GT(r["darkness_ms"].get<double>(), 0.0);
     }
 }
 

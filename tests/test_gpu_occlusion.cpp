@@ -234,6 +234,108 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     EXPECT_EQ(cpuEvaluations, renderer.evaluations());
 }
 
+TEST_F(GpuOcclusion, DarkThresholdTakesTheClipsDarknessAndMatchesCpu) {
+    // OcclusionSettings::darkThreshold: each receiver's tau from its largest darkness over the
+    // clip, which the renderer takes once (calibrateDarkness) before its first frame that needs it.
+    const PreparedScene s = makeSetup(builtinScene(), 1);
+    const std::vector<FrameInputs> poses = s.darknessPoses();
+    ASSERT_EQ(poses.size(), size_t(kDarknessPoses)) << "an animated scene: poses spread over its clip";
+    Renderer renderer(*context, s, 32, 32);
+    OcclusionSettings settings;
+    settings.darkThreshold = 48.0f;
+    settings.darkFrom = 0.05f;
+    settings.darkTo = 0.25f;
+    EXPECT_FALSE(renderer.darknessCalibrated());
+    renderer.render(inputs(s, 1.7f, settings));
+    ASSERT_TRUE(renderer.darknessCalibrated());
+    const std::vector<float> darkness = renderer.darkness();
+
+    // The darkness is the largest 1 - pass-1 accessibility over the poses, at darknessSettings:
+    // each pose rendered on its own by another renderer.
+    {
+        Renderer single(*context, s, 32, 32);
+        std::vector<float> largest(darkness.size(), 0.0f);
+        for (const FrameInputs& pose : poses) {
+            FrameInputs in = pose;
+            in.occlusion = darknessSettings(true);
+            single.render(in);
+            const std::vector<shader::Occlusion> p1 = single.pass1();
+            for (size_t v = 0; v < largest.size(); ++v) largest[v] = std::max(largest[v], 1.0f - p1[v].bentAccessibility.w);
+        }
+        EXPECT_EQ(largest, darkness);
+        EXPECT_FALSE(single.darknessCalibrated()) << "frames without a dark threshold take no darkness";
+    }
+    // The ramp splits this scene: lit receivers, dark ones, and some between.
+    size_t lit = 0, between = 0, dark = 0;
+    for (float d : darkness) (d <= settings.darkFrom ? lit : d >= settings.darkTo ? dark : between)++;
+    EXPECT_GT(lit, darkness.size() / 10);
+    EXPECT_GT(between, darkness.size() / 20);
+    EXPECT_GT(dark, darkness.size() / 100);
+
+    // GPU against CPU with that darkness: both walks, coarse receivers with the refine list, and
+    // pass 2. The darkness stays as taken: later frames do not take it again.
+    for (int variant = 0; variant < 3; ++variant) {
+        SCOPED_TRACE(variant == 0 ? "receiver walk" : variant == 1 ? "subgroup walk" : "coarse receivers, pass 2");
+        OcclusionSettings c = settings;
+        c.walk = variant == 1 ? Walk::Subgroup : Walk::Receiver;
+        c.coarseReceivers = variant == 2;
+        c.passes = variant == 2 ? 2 : 1;
+        renderer.render(inputs(s, 1.7f, c));
+        EXPECT_EQ(renderer.darkness(), darkness);
+        const std::vector<shader::Disk> disks = renderer.disks();
+        Hierarchy cpu = s.hierarchy;
+        std::vector<shader::Occlusion> cpuPass1;
+        const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, c, &cpuPass1, &darkness);
+        const std::vector<shader::Occlusion> gpuPass1 = renderer.pass1(), gpuFinal = renderer.occlusion();
+        float worstPass1 = 0.0f, worstFinal = 0.0f;
+        for (size_t v = 0; v < disks.size(); ++v) {
+            worstPass1 = std::max(worstPass1, std::abs(cpuPass1[v].bentAccessibility.w - gpuPass1[v].bentAccessibility.w));
+            worstFinal = std::max(worstFinal, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
+        }
+        EXPECT_LE(worstPass1, 1e-4f);
+        EXPECT_LE(worstFinal, 1e-4f);
+        std::vector<uint32_t> cpuEvaluations;
+        occlusionPass(cpu, s.refinement, disks, c, 1, &cpuEvaluations, &darkness);
+        if (c.passes == 1) EXPECT_EQ(cpuEvaluations, renderer.evaluations());
+        if (variant != 0) continue;
+        // The setting changes what is computed: the dark receivers walk deeper, the lit ones as with
+        // tau everywhere, so matching means something.
+        OcclusionSettings uniform = c;
+        uniform.darkThreshold = 0.0f;
+        std::vector<uint32_t> uniformEvaluations;
+        const std::vector<shader::Occlusion> cpuUniform = occlusionPass(cpu, s.refinement, disks, uniform, 1, &uniformEvaluations);
+        float changed = 0.0f;
+        size_t deeper = 0, same = 0, litDiffer = 0;
+        for (size_t v = 0; v < disks.size(); ++v) {
+            changed = std::max(changed, std::abs(cpuUniform[v].bentAccessibility.w - cpuPass1[v].bentAccessibility.w));
+            deeper += cpuEvaluations[v] > uniformEvaluations[v];
+            same += cpuEvaluations[v] == uniformEvaluations[v];
+            litDiffer += darkness[v] <= settings.darkFrom && cpuEvaluations[v] != uniformEvaluations[v];
+        }
+        EXPECT_GT(changed, 1e-3f);
+        EXPECT_GT(deeper, dark);
+        EXPECT_GE(same, lit);
+        EXPECT_EQ(litDiffer, 0u);
+    }
+
+    // Without the darkness: the CPU reference refuses, and a renderer made from parts, which has no
+    // clip to take it over, refuses until it is given poses.
+    Hierarchy cpu = s.hierarchy;
+    const std::vector<shader::Disk> disks = renderer.disks();
+    refitGeometry(cpu, disks);
+    EXPECT_THROW(occlusionPass(cpu, s.refinement, disks, settings, 1), std::invalid_argument);
+    const std::vector<float> short_(disks.size() - 1, 0.0f);
+    EXPECT_THROW(occlusionPass(cpu, s.refinement, disks, settings, 1, nullptr, &short_), std::invalid_argument);
+    Renderer parts(*context, s.cage, s.refinement, s.hierarchy, 32, 32);
+    EXPECT_THROW(parts.render(inputs(s, 1.7f, settings)), std::logic_error);
+    EXPECT_THROW(parts.calibrateDarkness({}), std::invalid_argument);
+    parts.calibrateDarkness(poses);
+    EXPECT_EQ(parts.darkness(), darkness);
+    EXPECT_GT(parts.darknessMs(), 0.0);
+    parts.render(inputs(s, 1.7f, settings));
+    EXPECT_EQ(parts.occlusion().size(), disks.size());
+}
+
 TEST_F(GpuOcclusion, AWalkCutShortIsFlaggedAndRefused) {
     // The walk counts its loop iterations against a limit; a walk that reaches it stops and is
     // flagged, and the renderer refuses the frame. Here the limit is set low on purpose: lavapipe

@@ -48,6 +48,14 @@ FrameInputs PreparedScene::frameAt(float t, float aspect) const {
     return in;
 }
 
+std::vector<FrameInputs> PreparedScene::darknessPoses() const {
+    const float first = start(), last = end();
+    if (animation < 0 || !(last > first)) return {frameAt(first)};
+    std::vector<FrameInputs> poses;
+    for (int j = 0; j < kDarknessPoses; ++j) poses.push_back(frameAt(first + (last - first) * (float(j) + 0.5f) / float(kDarknessPoses)));
+    return poses;
+}
+
 glm::vec4 PreparedScene::boundingSphereAt(float t) const {
     // The refined surface lies in the convex hull of the posed cage, so in any sphere around it.
     const std::vector<glm::vec3> posed = cageAt(t);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <chrono>
+#include <stdexcept>
 
 #include "dao/error.h"
 #include "dao/prepared_scene.h"
@@ -205,6 +206,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
       albedo_(makeStorage(context, vertexAlbedo(cage, refinement))),
       radiance_(gpu::storageBuffer(context, hierarchy.nodes.size() * sizeof(glm::vec4))),
       indirect_(makeStorage(context, std::vector<glm::vec4>(refinedCount_, glm::vec4(0.0f)))),
+      darkness_(makeStorage(context, std::vector<float>(refinedCount_, 0.0f))),
       target_(context, width, height),
       timestamps_(context, 12) {  // at most 10 scopes: skin .. occlusion2, indirect1, indirect2, shade
     if (hierarchy.leafOfVertex.size() != refinedCount_)
@@ -221,7 +223,7 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
                                                  ownedRanges_, ownedPolygons_, frameNeighbors_, bruteStates_, orderedLeaves_,
                                                  static_cast<uint32_t>(coarseReceivers_.size()), refineList_,
                                                  static_cast<uint32_t>(refinement.carry.carried.size()), radiance_,
-                                                 indirect_, hierarchy);
+                                                 indirect_, darkness_, hierarchy);
     carry_ = std::make_unique<CarryPass>(context, pass1_, final_, indirect_, carried_, carryRanges_, carrySources_, carryWeights_,
                                          refineList_, evaluations_, refineKeys_, static_cast<uint32_t>(refinement.carry.carried.size()));
     order_ = std::make_unique<OrderPass>(context, receiverLeaves_, receiverVertices_, evaluations_, orderedLeaves_, refineList_,
@@ -240,7 +242,40 @@ Renderer::Renderer(gpu::Context& context, const Cage& cage, const Refinement& re
 }
 
 Renderer::Renderer(gpu::Context& context, const PreparedScene& scene, uint32_t width, uint32_t height)
-    : Renderer(context, scene.cage, scene.refinement, scene.hierarchy, width, height) {}
+    : Renderer(context, scene.cage, scene.refinement, scene.hierarchy, width, height) {
+    darknessPoses_ = scene.darknessPoses();
+}
+
+OcclusionSettings darknessSettings(bool coarseReceivers) {
+    OcclusionSettings s;
+    s.passes = 1;
+    s.darkThreshold = 0.0f;
+    s.coarseReceivers = coarseReceivers;
+    s.coarseTolerance = 10.0f;
+    return s;
+}
+
+void Renderer::calibrateDarkness(const std::vector<FrameInputs>& poses, Timing timing) {
+    if (poses.empty()) throw std::invalid_argument("calibrateDarkness: no poses");
+    const auto started = std::chrono::steady_clock::now();
+    std::vector<float> largest(refinedCount_, 0.0f);
+    for (const FrameInputs& pose : poses) {
+        FrameInputs in;
+        in.palette = pose.palette;
+        in.morphWeights = pose.morphWeights;
+        in.camera = pose.camera;
+        in.occlusion = darknessSettings(!coarseReceivers_.empty());
+        render(in, timing);
+        const std::vector<shader::Occlusion> result = pass1();
+        for (uint32_t v = 0; v < refinedCount_; ++v)
+            largest[v] = std::max(largest[v], 1.0f - result[v].bentAccessibility.w);
+    }
+    darkness_.upload(largest);
+    darknessCalibrated_ = true;
+    darknessMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+}
+
+std::vector<float> Renderer::darkness() { return download<float>(darkness_, refinedCount_); }
 
 Renderer::~Renderer() = default;
 
@@ -392,6 +427,14 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
         throw InputError("brute force is limited to " + std::to_string(bruteMaxDisks(context_)) +
                          " disks on this device (this scene has " + std::to_string(refinedCount_) +
                          "): it is the O(n^2) baseline");
+    if (!(in.occlusion.darkThreshold >= 0.0f && in.occlusion.darkThreshold < 1e6f) || !std::isfinite(in.occlusion.darkFrom) ||
+        !std::isfinite(in.occlusion.darkTo))
+        throw InputError("the dark threshold must be >= 0 and its ramp finite");
+    if (in.occlusion.method == Method::Disks && !in.occlusion.brute && in.occlusion.darkThreshold > 0.0f && !darknessCalibrated_) {
+        if (darknessPoses_.empty())
+            throw std::logic_error("Renderer: a dark threshold needs calibrateDarkness first (a renderer made from parts has no clip to take it over)");
+        calibrateDarkness(darknessPoses_, timing);
+    }
     palette_.upload(in.palette.data(), in.palette.size() * sizeof(glm::mat4));
     if (in.morphWeights.size() != morphTargetCount_)
         throw InputError("the morph weights do not match the scene (" + std::to_string(in.morphWeights.size()) + " for " +

@@ -38,6 +38,7 @@ struct Options {
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
     float edgeScale = OcclusionSettings{}.edgeScale, cellFootprint = OcclusionSettings{}.cellFootprint;
+    float darkThreshold = OcclusionSettings{}.darkThreshold, darkFrom = OcclusionSettings{}.darkFrom, darkTo = OcclusionSettings{}.darkTo;
     std::string coarseTolerance = "auto", walk = "auto", coverage = "auto", clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
     bool bins = OcclusionSettings{}.directional;
     bool horizonCull = OcclusionSettings{}.horizonCull;
@@ -79,6 +80,9 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     in.occlusion.threshold = o.threshold;
     in.occlusion.horizonScale = o.horizonScale;
     in.occlusion.edgeScale = o.edgeScale;
+    in.occlusion.darkThreshold = o.darkThreshold;
+    in.occlusion.darkFrom = o.darkFrom;
+    in.occlusion.darkTo = o.darkTo;
     in.occlusion.cellFootprint = o.cellFootprint;
     in.occlusion.nearField = o.nearField;
     in.occlusion.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), refinement);
@@ -143,6 +147,11 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     r["coverage"] = coverageName(in.occlusion, hierarchy.layered());
     r["cluster_normals"] = tool::clusterNormalsName(in.occlusion.clusterNormals);
     r["cell_footprint"] = in.occlusion.cellFootprint;
+    r["dark_threshold"] = in.occlusion.darkThreshold;
+    if (renderer.darknessCalibrated()) {
+        r["dark_ramp"] = {in.occlusion.darkFrom, in.occlusion.darkTo};
+        r["darkness_ms"] = renderer.darknessMs();  // (once, before the first frame; in no frame's time)
+    }
     r["hierarchy_build_ms"] = prepared.hierarchyMs;
     r["cluster_size"] = o.hierarchy.childrenPerCluster;
     r["normal_threshold"] = o.hierarchy.normalThreshold;
@@ -227,6 +236,7 @@ int run(const Options& o) {
     if (o.frames < 1 || o.warmup < 0) throw InputError("--frames must be >= 1 and --warmup >= 0");
     if (!(o.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     tool::checkClusterScales(o.horizonScale, o.edgeScale);
+    tool::checkDarkThreshold(o.darkThreshold, o.darkFrom, o.darkTo);
     tool::checkCellFootprint(o.cellFootprint);
     tool::checkHierarchy(o.hierarchy);
     if (!(o.nearField >= 0.0f && o.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
@@ -304,6 +314,9 @@ int run(const Options& o) {
         settings.threshold = o.threshold;
         settings.horizonScale = o.horizonScale;
         settings.edgeScale = o.edgeScale;
+        settings.darkThreshold = o.darkThreshold;
+        settings.darkFrom = o.darkFrom;
+        settings.darkTo = o.darkTo;
         settings.cellFootprint = o.cellFootprint;
         settings.nearField = o.nearField;
         settings.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), prepared.refinement);
@@ -364,6 +377,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--horizon-scale", o.horizonScale, tool::kHorizonScaleHelp)->capture_default_str();
     app.add_option("--edge-scale", o.edgeScale, tool::kEdgeScaleHelp)->capture_default_str();
+    tool::addDarkThresholdOptions(app, o.darkThreshold, o.darkFrom, o.darkTo);
     tool::addHierarchyOptions(app, o.hierarchy);
     app.add_option("--near-field", o.nearField, "leaves with d^2 < K * area cast through their exact faces (0 = disks only)")
         ->capture_default_str();

@@ -4,9 +4,11 @@
 
 #include <cstdio>
 #include <optional>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "dao/prepared_scene.h"
 #include "tool.h"
 
 namespace dao::tool {
@@ -39,6 +41,19 @@ inline void addHierarchyOptions(CLI::App& app, HierarchySettings& h) {
     app.add_option("--cluster-size", h.childrenPerCluster, "k: children per cluster")->capture_default_str();
     app.add_option("--normal-threshold", h.normalThreshold, "delta: n . n_ref > delta joins a cluster")
         ->capture_default_str();
+}
+
+/// The per-receiver tau's options, the same in every tool that walks the hierarchy:
+/// --dark-threshold, --dark-from, --dark-to (OcclusionSettings::darkThreshold; checked by
+/// checkDarkThreshold). `suffix` ends each help text (", for every row").
+inline void addDarkThresholdOptions(CLI::App& app, float& threshold, float& from, float& to, const std::string& suffix = "") {
+    app.add_option("--dark-threshold", threshold,
+                   "tau for receivers that are dark somewhere in the clip (their largest 1 - accessibility over " +
+                       std::to_string(kDarknessPoses) + " poses of it, taken once): a receiver at most --dark-from dark walks "
+                       "with --threshold, one at least --dark-to dark with this, one between with a mix (0 = off)" + suffix)
+        ->capture_default_str();
+    app.add_option("--dark-from", from, "the darkness where --dark-threshold's ramp starts" + suffix)->capture_default_str();
+    app.add_option("--dark-to", to, "the darkness where --dark-threshold's ramp ends" + suffix)->capture_default_str();
 }
 
 }  // namespace dao::tool

@@ -147,6 +147,11 @@ void checkClusterScales(float horizonScale, float edgeScale) {
     if (!(edgeScale >= 0.0f && edgeScale <= 1.0f)) throw InputError("--edge-scale must be in [0, 1]");
 }
 
+void checkDarkThreshold(float threshold, float from, float to) {
+    if (!(threshold >= 0.0f && threshold < 1e6f)) throw InputError("--dark-threshold must be 0 (off) or > 0");
+    if (!(from >= 0.0f && to <= 1.0f && from <= to)) throw InputError("--dark-from and --dark-to must lie in [0, 1], from <= to");
+}
+
 void checkHierarchy(const HierarchySettings& h) {
     if (h.childrenPerCluster < 2 || h.childrenPerCluster > 256) throw InputError("--cluster-size must be in [2, 256]");
     if (!(h.normalThreshold >= -1.0f && h.normalThreshold <= 1.0f)) throw InputError("--normal-threshold must be in [-1, 1]");

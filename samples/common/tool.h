@@ -53,6 +53,9 @@ extern const char* const kEdgeScaleHelp;
 /// Checks --horizon-scale and --edge-scale (OcclusionSettings::horizonScale, edgeScale): each in
 /// [0, 1]. Throws InputError naming the flag.
 void checkClusterScales(float horizonScale, float edgeScale);
+/// --dark-threshold (0 = off, else > 0), --dark-from and --dark-to (in [0, 1], from <= to);
+/// throws InputError.
+void checkDarkThreshold(float threshold, float from, float to);
 /// --cluster-size in [2, 256], --normal-threshold in [-1, 1]; throws InputError.
 void checkHierarchy(const HierarchySettings& h);
 /// --coarse-tolerance: "auto" (kCoarseToleranceAuto: carryTolerance picks it) or a number

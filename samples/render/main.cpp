@@ -93,6 +93,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     if (!(o.occlusion.nearField >= 0.0f && o.occlusion.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.occlusion.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     tool::checkClusterScales(o.occlusion.horizonScale, o.occlusion.edgeScale);
+    tool::checkDarkThreshold(o.occlusion.darkThreshold, o.occlusion.darkFrom, o.occlusion.darkTo);
     tool::checkCellFootprint(o.occlusion.cellFootprint);
     if (!(o.occlusion.lodBand >= 0.0f && o.occlusion.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
     if (!(o.occlusion.blend >= 0.0f && o.occlusion.blend <= 1.0f)) throw InputError("--blend must be in [0, 1]");
@@ -230,6 +231,8 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                         o.referenceRays, e.mae, e.p95, e.bias, e.max);
         }
     }
+    // The clip's darkness for --dark-threshold, taken once before the first frame (in its wall time).
+    if (renderer.darknessCalibrated()) report["darkness_ms"] = renderer.darknessMs();
     if (sequence) {
         tool::endProgress();
         uint32_t sw = 0, sh = 0;
@@ -262,6 +265,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
         report["depth_maps"] = {{"directions", o.occlusion.directions}, {"resolution", o.occlusion.depthMapResolution}};
     report["occlusion"] = {{"kernel", o.kernel}, {"facing", o.facing}, {"threshold", o.occlusion.threshold},
                            {"horizon_scale", o.occlusion.horizonScale}, {"edge_scale", o.occlusion.edgeScale},
+                           {"dark_threshold", o.occlusion.darkThreshold}, {"dark_ramp", {o.occlusion.darkFrom, o.occlusion.darkTo}},
                            {"passes", o.occlusion.passes}, {"blend", o.occlusion.blend}, {"brute", o.occlusion.brute},
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
                            {"coverage", coverageName(o.occlusion, hierarchy.layered())},
@@ -330,6 +334,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--horizon-scale", o.occlusion.horizonScale, tool::kHorizonScaleHelp)->capture_default_str();
     app.add_option("--edge-scale", o.occlusion.edgeScale, tool::kEdgeScaleHelp)->capture_default_str();
+    tool::addDarkThresholdOptions(app, o.occlusion.darkThreshold, o.occlusion.darkFrom, o.occlusion.darkTo);
     app.add_option("--blend", o.occlusion.blend, "final = blend * pass2 + (1 - blend) * pass1")->capture_default_str();
     app.add_flag("--brute", o.occlusion.brute, "every disk against every disk (no hierarchy)");
     app.add_option("--near-field", o.occlusion.nearField,

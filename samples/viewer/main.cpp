@@ -422,6 +422,11 @@ int run(const Options& o) {
             ImGui::SliderFloat("tau", &occlusion.threshold, 1.0f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
             ImGui::SliderFloat("horizon scale", &occlusion.horizonScale, 0.0f, 1.0f);
             ImGui::SliderFloat("edge scale", &occlusion.edgeScale, 0.0f, 1.0f);
+            ImGui::SliderFloat("dark tau (0 = off)", &occlusion.darkThreshold, 0.0f, 64.0f, "%.1f");
+            if (occlusion.darkThreshold > 0.0f) {
+                ImGui::SliderFloat("dark from", &occlusion.darkFrom, 0.0f, 1.0f);
+                ImGui::SliderFloat("dark to", &occlusion.darkTo, 0.0f, 1.0f);
+            }
             ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
             ImGui::Checkbox("clamp per bin or cell", &occlusion.directional);
             const char* coverageNames[] = {"auto", "bins", "cells"};  // the order of enum class Coverage

@@ -110,6 +110,17 @@ struct OcclusionSettings {
     /// open those that cast much from sqrt(2) times as far, where the hierarchy's error is.
     float horizonScale = 0.125f;
     float edgeScale = 0.3f;
+    /// tau for the receivers that are dark somewhere in the clip (receiverThreshold in shared.h):
+    /// a receiver whose largest darkness over the clip (Renderer::calibrateDarkness: 1 - its pass-1
+    /// accessibility at kDarknessPoses poses) is at most darkFrom walks with `threshold`, one at
+    /// darkTo or above with darkThreshold, and one between with a straight mix. The popping is
+    /// where receivers are dark (contacts, folds), so a higher tau there buys most of a higher tau
+    /// everywhere for a part of its cost; each receiver keeps its tau for the whole clip, so the
+    /// tau itself never changes from frame to frame (docs/PERFORMANCE.md, session 25). 0 = off,
+    /// tau everywhere. Not for the indirect light's gather, which walks with tau everywhere.
+    float darkThreshold = 0.0f;
+    float darkFrom = 0.2f;
+    float darkTo = 0.4f;
     ClusterNormals clusterNormals = ClusterNormals::Shadow;
     int passes = 1;          ///< 1 or 2 (with directional bins, pass 1 alone measures best: docs/ACCURACY.md)
     float blend = 0.25f;     ///< final = blend * pass2 + (1 - blend) * pass1 (passes == 2)
@@ -225,9 +236,13 @@ std::vector<uint32_t> receiversOf(const Refinement& refinement, const OcclusionS
 /// `evaluations`, when given, receives the number of emitters evaluated by each receiver, in the
 /// order of receiversOf(). `refinement` supplies the polygons for the near field. The hierarchy must
 /// be refitted to `disks` (refitGeometry): horizon culling reads the bounds the refit computes.
+/// `darkness` (one per refined vertex: Renderer::darkness) gives each receiver its tau
+/// (OcclusionSettings::darkThreshold); it is read only when darkThreshold > 0, and then must be
+/// given, or the pass throws std::invalid_argument.
 std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const Refinement& refinement,
                                              const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
-                                             int pass, std::vector<uint32_t>* evaluations = nullptr);
+                                             int pass, std::vector<uint32_t>* evaluations = nullptr,
+                                             const std::vector<float>* darkness = nullptr);
 
 /// occlusionPass for the listed refined vertices only, in the same math and with the same
 /// preconditions (the hierarchy refitted to `disks` by refitGeometry; for pass 2 also
@@ -239,18 +254,20 @@ std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const R
 std::vector<shader::Occlusion> occlusionPassFor(const Hierarchy& hierarchy, const Refinement& refinement,
                                                 const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                                 int pass, const std::vector<uint32_t>& receivers,
-                                                std::vector<uint32_t>* evaluations = nullptr);
+                                                std::vector<uint32_t>* evaluations = nullptr,
+                                                const std::vector<float>* darkness = nullptr);
 
 /// The whole CPU reference: refit, pass 1 (carried to every vertex), accessibility refit, pass 2,
 /// blend, carry. Returns the final per-vertex result (bent normal, accessibility); pass1, when
-/// given, receives pass 1.
+/// given, receives pass 1. `darkness`: as for occlusionPass.
 std::vector<shader::Occlusion> computeOcclusion(Hierarchy& hierarchy, const Refinement& refinement,
                                                 const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
-                                                std::vector<shader::Occlusion>* pass1 = nullptr);
+                                                std::vector<shader::Occlusion>* pass1 = nullptr,
+                                                const std::vector<float>* darkness = nullptr);
 
 /// The indirect light on the CPU, the same math as the GPU's (refit mode 2, the gather of
 /// shaders/occlusion.comp, and with coarse receivers the carry and the refine list): settings.indirect
-/// bounces (1 or 2) over `hierarchy`, whose geometry is refitted to `disks` (computeOcclusion does
+/// bounces (1 or 2) over `hierarchy` (tau everywhere: no darkThreshold), whose geometry is refitted to `disks` (computeOcclusion does
 /// it), from the final results `final` and the per-vertex `albedo` (vertexAlbedo). With coarse
 /// receivers, `pass1` gives the refine list (refineByTolerance). Returns the last bounce's indirect
 /// irradiance per refined vertex (rgb; w = 0).

@@ -90,11 +90,12 @@ public:
                   const gpu::Buffer& ownedPolygons, const gpu::Buffer& frameNeighbors, const gpu::Buffer& bruteStates,
                   const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount, const gpu::Buffer& refineList,
                   uint32_t carriedCount, const gpu::Buffer& radiance, const gpu::Buffer& indirect,
-                  const Hierarchy& hierarchy);
+                  const gpu::Buffer& darkness, const Hierarchy& hierarchy);
     /// Brute force is recorded as ceil(leaves / DAO_BRUTE_CHUNK) dispatches with barriers between.
     /// refined: the receivers are the carry's refine list (coarse receivers), dispatched at its
     /// largest size. pass DAO_PASS_GATHER: the indirect light, walking the hierarchy whatever
-    /// settings.brute says, with light from the emitters' front faces.
+    /// settings.brute says, with light from the emitters' front faces and tau everywhere (no
+    /// darkThreshold). `darkness` (one float per refined vertex) feeds receiverThreshold.
     void record(VkCommandBuffer cmd, const OcclusionSettings& settings, uint32_t pass, bool refined = false);
     /// Builds the pipelines a frame with these settings records (brute force, pass 2, the gather),
     /// so that no shader compile falls inside a timed pass.

@@ -19,6 +19,9 @@ namespace dao {
 /// Poses over the clip whose bounds frame the camera (PreparedScene::lo, hi).
 constexpr int kBoundsPoses = 16;
 
+/// Poses of the clip over which Renderer::calibrateDarkness takes each vertex's largest darkness.
+constexpr int kDarknessPoses = 8;
+
 /// Poses of the clip at which buriedVertices is asked (a disk is dropped from the emitters only when
 /// it is buried at all of them).
 constexpr int kBuriedPoses = 8;
@@ -56,6 +59,10 @@ struct PreparedScene {
     FrameInputs frameAt(float t, float aspect = 1.0f) const;
     /// A sphere (xyz centre, w radius) around the surface at time t (FrameInputs::boundingSphere).
     glm::vec4 boundingSphereAt(float t) const;
+    /// The poses Renderer::calibrateDarkness takes over the clip: frameAt at kDarknessPoses times
+    /// spread evenly over it, start + (end - start) (j + 1/2) / kDarknessPoses; one pose, at the
+    /// start, without a clip (or with one of no length).
+    std::vector<FrameInputs> darknessPoses() const;
 };
 
 /// The cage at time t of the animation (-1: rest pose): morphed, then skinned, on the CPU.

@@ -50,6 +50,12 @@ struct FrameInputs {
 
 struct PreparedScene;
 
+/// The settings calibrateDarkness renders its poses with: the defaults, one pass, tau everywhere,
+/// and with `coarseReceivers` (the refinement has a carry) coarse receivers that carry everything
+/// (coarseTolerance 10: no refine list). The darkness only ranks the receivers, so it is taken
+/// with the cheapest of the usual settings, and it is the same whatever a frame's own settings.
+OcclusionSettings darknessSettings(bool coarseReceivers);
+
 class Renderer {
 public:
     /// Uploads the static data (cage, stencils, faces, adjacency, hierarchy) and builds every pass.
@@ -91,6 +97,20 @@ public:
     /// ends a shader invocation after 65535 loop iterations: brute force over ~15k disks).
     void checkWalksComplete();
 
+    /// The clip's darkness that OcclusionSettings::darkThreshold reads: renders each pose (its
+    /// palette, morph weights and camera; everything else from darknessSettings) and keeps, per
+    /// refined vertex, the largest 1 - pass-1 accessibility over them, for every later frame. A
+    /// renderer made from a PreparedScene does this by itself before its first frame with a
+    /// darkThreshold, over PreparedScene::darknessPoses(); one made from parts must call it first
+    /// (render throws std::logic_error otherwise). Leaves the last pose's results as the last
+    /// frame's. Throws std::invalid_argument for no poses.
+    void calibrateDarkness(const std::vector<FrameInputs>& poses, Timing timing = Timing::GpuTimestamps);
+    bool darknessCalibrated() const { return darknessCalibrated_; }
+    /// The calibrated darkness per refined vertex (zero before calibrateDarkness).
+    std::vector<float> darkness();
+    /// Host time of the last calibrateDarkness, in milliseconds (0 before).
+    double darknessMs() const { return darknessMs_; }
+
     uint32_t cageVertexCount() const { return cageCount_; }
     uint32_t refinedVertexCount() const { return refinedCount_; }
 
@@ -122,6 +142,10 @@ private:
     gpu::Buffer surfacePoints_, surfaceTriangles_, clusters_;
     gpu::Buffer albedo_, radiance_, indirect_;  ///< indirect light: per vertex, per node, per vertex
     bool lastIndirect_ = false;
+    gpu::Buffer darkness_;                   ///< per refined vertex (calibrateDarkness)
+    std::vector<FrameInputs> darknessPoses_;  ///< PreparedScene::darknessPoses; empty when made from parts
+    bool darknessCalibrated_ = false;
+    double darknessMs_ = 0.0;
     /// What the last complete frame's occlusion was computed from (FrameInputs::reuseOcclusion).
     bool occlusionValid_ = false;
     std::vector<glm::mat4> lastPalette_;

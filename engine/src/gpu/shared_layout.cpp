@@ -27,7 +27,8 @@ static_assert(sizeof(SurfacePoint) == 32 && offsetof(SurfacePoint, uv) == 8 && o
 // pipelines are created with, and within the 128 bytes every device guarantees.
 static_assert(sizeof(SkinPush) == 4 && sizeof(StencilPush) == 4 && sizeof(DisksPush) == 4);
 static_assert(sizeof(RefitPush) == 20 && offsetof(RefitPush, mode) == 12 && offsetof(RefitPush, bounce) == 16);
-static_assert(sizeof(OcclusionPush) == 84 && offsetof(OcclusionPush, clusterNormals) == 76 && offsetof(OcclusionPush, cellFootprint) == 80 && offsetof(OcclusionPush, horizonScale) == 68 && offsetof(OcclusionPush, edgeScale) == 72 && offsetof(OcclusionPush, horizonCull) == 64 && offsetof(OcclusionPush, iterationLimit) == 60 && offsetof(OcclusionPush, threshold) == 24 &&
+static_assert(sizeof(OcclusionPush) == 96 && offsetof(OcclusionPush, darkThreshold) == 84 && offsetof(OcclusionPush, darkTo) == 92 &&
+              offsetof(OcclusionPush, clusterNormals) == 76 && offsetof(OcclusionPush, cellFootprint) == 80 && offsetof(OcclusionPush, horizonScale) == 68 && offsetof(OcclusionPush, edgeScale) == 72 && offsetof(OcclusionPush, horizonCull) == 64 && offsetof(OcclusionPush, iterationLimit) == 60 && offsetof(OcclusionPush, threshold) == 24 &&
               offsetof(OcclusionPush, listed) == 52 && offsetof(OcclusionPush, lodBand) == 56);
 static_assert(sizeof(OrderPush) == 12 && offsetof(OrderPush, sort) == 4 && offsetof(OrderPush, refine) == 8);
 static_assert(sizeof(RooflinePush) == 8 && sizeof(CarryPush) == 16 && offsetof(CarryPush, tolerance) == 8 && offsetof(CarryPush, plain) == 12);

@@ -82,11 +82,12 @@ bool operator==(const OcclusionSettings& a, const OcclusionSettings& b) {
     // A frame that keeps the last occlusion compares every setting (FrameInputs::reuseOcclusion).
     // The binding names every field and stops compiling when one is added: add it below too.
     [[maybe_unused]] const auto& [method, directions, depthMapResolution, kernel, facing, threshold, horizonScale,
-                                  edgeScale, clusterNormals, passes, blend, brute, nearField, lodBand, directional, coverage, cellFootprint, horizonCull, walk, coarseReceivers,
+                                  edgeScale, darkThreshold, darkFrom, darkTo, clusterNormals, passes, blend, brute, nearField, lodBand, directional, coverage, cellFootprint, horizonCull, walk, coarseReceivers,
                                   coarseTolerance, iterationLimit, indirect] = a;
     return a.method == b.method && a.directions == b.directions && a.depthMapResolution == b.depthMapResolution &&
            a.kernel == b.kernel && a.facing == b.facing && a.threshold == b.threshold &&
-           a.horizonScale == b.horizonScale && a.edgeScale == b.edgeScale && a.clusterNormals == b.clusterNormals && a.passes == b.passes &&
+           a.horizonScale == b.horizonScale && a.edgeScale == b.edgeScale && a.darkThreshold == b.darkThreshold &&
+           a.darkFrom == b.darkFrom && a.darkTo == b.darkTo && a.clusterNormals == b.clusterNormals && a.passes == b.passes &&
            a.blend == b.blend && a.brute == b.brute && a.nearField == b.nearField && a.lodBand == b.lodBand &&
            a.directional == b.directional && a.coverage == b.coverage && a.cellFootprint == b.cellFootprint && a.horizonCull == b.horizonCull && a.walk == b.walk &&
            a.coarseReceivers == b.coarseReceivers &&
@@ -213,9 +214,13 @@ namespace {
 std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinement& r,
                                                const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
                                                int pass, const std::vector<uint32_t>& receivers,
-                                               std::vector<uint32_t>* evaluations,
+                                               std::vector<uint32_t>* evaluations, const std::vector<float>* darkness,
                                                const std::vector<glm::vec4>* radiance = nullptr,
                                                std::vector<glm::vec4>* gathered = nullptr) {
+    const bool perReceiver = s.darkThreshold > 0.0f && !s.brute;
+    if (perReceiver && (!darkness || darkness->size() != disks.size()))
+        throw std::invalid_argument("occlusionPass: darkThreshold needs the darkness of every refined vertex (" +
+                                    std::to_string(disks.size()) + "), as Renderer::darkness reads it");
     std::vector<shader::Occlusion> out(disks.size(), shader::Occlusion{glm::vec4(0.0f)});
     if (gathered) gathered->assign(disks.size(), glm::vec4(0.0f));
     if (evaluations) evaluations->assign(receivers.size(), 0);
@@ -228,6 +233,8 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
         glm::vec3 bent = n;
         uint32_t count = 0;
         const uint32_t receiver = v;
+        const float threshold = shader::receiverThreshold(s.threshold, s.darkThreshold, perReceiver ? (*darkness)[v] : 0.0f,
+                                                          s.darkFrom, s.darkTo);
         const glm::vec3 frameT = shader::frameTangent(n, glm::vec3(disks[frameNeighborOf(r, v)].positionArea) - p);
         const glm::vec3 frameB = glm::cross(n, frameT);
         // DAO_BINS: bin b is component b % 4 of vector b / 4 in the first four; or the DAO_CELL_VECTORS
@@ -314,7 +321,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
                 const float d2 = glm::dot(d, d);
                 const bool leaf = shader::nodeIsLeaf(e.links);
                 const bool below = shader::nodeBelowHorizon(n, d, e, s.horizonCull ? 1u : 0u);
-                const float limit = shader::clusterLimit(e, n, d, d2, s.threshold, s.horizonScale, s.edgeScale, uint32_t(s.clusterNormals), shader::normalMoments(e));
+                const float limit = shader::clusterLimit(e, n, d, d2, threshold, s.horizonScale, s.edgeScale, uint32_t(s.clusterNormals), shader::normalMoments(e));
                 const float w = below ? 1.0f : shader::nodeWeight(e, d2, limit, s.lodBand, blends.full());
                 if (w > 0.0f && !below) {
                     ++count;
@@ -358,11 +365,12 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
 // (their pass-2 value blended with their own pass 1, as at every receiver).
 void carryAndRefine(const Hierarchy& h, const Refinement& r, const std::vector<shader::Disk>& disks,
                     const OcclusionSettings& s, int pass, const std::vector<RefinedVertex>& refined,
-                    const std::vector<shader::Occlusion>& pass1, std::vector<shader::Occlusion>& result) {
+                    const std::vector<shader::Occlusion>& pass1, std::vector<shader::Occlusion>& result,
+                    const std::vector<float>* darkness) {
     carryToRefined(r.carry, result);
     std::vector<uint32_t> vertices;
     for (const RefinedVertex& rv : refined) vertices.push_back(rv.vertex);
-    const std::vector<shader::Occlusion> direct = occlusionPassAt(h, r, disks, s, pass, vertices, nullptr);
+    const std::vector<shader::Occlusion> direct = occlusionPassAt(h, r, disks, s, pass, vertices, nullptr, darkness);
     for (const RefinedVertex& rv : refined) {
         glm::vec4 own = direct[rv.vertex].bentAccessibility;
         if (pass == 2) own.w = blendAccessibility(pass1[rv.vertex].bentAccessibility.w, own.w, s);
@@ -374,38 +382,39 @@ void carryAndRefine(const Hierarchy& h, const Refinement& r, const std::vector<s
 
 std::vector<shader::Occlusion> occlusionPass(const Hierarchy& h, const Refinement& r,
                                              const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
-                                             int pass, std::vector<uint32_t>* evaluations) {
-    return occlusionPassAt(h, r, disks, s, pass, receiverList(r, s, disks.size()), evaluations);
+                                             int pass, std::vector<uint32_t>* evaluations,
+                                             const std::vector<float>* darkness) {
+    return occlusionPassAt(h, r, disks, s, pass, receiverList(r, s, disks.size()), evaluations, darkness);
 }
 
 std::vector<shader::Occlusion> occlusionPassFor(const Hierarchy& h, const Refinement& r,
                                                 const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
                                                 int pass, const std::vector<uint32_t>& receivers,
-                                                std::vector<uint32_t>* evaluations) {
+                                                std::vector<uint32_t>* evaluations, const std::vector<float>* darkness) {
     for (uint32_t v : receivers)
         if (v >= disks.size()) throw std::invalid_argument("occlusionPassFor: receiver " + std::to_string(v) + " is not a refined vertex");
-    return occlusionPassAt(h, r, disks, s, pass, receivers, evaluations);
+    return occlusionPassAt(h, r, disks, s, pass, receivers, evaluations, darkness);
 }
 
 std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& r,
                                                 const std::vector<shader::Disk>& disks, const OcclusionSettings& s,
-                                                std::vector<shader::Occlusion>* pass1Out) {
+                                                std::vector<shader::Occlusion>* pass1Out, const std::vector<float>* darkness) {
     refitGeometry(h, disks);
-    std::vector<shader::Occlusion> pass1 = occlusionPass(h, r, disks, s, 1);
+    std::vector<shader::Occlusion> pass1 = occlusionPass(h, r, disks, s, 1, nullptr, darkness);
     std::vector<RefinedVertex> refined;
     if (s.coarseReceivers) {
         refined = refineByTolerance(r.carry, pass1, carryTolerance(s, r.level, r.carry.receivers.size()));  // (reads the receivers only)
         const std::vector<shader::Occlusion> none;
-        carryAndRefine(h, r, disks, s, 1, refined, none, pass1);
+        carryAndRefine(h, r, disks, s, 1, refined, none, pass1, darkness);
     }
     std::vector<shader::Occlusion> result = pass1;
     if (s.passes == 2) {
         refitAccessibility(h, pass1);
-        result = occlusionPass(h, r, disks, s, 2);
+        result = occlusionPass(h, r, disks, s, 2, nullptr, darkness);
         for (uint32_t v : receiverList(r, s, disks.size()))
             result[v].bentAccessibility.w =
                 blendAccessibility(pass1[v].bentAccessibility.w, result[v].bentAccessibility.w, s);
-        if (s.coarseReceivers) carryAndRefine(h, r, disks, s, 2, refined, pass1, result);
+        if (s.coarseReceivers) carryAndRefine(h, r, disks, s, 2, refined, pass1, result, darkness);
     }
     if (pass1Out) *pass1Out = std::move(pass1);
     return result;
@@ -418,6 +427,7 @@ std::vector<glm::vec4> computeIndirect(const Hierarchy& h, const Refinement& r, 
     s.kernel = Kernel::FormFactor;
     s.facing = Facing::Front;
     s.brute = false;
+    s.darkThreshold = 0.0f;  // (tau everywhere)
     s.coarseReceivers = s.coarseReceivers && s.method == Method::Disks;  // depth maps made no refine list
     if (s.coarseReceivers && !pass1) throw std::logic_error("computeIndirect: coarse receivers need pass 1");
     const std::vector<uint32_t> receivers = receiverList(r, s, disks.size());
@@ -449,7 +459,7 @@ std::vector<glm::vec4> computeIndirect(const Hierarchy& h, const Refinement& r, 
                 }
                 radiance[node] = glm::vec4(area > 0.0f ? sum / area : glm::vec3(radiance[shader::nodeFirstChild(links)]), 0.0f);
             }
-        occlusionPassAt(h, r, disks, s, int(DAO_PASS_GATHER), receivers, nullptr, &radiance, &indirect);
+        occlusionPassAt(h, r, disks, s, int(DAO_PASS_GATHER), receivers, nullptr, nullptr, &radiance, &indirect);
         if (!s.coarseReceivers) continue;
         // The carry (plain weighted sums), then the vertices pass 1's carry listed, mixed in.
         for (size_t i = 0; i < r.carry.carried.size(); ++i) {
@@ -460,7 +470,7 @@ std::vector<glm::vec4> computeIndirect(const Hierarchy& h, const Refinement& r, 
             indirect[r.carry.carried[i]] = sum;
         }
         std::vector<glm::vec4> direct;
-        occlusionPassAt(h, r, disks, s, int(DAO_PASS_GATHER), refinedVertices, nullptr, &radiance, &direct);
+        occlusionPassAt(h, r, disks, s, int(DAO_PASS_GATHER), refinedVertices, nullptr, nullptr, &radiance, &direct);
         for (const RefinedVertex& rv : refined)
             indirect[rv.vertex] += rv.weight * (direct[rv.vertex] - indirect[rv.vertex]);
     }

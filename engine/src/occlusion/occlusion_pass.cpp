@@ -23,7 +23,7 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
                              const gpu::Buffer& frameNeighbors, const gpu::Buffer& bruteStates,
                              const gpu::Buffer& receiverLeaves, uint32_t coarseReceiverCount,
                              const gpu::Buffer& refineList, uint32_t carriedCount, const gpu::Buffer& radiance,
-                             const gpu::Buffer& indirect, const Hierarchy& hierarchy)
+                             const gpu::Buffer& indirect, const gpu::Buffer& darkness, const Hierarchy& hierarchy)
     : context_(context),
       bindings_({{DAO_OCCLUSION_DISKS, &disks}, {DAO_OCCLUSION_NODES, &nodes}, {DAO_OCCLUSION_PASS1, &pass1},
                  {DAO_OCCLUSION_FINAL, &final}, {DAO_OCCLUSION_EVALUATIONS, &evaluations},
@@ -35,7 +35,7 @@ OcclusionPass::OcclusionPass(gpu::Context& context, const gpu::Buffer& disks, co
                  {DAO_OCCLUSION_NODE_TEXELS, &nodes, VK_FORMAT_R32G32B32A32_SFLOAT},
                  {DAO_OCCLUSION_NODE_LINK_TEXELS, &nodes, VK_FORMAT_R32G32B32A32_UINT},
                  {DAO_OCCLUSION_DISK_TEXELS, &disks, VK_FORMAT_R32G32B32A32_SFLOAT},
-                 {DAO_OCCLUSION_FRAME_NEIGHBORS, &frameNeighbors}}),
+                 {DAO_OCCLUSION_FRAME_NEIGHBORS, &frameNeighbors}, {DAO_OCCLUSION_DARKNESS, &darkness}}),
       receivers_(static_cast<uint32_t>(hierarchy.leafOfVertex.size())),
       coarseReceivers_(coarseReceiverCount),
       carried_(carriedCount),
@@ -91,6 +91,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
         s.kernel = Kernel::FormFactor;
         s.facing = Facing::Front;
         s.brute = false;
+        s.darkThreshold = 0.0f;  // (tau everywhere, as computeIndirect gathers)
     }
     shader::OcclusionPush push{};
     push.listed = refined ? DAO_RECEIVERS_REFINED : s.coarseReceivers ? DAO_RECEIVERS_LISTED : DAO_RECEIVERS_LEAVES;
@@ -102,6 +103,9 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.facing = static_cast<uint32_t>(s.facing);
     push.passes = static_cast<uint32_t>(s.passes);
     push.threshold = s.threshold;
+    push.darkThreshold = s.darkThreshold;
+    push.darkFrom = s.darkFrom;
+    push.darkTo = s.darkTo;
     push.horizonScale = s.horizonScale;
     push.edgeScale = s.edgeScale;
     push.clusterNormals = static_cast<uint32_t>(s.clusterNormals);
