@@ -252,6 +252,8 @@ OcclusionSettings darknessSettings(bool coarseReceivers) {
     s.darkThreshold = 0.0f;
     s.coarseReceivers = coarseReceivers;
     s.coarseTolerance = 10.0f;
+    s.threshold = 4.0f;
+    s.nearField = 0.0f;
     return s;
 }
 
