@@ -273,13 +273,16 @@ TEST_F(GpuOcclusion, DarkThresholdTakesTheClipsDarknessAndMatchesCpu) {
     EXPECT_GT(dark, darkness.size() / 100);
 
     // GPU against CPU with that darkness: both walks, coarse receivers with the refine list, and
-    // pass 2. The darkness stays as taken: later frames do not take it again.
-    for (int variant = 0; variant < 3; ++variant) {
-        SCOPED_TRACE(variant == 0 ? "receiver walk" : variant == 1 ? "subgroup walk" : "coarse receivers, pass 2");
+    // pass 2, and the coverage cells with a footprint (the setting that meets issue 9's popping
+    // target). The darkness stays as taken: later frames do not take it again.
+    for (int variant = 0; variant < 4; ++variant) {
+        SCOPED_TRACE(variant == 0 ? "receiver walk" : variant == 1 ? "subgroup walk" : variant == 2 ? "coarse receivers, pass 2" : "cells");
         OcclusionSettings c = settings;
         c.walk = variant == 1 ? Walk::Subgroup : Walk::Receiver;
-        c.coarseReceivers = variant == 2;
+        c.coarseReceivers = variant >= 2;
         c.passes = variant == 2 ? 2 : 1;
+        c.coverage = variant == 3 ? Coverage::Cells : c.coverage;
+        c.cellFootprint = variant == 3 ? 0.25f : c.cellFootprint;
         renderer.render(inputs(s, 1.7f, c));
         EXPECT_EQ(renderer.darkness(), darkness);
         const std::vector<shader::Disk> disks = renderer.disks();
