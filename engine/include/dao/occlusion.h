@@ -119,8 +119,8 @@ struct OcclusionSettings {
     /// tau itself never changes from frame to frame (docs/PERFORMANCE.md, session 25). 0 = off,
     /// tau everywhere. Not for the indirect light's gather, which walks with tau everywhere.
     float darkThreshold = 0.0f;
-    float darkFrom = 0.2f;
-    float darkTo = 0.4f;
+    float darkFrom = 0.1f;
+    float darkTo = 0.3f;
     ClusterNormals clusterNormals = ClusterNormals::Shadow;
     int passes = 1;          ///< 1 or 2 (with directional bins, pass 1 alone measures best: docs/ACCURACY.md)
     float blend = 0.25f;     ///< final = blend * pass2 + (1 - blend) * pass1 (passes == 2)
