@@ -252,7 +252,9 @@ TEST(RenderTool, ADarkThresholdTakesTheClipsDarknessOnceAndTheReportSaysSo) {
         EXPECT_EQ(r["occlusion"]["dark_ramp"], nlohmann::json({0.1f, 0.3f}));
         // The darkness is taken only when a frame needs it, before that frame.
         EXPECT_EQ(r.contains("darkness_ms"), std::string(tau) != "0") << args;
-        if (r.contains("darkness_ms")) EXPECT_GT(r["darkness_ms"].get<double>(), 0.0);
+        if (r.contains("darkness_ms")) {
+            EXPECT_GT(r["darkness_ms"].get<double>(), 0.0);
+        }
     }
 }
 

@@ -299,7 +299,9 @@ TEST_F(GpuOcclusion, DarkThresholdTakesTheClipsDarknessAndMatchesCpu) {
         EXPECT_LE(worstFinal, 1e-4f);
         std::vector<uint32_t> cpuEvaluations;
         occlusionPass(cpu, s.refinement, disks, c, 1, &cpuEvaluations, &darkness);
-        if (c.passes == 1) EXPECT_EQ(cpuEvaluations, renderer.evaluations());
+        if (c.passes == 1) {
+            EXPECT_EQ(cpuEvaluations, renderer.evaluations());
+        }
         if (variant != 0) continue;
         // The setting changes what is computed: the dark receivers walk deeper, the lit ones as with
         // tau everywhere, so matching means something.
