@@ -846,7 +846,7 @@ DAO_FN float clusterLimit(DiskNode e, vec3 n, vec3 d, float d2, float threshold,
 
 // The tau of a receiver whose largest darkness over the clip (1 - its pass-1 accessibility at the
 // calibration poses: Renderer::calibrateDarkness) is `darkness`: `threshold` up to darkFrom, then a
-// straight ramp to darkThreshold at darkTo (a step at darkFrom when darkTo <= darkFrom). Lit
+// straight ramp to darkThreshold at darkTo (with darkTo == darkFrom a step: darkThreshold above it). Lit
 // receivers keep the cheap tau; those that are ever dark, where the hierarchy's error moves most
 // from frame to frame, take a higher one (docs/PERFORMANCE.md, session 25). The darkness is one
 // value per receiver for the whole clip, so a receiver's tau never changes from frame to frame.
@@ -854,7 +854,7 @@ DAO_FN float clusterLimit(DiskNode e, vec3 n, vec3 d, float d2, float threshold,
 DAO_FN float receiverThreshold(float threshold, float darkThreshold, float darkness, float darkFrom, float darkTo) {
     if (!(darkThreshold > 0.0f)) return threshold;
     float ramp = darkTo > darkFrom ? clamp((darkness - darkFrom) / (darkTo - darkFrom), 0.0f, 1.0f)
-                                   : (darkness >= darkFrom ? 1.0f : 0.0f);
+                                   : (darkness > darkFrom ? 1.0f : 0.0f);
     return threshold + ramp * (darkThreshold - threshold);
 }
 

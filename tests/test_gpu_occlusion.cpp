@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <tuple>
 
 #include "dao/error.h"
 #include "dao/renderer.h"
@@ -249,6 +251,7 @@ TEST_F(GpuOcclusion, DarkThresholdTakesTheClipsDarknessAndMatchesCpu) {
     renderer.render(inputs(s, 1.7f, settings));
     ASSERT_TRUE(renderer.darknessCalibrated());
     const std::vector<float> darkness = renderer.darkness();
+    const double darknessMs = renderer.darknessMs();
 
     // The darkness is the largest 1 - pass-1 accessibility over the poses, at darknessSettings:
     // each pose rendered on its own by another renderer.
@@ -257,7 +260,7 @@ TEST_F(GpuOcclusion, DarkThresholdTakesTheClipsDarknessAndMatchesCpu) {
         std::vector<float> largest(darkness.size(), 0.0f);
         for (const FrameInputs& pose : poses) {
             FrameInputs in = pose;
-            in.occlusion = darknessSettings(true);
+            in.occlusion = darknessSettings(!s.refinement.carry.receivers.empty());
             single.render(in);
             const std::vector<shader::Occlusion> p1 = single.pass1();
             for (size_t v = 0; v < largest.size(); ++v) largest[v] = std::max(largest[v], 1.0f - p1[v].bentAccessibility.w);
@@ -285,6 +288,7 @@ TEST_F(GpuOcclusion, DarkThresholdTakesTheClipsDarknessAndMatchesCpu) {
         c.cellFootprint = variant == 3 ? 0.25f : c.cellFootprint;
         renderer.render(inputs(s, 1.7f, c));
         EXPECT_EQ(renderer.darkness(), darkness);
+        EXPECT_EQ(renderer.darknessMs(), darknessMs) << "the darkness is taken once";
         const std::vector<shader::Disk> disks = renderer.disks();
         Hierarchy cpu = s.hierarchy;
         std::vector<shader::Occlusion> cpuPass1;
@@ -301,6 +305,24 @@ TEST_F(GpuOcclusion, DarkThresholdTakesTheClipsDarknessAndMatchesCpu) {
         occlusionPass(cpu, s.refinement, disks, c, 1, &cpuEvaluations, &darkness);
         if (c.passes == 1) {
             EXPECT_EQ(cpuEvaluations, renderer.evaluations());
+        }
+        if (c.coarseReceivers) {
+            // The refine list walks with its vertices' own tau too: its evaluation counts (of the
+            // last pass) against the CPU's for the same vertices.
+            const std::vector<RefinedVertex> list = refineByTolerance(
+                s.refinement.carry, cpuPass1, carryTolerance(c, s.refinement.level, s.refinement.carry.receivers.size()));
+            ASSERT_FALSE(list.empty()) << "the refine list is empty: its tau is not tested";
+            Hierarchy refitted = s.hierarchy;
+            refitGeometry(refitted, disks);
+            if (c.passes == 2) refitAccessibility(refitted, cpuPass1);
+            std::vector<uint32_t> listed, listCounts;
+            for (const RefinedVertex& rv : list) listed.push_back(rv.vertex);
+            occlusionPassFor(refitted, s.refinement, disks, c, c.passes, listed, &listCounts, &darkness);
+            std::vector<uint32_t> gpuCounts = renderer.refinedEvaluations();
+            std::sort(gpuCounts.begin(), gpuCounts.end());
+            std::sort(listCounts.begin(), listCounts.end());
+            ASSERT_EQ(gpuCounts.size(), listCounts.size()) << "the GPU's refine list is not the CPU's";
+            EXPECT_EQ(gpuCounts, listCounts);
         }
         if (variant != 0) continue;
         // The setting changes what is computed: the dark receivers walk deeper, the lit ones as with
@@ -321,6 +343,30 @@ TEST_F(GpuOcclusion, DarkThresholdTakesTheClipsDarknessAndMatchesCpu) {
         EXPECT_GT(deeper, dark);
         EXPECT_GE(same, lit);
         EXPECT_EQ(litDiffer, 0u);
+    }
+
+    // Brute force ignores the threshold, and takes no darkness.
+    {
+        Renderer bruteRenderer(*context, s, 32, 32);
+        OcclusionSettings brute = settings, plainBrute;
+        brute.brute = plainBrute.brute = true;
+        bruteRenderer.render(inputs(s, 1.7f, brute));
+        EXPECT_FALSE(bruteRenderer.darknessCalibrated());
+        const std::vector<shader::Occlusion> withThreshold = bruteRenderer.occlusion();
+        bruteRenderer.render(inputs(s, 1.7f, plainBrute));
+        const std::vector<shader::Occlusion> without = bruteRenderer.occlusion();
+        ASSERT_EQ(withThreshold.size(), without.size());
+        EXPECT_EQ(0, std::memcmp(withThreshold.data(), without.data(), without.size() * sizeof(shader::Occlusion)));
+        // Out of range: refused before any work.
+        for (const auto& [threshold, from, to] : std::vector<std::tuple<float, float, float>>{
+                 {-1.0f, 0.1f, 0.3f}, {NAN, 0.1f, 0.3f}, {32.0f, 0.4f, 0.3f}, {32.0f, -0.1f, 0.3f}, {32.0f, 0.1f, 1.5f}, {32.0f, NAN, 0.3f}}) {
+            OcclusionSettings bad = settings;
+            bad.darkThreshold = threshold;
+            bad.darkFrom = from;
+            bad.darkTo = to;
+            EXPECT_THROW(bruteRenderer.render(inputs(s, 1.7f, bad)), InputError) << threshold << " " << from << " " << to;
+        }
+        EXPECT_FALSE(bruteRenderer.darknessCalibrated());
     }
 
     // Without the darkness: the CPU reference refuses, and a renderer made from parts, which has no

@@ -50,14 +50,17 @@ TEST_F(IndirectLight, GpuMatchesTheCpuReference) {
             // defaults, without bins, coarse receivers, two occlusion passes, depth maps with the
             // coarse receivers (which then gather at every vertex); 5 and 6: the defaults and the
             // coarse receivers with the subgroup walk (the others run Walk::Auto, on lavapipe the
-            // receiver walk); 7: coverage cells (neither scene is layered, so auto takes the bins)
-            for (int variant = 0; variant < 8; ++variant) {
+            // receiver walk); 7: coverage cells (neither scene is layered, so auto takes the bins);
+            // 8: a dark threshold, with coarse receivers (the occlusion walks with a tau per
+            // receiver, the gather with tau everywhere on both sides)
+            for (int variant = 0; variant < 9; ++variant) {
                 if (std::string(scene) == "tube" && variant > 0) continue;  // the animated scene: defaults only
                 SCOPED_TRACE(testing::Message() << scene << ", " << bounces << " bounces, variant " << variant);
                 OcclusionSettings settings;
                 settings.indirect = bounces;
                 settings.directional = variant != 1;
-                settings.coarseReceivers = variant == 2 || variant == 4 || variant == 6;
+                settings.coarseReceivers = variant == 2 || variant == 4 || variant == 6 || variant == 8;
+                settings.darkThreshold = variant == 8 ? 48.0f : 0.0f;
                 settings.walk = variant >= 5 ? Walk::Subgroup : Walk::Auto;
                 settings.passes = variant == 3 ? 2 : 1;
                 settings.method = variant == 4 ? Method::DepthMaps : Method::Disks;

@@ -572,6 +572,55 @@ TEST(Hierarchy, TheClusterLimitScalesSaveStepsAndStayCloseToThePlainLimit) {
     EXPECT_LT(scaledSum, 0.9 * plainSum);
 }
 
+TEST(DarkThreshold, EachReceiversTauFollowsItsDarknessAlongTheRamp) {
+    // receiverThreshold (shared.h): tau up to darkFrom, a straight ramp to darkThreshold at darkTo,
+    // a step where the two meet, and tau everywhere when off.
+    EXPECT_EQ(shader::receiverThreshold(16.0f, 32.0f, 0.0f, 0.1f, 0.3f), 16.0f);
+    EXPECT_EQ(shader::receiverThreshold(16.0f, 32.0f, 0.1f, 0.1f, 0.3f), 16.0f);
+    EXPECT_NEAR(shader::receiverThreshold(16.0f, 32.0f, 0.2f, 0.1f, 0.3f), 24.0f, 1e-4f);
+    EXPECT_EQ(shader::receiverThreshold(16.0f, 32.0f, 0.3f, 0.1f, 0.3f), 32.0f);
+    EXPECT_EQ(shader::receiverThreshold(16.0f, 32.0f, 0.9f, 0.1f, 0.3f), 32.0f);
+    EXPECT_NEAR(shader::receiverThreshold(16.0f, 8.0f, 0.2f, 0.1f, 0.3f), 12.0f, 1e-4f) << "a lower dark tau mixes too";
+    EXPECT_EQ(shader::receiverThreshold(16.0f, 32.0f, 0.2f, 0.2f, 0.2f), 16.0f) << "a step: tau at it";
+    EXPECT_EQ(shader::receiverThreshold(16.0f, 32.0f, 0.21f, 0.2f, 0.2f), 32.0f) << "and the dark tau above it";
+    EXPECT_EQ(shader::receiverThreshold(16.0f, 0.0f, 0.9f, 0.1f, 0.3f), 16.0f) << "off";
+
+    // The CPU reference: a receiver at no darkness walks exactly as with tau everywhere, one fully
+    // dark as with the dark tau everywhere; brute force reads no darkness.
+    Refinement r;
+    const std::vector<shader::Disk> disks = builtinDisks(1, &r);
+    const Hierarchy h = [&] {
+        Hierarchy built = buildHierarchy(disks);
+        refitGeometry(built, disks);
+        return built;
+    }();
+    OcclusionSettings s;
+    s.darkThreshold = 48.0f;
+    std::vector<float> darkness(disks.size(), 0.0f);
+    for (size_t v = 0; v < disks.size(); v += 2) darkness[v] = 1.0f;  // every other vertex dark
+    std::vector<uint32_t> mixed, lit, dark;
+    const std::vector<shader::Occlusion> a = occlusionPass(h, r, disks, s, 1, &mixed, &darkness);
+    OcclusionSettings litSettings = s, darkSettings = s;
+    litSettings.darkThreshold = 0.0f;
+    darkSettings.darkThreshold = 0.0f;
+    darkSettings.threshold = 48.0f;
+    const std::vector<shader::Occlusion> b = occlusionPass(h, r, disks, litSettings, 1, &lit);
+    const std::vector<shader::Occlusion> c = occlusionPass(h, r, disks, darkSettings, 1, &dark);
+    size_t deeper = 0;
+    for (size_t v = 0; v < disks.size(); ++v) {
+        const shader::Occlusion& expected = darkness[v] > 0.0f ? c[v] : b[v];
+        ASSERT_EQ(a[v].bentAccessibility, expected.bentAccessibility) << "vertex " << v;
+        ASSERT_EQ(mixed[v], darkness[v] > 0.0f ? dark[v] : lit[v]) << "vertex " << v;
+        deeper += dark[v] > lit[v];
+    }
+    EXPECT_GT(deeper, disks.size() / 4) << "the dark tau walks deeper";
+    EXPECT_THROW(occlusionPass(h, r, disks, s, 1), std::invalid_argument);
+    OcclusionSettings brute = s;
+    brute.brute = true;
+    brute.nearField = 0.0f;
+    EXPECT_NO_THROW(occlusionPassFor(h, r, disks, brute, 1, {0u, 7u}));
+}
+
 TEST(Hierarchy, StaysCloseToBruteForce) {
     Refinement r;
     const std::vector<shader::Disk> disks = builtinDisks(2, &r);

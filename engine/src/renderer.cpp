@@ -268,6 +268,7 @@ void Renderer::calibrateDarkness(const std::vector<FrameInputs>& poses, Timing t
         in.camera = pose.camera;
         in.occlusion = darknessSettings(!coarseReceivers_.empty());
         render(in, timing);
+        checkWalksComplete();  // (a walk cut short would read too light)
         const std::vector<shader::Occlusion> result = pass1();
         for (uint32_t v = 0; v < refinedCount_; ++v)
             largest[v] = std::max(largest[v], 1.0f - result[v].bentAccessibility.w);
@@ -429,18 +430,19 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
         throw InputError("brute force is limited to " + std::to_string(bruteMaxDisks(context_)) +
                          " disks on this device (this scene has " + std::to_string(refinedCount_) +
                          "): it is the O(n^2) baseline");
-    if (!(in.occlusion.darkThreshold >= 0.0f && in.occlusion.darkThreshold < 1e6f) || !std::isfinite(in.occlusion.darkFrom) ||
-        !std::isfinite(in.occlusion.darkTo))
-        throw InputError("the dark threshold must be >= 0 and its ramp finite");
+    if (!(in.occlusion.darkThreshold >= 0.0f && in.occlusion.darkThreshold < 1e6f))
+        throw InputError("the dark threshold must be 0 (off) or a number > 0 below 1e6");
+    if (!(in.occlusion.darkFrom >= 0.0f && in.occlusion.darkTo <= 1.0f && in.occlusion.darkFrom <= in.occlusion.darkTo))
+        throw InputError("the dark threshold's ramp must lie in [0, 1], from <= to");
+    if (in.morphWeights.size() != morphTargetCount_)
+        throw InputError("the morph weights do not match the scene (" + std::to_string(in.morphWeights.size()) + " for " +
+                         std::to_string(morphTargetCount_) + " targets)");
     if (in.occlusion.method == Method::Disks && !in.occlusion.brute && in.occlusion.darkThreshold > 0.0f && !darknessCalibrated_) {
         if (darknessPoses_.empty())
             throw std::logic_error("Renderer: a dark threshold needs calibrateDarkness first (a renderer made from parts has no clip to take it over)");
         calibrateDarkness(darknessPoses_, timing);
     }
     palette_.upload(in.palette.data(), in.palette.size() * sizeof(glm::mat4));
-    if (in.morphWeights.size() != morphTargetCount_)
-        throw InputError("the morph weights do not match the scene (" + std::to_string(in.morphWeights.size()) + " for " +
-                         std::to_string(morphTargetCount_) + " targets)");
     const bool shadeOnly = in.reuseOcclusion && occlusionValid_ && in.palette == lastPalette_ &&
                            in.morphWeights == lastMorphWeights_ && in.occlusion == lastOcclusion_ &&
                            in.boundingSphere == lastBoundingSphere_;

@@ -77,6 +77,7 @@ nlohmann::json roofline(gpu::Context& context, const PreparedScene& s, const Occ
         in.palette = s.paletteAt(time);
         in.morphWeights = s.morphWeightsAt(time);
         in.occlusion = settings;
+        in.occlusion.darkThreshold = 0.0f;  // (only the disks are read: no darkness to take)
         renderer.render(in, Timing::Isolated);
         disks = renderer.disks();
     }

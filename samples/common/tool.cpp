@@ -148,7 +148,7 @@ void checkClusterScales(float horizonScale, float edgeScale) {
 }
 
 void checkDarkThreshold(float threshold, float from, float to) {
-    if (!(threshold >= 0.0f && threshold < 1e6f)) throw InputError("--dark-threshold must be 0 (off) or > 0");
+    if (!(threshold >= 0.0f && threshold < 1e6f)) throw InputError("--dark-threshold must be 0 (off) or a number > 0 below 1e6");
     if (!(from >= 0.0f && to <= 1.0f && from <= to)) throw InputError("--dark-from and --dark-to must lie in [0, 1], from <= to");
 }
 

@@ -422,10 +422,14 @@ int run(const Options& o) {
             ImGui::SliderFloat("tau", &occlusion.threshold, 1.0f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
             ImGui::SliderFloat("horizon scale", &occlusion.horizonScale, 0.0f, 1.0f);
             ImGui::SliderFloat("edge scale", &occlusion.edgeScale, 0.0f, 1.0f);
-            ImGui::SliderFloat("dark tau (0 = off)", &occlusion.darkThreshold, 0.0f, 64.0f, "%.1f");
-            if (occlusion.darkThreshold > 0.0f) {
-                ImGui::SliderFloat("dark from", &occlusion.darkFrom, 0.0f, 1.0f);
-                ImGui::SliderFloat("dark to", &occlusion.darkTo, 0.0f, 1.0f);
+            // A tau per receiver from its darkness over the clip (taken once, when first turned on:
+            // a pause of up to a few seconds on a large model).
+            bool perReceiver = occlusion.darkThreshold > 0.0f;
+            if (ImGui::Checkbox("tau per receiver (dark tau)", &perReceiver))
+                occlusion.darkThreshold = perReceiver ? 2.0f * occlusion.threshold : 0.0f;
+            if (perReceiver) {
+                ImGui::SliderFloat("dark tau", &occlusion.darkThreshold, 1.0f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
+                ImGui::DragFloatRange2("darkness ramp", &occlusion.darkFrom, &occlusion.darkTo, 0.005f, 0.0f, 1.0f, "%.2f");
             }
             ImGui::SliderFloat("near field", &occlusion.nearField, 0.0f, 32.0f);
             ImGui::Checkbox("clamp per bin or cell", &occlusion.directional);

@@ -117,7 +117,11 @@ struct OcclusionSettings {
     /// where receivers are dark (contacts, folds), so a higher tau there buys most of a higher tau
     /// everywhere for a part of its cost; each receiver keeps its tau for the whole clip, so the
     /// tau itself never changes from frame to frame (docs/PERFORMANCE.md, session 25). 0 = off,
-    /// tau everywhere. Not for the indirect light's gather, which walks with tau everywhere.
+    /// tau everywhere. With darkTo == darkFrom a step: darkThreshold above darkFrom. Renderer::render
+    /// refuses a threshold below 0 and a ramp outside [0, 1] or with darkFrom > darkTo (InputError).
+    /// Not for the indirect light's gather, which walks with tau everywhere, nor for brute force
+    /// or the depth maps, which ignore it (and take no darkness). A Renderer made from parts needs
+    /// calibrateDarkness before its first frame with a dark threshold.
     float darkThreshold = 0.0f;
     float darkFrom = 0.1f;
     float darkTo = 0.3f;
@@ -237,8 +241,8 @@ std::vector<uint32_t> receiversOf(const Refinement& refinement, const OcclusionS
 /// order of receiversOf(). `refinement` supplies the polygons for the near field. The hierarchy must
 /// be refitted to `disks` (refitGeometry): horizon culling reads the bounds the refit computes.
 /// `darkness` (one per refined vertex: Renderer::darkness) gives each receiver its tau
-/// (OcclusionSettings::darkThreshold); it is read only when darkThreshold > 0, and then must be
-/// given, or the pass throws std::invalid_argument.
+/// (OcclusionSettings::darkThreshold); it is read only when darkThreshold > 0 and not brute force,
+/// and then must be given, one per disk, or the pass throws std::invalid_argument.
 std::vector<shader::Occlusion> occlusionPass(const Hierarchy& hierarchy, const Refinement& refinement,
                                              const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                              int pass, std::vector<uint32_t>* evaluations = nullptr,

@@ -70,7 +70,10 @@ public:
     Renderer(gpu::Context& context, const PreparedScene& scene, uint32_t width, uint32_t height);
     ~Renderer();
 
-    /// Runs one whole frame on the GPU and waits for it.
+    /// Runs one whole frame on the GPU and waits for it. Throws InputError for settings or inputs
+    /// out of range (a palette or morph weights that do not match the scene, a bad dark threshold),
+    /// and std::logic_error for a dark threshold on a renderer made from parts that was given no
+    /// poses (calibrateDarkness). The first frame with a dark threshold first takes the darkness.
     void render(const FrameInputs& inputs, Timing timing = Timing::GpuTimestamps);
 
     /// Per-pass times of the last frame in milliseconds, in recording order.
