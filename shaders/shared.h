@@ -961,19 +961,19 @@ DAO_FN void addResolvedBins(DAO_INOUT(float) shadow, vec4 nearBins, vec4 farBins
 #define DAO_CELL_ROWS 8
 #define DAO_CELL_VECTORS 16
 
-// The shares of the 8 columns (or rows) in a box of width w about x, as columns 0-3 and 4-7; the
-// parts beyond the grid go to its edge columns. Divided by their sum, so that they sum to 1 also
-// where rounding x +- w / 2 next to +-1 would miss a narrow box's width by a thousandth.
+// The shares of the 8 columns (or rows) in a box [a, b] of width w about x, as columns 0-3 and
+// 4-7; the parts beyond the grid go to its edge columns. The box clamped to each of the 7 inner
+// edges (-0.75 ... 0.75) is where the box's cover of the grid has reached by that edge, so column i
+// holds the difference between its two edges (a and b standing for the outer ones): one clamp
+// per edge, where a clamped overlap per column took three. Divided by b - a, which they sum to
+// (and not by w: rounding x +- w / 2 next to +-1 would miss a narrow box's width by a thousandth).
 DAO_FN void cellShares(float x, float w, DAO_INOUT(vec4) lo, DAO_INOUT(vec4) hi) {
     float a = x - 0.5f * w, b = x + 0.5f * w;
-    vec4 left = vec4(-1.0f, -0.75f, -0.5f, -0.25f);
-    lo = clamp(min(vec4(b), left + 0.25f) - max(vec4(a), left), 0.0f, 0.25f);
-    hi = clamp(min(vec4(b), left + 1.25f) - max(vec4(a), left + 1.0f), 0.0f, 0.25f);
-    lo.x += clamp(-1.0f - a, 0.0f, w);
-    hi.w += clamp(b - 1.0f, 0.0f, w);
-    float inverse = 1.0f / max(dot(lo, vec4(1.0f)) + dot(hi, vec4(1.0f)), 1e-30f);
-    lo *= inverse;
-    hi *= inverse;
+    vec4 left = clamp(vec4(-0.75f, -0.5f, -0.25f, 0.0f), a, b);  // edges 1-4
+    vec3 right = clamp(vec3(0.25f, 0.5f, 0.75f), a, b);          // edges 5-7
+    float inverse = 1.0f / max(b - a, 1e-30f);
+    lo = (left - vec4(a, left.x, left.y, left.z)) * inverse;
+    hi = (vec4(right, b) - vec4(left.w, right.x, right.y, right.z)) * inverse;
 }
 
 // A footprint's side: sqrt(pi S), at least `least` (OcclusionSettings::cellFootprint) and 1e-4 (a
