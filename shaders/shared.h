@@ -983,7 +983,7 @@ DAO_FN void cellShares(float x, float w, DAO_INOUT(vec4) lo, DAO_INOUT(vec4) hi)
 // cell fades rather than vanishing within a frame.
 DAO_FN float cellFootprint(float amount, float least) {
     float area = max(DAO_PI * amount, 1e-8f);
-    return max(area * inversesqrt(area), least);
+    return max(sqrt(area), least);
 }
 
 // The measure (cosine-weighted share of the hemisphere: the area of the cell inside the unit disk
