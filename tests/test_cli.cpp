@@ -347,7 +347,7 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
         std::ifstream in(json);
         return nlohmann::json::parse(in);
     };
-    const nlohmann::json r = bench("--versus-rays --popping 3 --dt 0.05 --time 0.5");
+    const nlohmann::json r = bench("--versus-rays --rounds 2 --popping 3 --dt 0.05 --time 0.5");
     ASSERT_TRUE(r.contains("versus_rays"));
     const nlohmann::json& v = r["versus_rays"];
     const double daoMs = v["dao_ms"].get<double>(), daoMae = v["dao_mae"].get<double>();
@@ -362,7 +362,19 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
     EXPECT_LT(v["rays"][8]["mae"].get<double>(), 0.5 * v["rays"][0]["mae"].get<double>());
     if (!v["equal_error_ms"].is_null()) {
         EXPECT_NEAR(v["ratio"].get<double>(), v["equal_error_ms"].get<double>() / daoMs, 1e-6);
-        EXPECT_GE(v["equal_error_ms"].get<double>(), v["rays"][0]["ms"].get<double>() * 0.999);
+        // Two rounds: the first is the sweep's; the reported one has the lower ratio (the lower
+        // middle of an even count), whole.
+        const nlohmann::json& rounds = v["rounds"];
+        ASSERT_EQ(rounds.size(), 2u);
+        EXPECT_GE(rounds[0]["equal_error_ms"].get<double>(), v["rays"][0]["ms"].get<double>() * 0.999);
+        const size_t lower = rounds[0]["ratio"].get<double>() <= rounds[1]["ratio"].get<double>() ? 0 : 1;
+        EXPECT_EQ(v["ratio"].get<double>(), rounds[lower]["ratio"].get<double>());
+        EXPECT_EQ(v["dao_ms"].get<double>(), rounds[lower]["dao_ms"].get<double>());
+        EXPECT_EQ(v["equal_error_ms"].get<double>(), rounds[lower]["equal_error_ms"].get<double>());
+        for (const nlohmann::json& round : rounds) {
+            EXPECT_GT(round["dao_ms"].get<double>(), 0.0);
+            EXPECT_NEAR(round["ratio"].get<double>(), round["equal_error_ms"].get<double>() / round["dao_ms"].get<double>(), 1e-6);
+        }
     }
     ASSERT_TRUE(r.contains("popping"));
     const nlohmann::json& p = r["popping"];

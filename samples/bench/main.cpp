@@ -33,7 +33,7 @@ struct Options {
     std::string method = "disks";
     std::vector<uint32_t> directions = {32, 128, 512, 2048};
     uint32_t depthResolution = OcclusionSettings{}.depthMapResolution;
-    int subdiv = 2, frames = 10, warmup = 3, passes = 1, popping = 0;
+    int subdiv = 2, frames = 10, warmup = 3, passes = 1, popping = 0, rounds = 1;
     uint32_t indirect = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
@@ -328,7 +328,7 @@ int run(const Options& o) {
         settings.horizonCull = o.horizonCull;
         settings.walk = tool::parseWalk(o.walk);
         const float time = std::clamp(o.time, prepared.start(), std::max(prepared.start(), prepared.end()));
-        if (o.versusRays) versus = bench::versusRays(context, prepared, settings, timing, time, o.frames, o.warmup);
+        if (o.versusRays) versus = bench::versusRays(context, prepared, settings, timing, time, o.frames, o.warmup, o.rounds);
         if (o.popping > 0) popping = bench::popping(context, prepared, settings, time, o.popping, o.dt);
         if (o.roofline) roof = bench::roofline(context, prepared, settings, time, std::max(1, o.frames));
         if (depthMaps)
@@ -399,6 +399,11 @@ int main(int argc, char** argv) {
     app.add_flag("--versus-rays", o.versusRays,
                  "also ray trace the frame at --time with Embree at 4..1024 rays per vertex and report Embree's time at "
                  "dao's MAE (against a 1024-ray reference) and the ratio");
+    app.add_option("--rounds", o.rounds,
+                   "--versus-rays: rounds of dao's frames then Embree at the ray counts around dao's MAE, each pair "
+                   "seconds apart; reports the round of the median ratio and every round")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 100));
     app.add_flag("--roofline", o.roofline,
                  "also measure emitter evaluations per second of the walk, brute force, the minimal disk-sum kernels "
                  "(direct and subgroup-shared loads) and the same sum in C++ on 2 threads, on the frame at --time");

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <optional>
 
 #include "clock.h"
 #include "dao/reference.h"
@@ -38,23 +39,46 @@ double quantile(std::vector<float>& v, double q) {
     return v[k];
 }
 
+// The per-frame AO work (disks, refit and the occlusion passes) of `frames` renders of `in` after
+// `warmup`, in ms.
+std::vector<double> timeAoWork(Renderer& renderer, const FrameInputs& in, Timing timing, int frames, int warmup) {
+    std::vector<double> aoMs;
+    for (int f = 0; f < warmup + frames; ++f) {
+        renderer.render(in, timing);
+        renderer.checkWalksComplete();
+        if (f < warmup) continue;
+        double ms = 0.0;
+        for (const auto& p : renderer.passTimes())
+            if (p.name == "disks" || p.name == "refit" || p.name == "occlusion1" || p.name == "occlusion2")
+                ms += p.milliseconds;
+        aoMs.push_back(ms);
+    }
+    return aoMs;
+}
+
+// The fastest of each ray count's calls (at least 3, or 300 ms in all: the machine is shared and
+// noisy), with the last call's accessibility in `traced`.
+double timeRays(const DaoFrame& d, const PreparedScene& s, uint32_t rays, std::vector<float>& traced) {
+    ReferenceOptions ro;
+    ro.rays = rays;
+    ro.seed = 2;  // independent of the reference's rays
+    std::vector<double> runs;
+    for (double spent = 0.0; runs.size() < 3 || (spent < 300.0 && runs.size() < 20);) {
+        const Clock::time_point t0 = Clock::now();
+        traced = rayTracedAccessibility(d.positions, d.normals, s.refinement.triangles, ro);
+        runs.push_back(msSince(t0));
+        spent += runs.back();
+    }
+    return *std::min_element(runs.begin(), runs.end());
+}
+
 }  // namespace
 
 DaoFrame measureDao(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, Timing timing,
                     float time, int frames, int warmup) {
     Renderer renderer(context, s, 64, 64);
     const FrameInputs in = frameAt(s, time, settings);
-    std::vector<double> aoMs;
-    for (int f = 0; f < warmup + frames; ++f) {
-        renderer.render(in, timing);
-        renderer.checkWalksComplete();
-        if (f < warmup) continue;
-        double ms = 0.0;  // the per-frame AO work: disks, refit and the occlusion passes
-        for (const auto& p : renderer.passTimes())
-            if (p.name == "disks" || p.name == "refit" || p.name == "occlusion1" || p.name == "occlusion2")
-                ms += p.milliseconds;
-        aoMs.push_back(ms);
-    }
+    const std::vector<double> aoMs = timeAoWork(renderer, in, timing, frames, warmup);
     DaoFrame d;
     d.ms = median(aoMs);
     d.fastestMs = aoMs.empty() ? 0.0 : *std::min_element(aoMs.begin(), aoMs.end());
@@ -76,49 +100,70 @@ DaoFrame measureDao(gpu::Context& context, const PreparedScene& s, const Occlusi
 }
 
 nlohmann::json versusRays(gpu::Context& context, const PreparedScene& s, const OcclusionSettings& settings, Timing timing,
-                          float time, int frames, int warmup) {
+                          float time, int frames, int warmup, int rounds) {
     const DaoFrame d = measureDao(context, s, settings, timing, time, frames, warmup);
-    const double daoMs = d.fastestMs, daoMae = d.mae;  // the fastest against Embree's fastest
-    const std::vector<glm::vec3>&positions = d.positions, &normals = d.normals;
-    const std::vector<float>& truth = d.truth;
+    const double daoMae = d.mae;
     std::printf("%8s %12s %8s\n", "rays", "embree ms", "MAE");
 
     nlohmann::json rows = nlohmann::json::array();
-    std::vector<double> ms, mae;
+    std::vector<double> rayCounts, ms, mae;
     for (uint32_t rays = 4; rays <= 1024; rays *= 2) {
-        ReferenceOptions ro;
-        ro.rays = rays;
-        ro.seed = 2;  // independent of the reference's rays
-        std::vector<double> runs;
         std::vector<float> traced;
-        // The fastest of a few calls (at least 3, or 300 ms in all): the machine is shared and noisy.
-        for (double spent = 0.0; runs.size() < 3 || (spent < 300.0 && runs.size() < 20);) {
-            const Clock::time_point t0 = Clock::now();
-            traced = rayTracedAccessibility(positions, normals, s.refinement.triangles, ro);
-            runs.push_back(msSince(t0));
-            spent += runs.back();
-        }
-        ms.push_back(*std::min_element(runs.begin(), runs.end()));
-        mae.push_back(compareAccessibility(traced, truth).mae);
+        ms.push_back(timeRays(d, s, rays, traced));
+        rayCounts.push_back(double(rays));
+        mae.push_back(compareAccessibility(traced, d.truth).mae);
         rows.push_back({{"rays", rays}, {"ms", ms.back()}, {"mae", mae.back()}});
         std::printf("%8u %12.2f %8.4f\n", rays, ms.back(), mae.back());
     }
-    std::vector<double> rayCounts;
-    for (const auto& row : rows) rayCounts.push_back(row["rays"].get<double>());
     const EqualError at = equalError(rayCounts, ms, mae, daoMae);
-    nlohmann::json equal = nullptr, ratio = nullptr;
     const bool atFewest = at.atFirst;  // Embree's cheapest setting already reaches dao's MAE: its time is an upper bound
+
+    // Round 1 is the sweep above, against dao's frames before it. Each further round times dao's
+    // frames again (a new renderer, with its warm-up) and then Embree at the ray counts around
+    // dao's MAE only: the MAEs do not change (the same seed), the times do, and a round's two
+    // times lie seconds apart.
+    struct Round {
+        double daoMs = 0.0, daoMedianMs = 0.0;  // the fastest and the median of its frames
+        std::optional<double> equalMs;
+    };
+    std::vector<Round> done = {{d.fastestMs, d.ms, at.cost}};
+    size_t upper = 0;  // the ray count at or below dao's MAE
+    while (upper < mae.size() && mae[upper] > daoMae) upper++;
+    for (int r = 1; r < rounds && at.cost; ++r) {
+        Renderer renderer(context, s, 64, 64);
+        const std::vector<double> aoMs = timeAoWork(renderer, frameAt(s, time, settings), timing, frames, warmup);
+        std::vector<double> roundMs = ms;
+        std::vector<float> traced;
+        for (size_t i = upper > 0 ? upper - 1 : 0; i <= upper; ++i)
+            roundMs[i] = timeRays(d, s, uint32_t(rayCounts[i]), traced);
+        done.push_back({*std::min_element(aoMs.begin(), aoMs.end()), median(aoMs),
+                        equalError(rayCounts, roundMs, mae, daoMae).cost});
+        std::printf("round %d/%d: dao %.2f ms, Embree at dao's MAE %.2f ms, ratio %.2f\n", r + 1, rounds, done.back().daoMs,
+                    *done.back().equalMs, *done.back().equalMs / std::max(done.back().daoMs, 1e-6));
+    }
+    const auto ratioOf = [](const Round& r) { return *r.equalMs / std::max(r.daoMs, 1e-6); };
+    nlohmann::json roundRows = nlohmann::json::array(), equal = nullptr, ratio = nullptr;
+    double daoMs = d.fastestMs, daoMedianMs = d.ms;
     if (at.cost) {
-        equal = *at.cost;
-        ratio = *at.cost / std::max(daoMs, 1e-6);
+        for (const Round& r : done) roundRows.push_back({{"dao_ms", r.daoMs}, {"equal_error_ms", *r.equalMs}, {"ratio", ratioOf(r)}});
+        // The round of the median ratio (the lower middle one of an even count), whole: its ratio is
+        // its own Embree time over its own dao time.
+        std::vector<Round> sorted = done;
+        std::sort(sorted.begin(), sorted.end(), [&](const Round& a, const Round& b) { return ratioOf(a) < ratioOf(b); });
+        const Round& middle = sorted[(sorted.size() - 1) / 2];
+        daoMs = middle.daoMs;
+        daoMedianMs = middle.daoMedianMs;
+        equal = *middle.equalMs;
+        ratio = ratioOf(middle);
     }
     if (equal.is_null())
         std::printf("Embree does not reach dao's MAE with 1024 rays\n");
     else
-        std::printf("Embree at dao's MAE: %.2f ms; dao is %.2fx %s\n", equal.get<double>(), ratio.get<double>(),
-                    ratio.get<double>() >= 1.0 ? "faster" : "slower (the ratio is Embree's time over dao's)");
-    return {{"dao_ms", daoMs},   {"dao_ms_median", d.ms}, {"dao_mae", daoMae}, {"rays", rows}, {"equal_error_ms", equal},
-            {"ratio", ratio},    {"time", time},      {"reference_rays", 1024},
+        std::printf("Embree at dao's MAE: %.2f ms; dao is %.2fx %s%s\n", equal.get<double>(), ratio.get<double>(),
+                    ratio.get<double>() >= 1.0 ? "faster" : "slower (the ratio is Embree's time over dao's)",
+                    done.size() > 1 ? " (the round of the median ratio)" : "");
+    return {{"dao_ms", daoMs},   {"dao_ms_median", daoMedianMs}, {"dao_mae", daoMae}, {"rays", rows}, {"equal_error_ms", equal},
+            {"ratio", ratio},    {"rounds", roundRows},   {"time", time},      {"reference_rays", 1024},
             {"equal_error_at_fewest_rays", atFewest}};
 }
 

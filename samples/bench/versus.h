@@ -30,11 +30,20 @@ DaoFrame measureDao(gpu::Context& context, const PreparedScene& scene, const Occ
 /// ratio = equal_error_ms / dao_ms. Both sides take their fastest run: Embree's time is the fastest
 /// of at least 3 calls, dao_ms the fastest of its frames (the machine is shared, and a median
 /// against a minimum would count its noise against dao alone); dao_ms_median says how far the
-/// frames spread. Prints a table and returns the JSON `versus_rays` object:
-/// {dao_ms, dao_ms_median, dao_mae, rays: [{rays, ms, mae}], equal_error_ms, ratio, time, reference_rays,
+/// frames spread.
+///
+/// `rounds` > 1 repeats the comparison: each further round times dao's frames again (a new
+/// renderer) and then Embree at the two ray counts around dao's MAE (whose MAEs do not change), so
+/// that the two sides of a round are measured seconds apart on a machine whose speed drifts by
+/// minutes. dao_ms, dao_ms_median, equal_error_ms and ratio are then those of the round with the
+/// median ratio (the lower middle one of an even count), and `rounds` lists every round's
+/// {dao_ms, equal_error_ms, ratio}, the first being the sweep's; `rays` is the first round's sweep.
+/// Prints a table and returns the JSON `versus_rays` object: {dao_ms, dao_ms_median, dao_mae,
+/// rays: [{rays, ms, mae}], equal_error_ms, ratio, rounds, time, reference_rays,
 /// equal_error_at_fewest_rays (true: 4 rays already reach dao's MAE, the time is an upper bound)}.
+/// Without an equal error (1024 rays worse than dao) there is one round and `rounds` is empty.
 nlohmann::json versusRays(gpu::Context& context, const PreparedScene& scene, const OcclusionSettings& settings,
-                          Timing timing, float time, int frames, int warmup);
+                          Timing timing, float time, int frames, int warmup, int rounds = 1);
 
 /// Renders K + 1 frames at time, time + dt, ..., with the hierarchy and with brute force (same
 /// settings otherwise). Per vertex and step, the change from one frame to the next of
