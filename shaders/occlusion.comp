@@ -293,10 +293,12 @@ bool nearFaces(vec3 p, vec3 n, uint receiver) {
     return false;
 }
 
-// Shadow of emitter node e through its disk, scaled by `scale`.
+// Shadow of emitter node e through its disk, scaled by `scale` (0: a deposit of exact zeros, from
+// direction 0 so that nothing undefined is multiplied by it).
 void diskShadow(vec3 p, vec3 n, DiskNode e, float scale) {
     vec4 s = nodeShadow(p, n, e, push.kernel, push.facing, clusterNormals(), emitterNormals);
-    if (s.w > 0.0) addShadow(n, s.xyz, scale * passWeight(pass, e) * s.w, false);
+    float amount = s.w > 0.0 ? scale * passWeight(pass, e) * s.w : 0.0;
+    addShadow(n, amount > 0.0 ? s.xyz : vec3(0.0), amount, false);
 }
 
 // Partial cluster blends of the walk, innermost first: the node where each blended subtree ends
@@ -383,7 +385,10 @@ bool listNearLeaf(uint index, bool wanted) {
 // One step of either walk at node `index` (e): returns the node's weight against its children (1
 // for a node below the horizon, which is passed over whole, unevaluated). When `evaluating`, the receiver
 // evaluates it: through its disk, or for a near-field leaf listed for its faces, through the
-// disk's share of it only.
+// disk's share of it only. A node it does not evaluate deposits a shadow of exactly 0 rather than
+// being branched around: without a branch, the deposits of the receiver walk's steps follow one
+// another in one block, and llvmpipe (which runs both sides of a branch anyway) writes the cells
+// once per loop iteration instead of once per step.
 float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating) {
     leaveBlend(index);
     vec3 d = e.positionArea.xyz - p;
@@ -391,38 +396,50 @@ float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating) {
     bool below = nodeBelowHorizon(n, d, e, push.horizonCull);
     float limit = clusterLimit(e, n, d, d2, threshold, push.horizonScale, push.edgeScale, clusterNormals(), emitterNormals);
     float w = below ? 1.0 : nodeWeight(e, d2, limit, push.lodBand, blendEnd3 != DAO_NO_NODE);
-    if (evaluating && w > 0.0 && !below) {
-        count++;
-        float share = w;  // of the disk
-        if (nodeIsLeaf(e.links)) {
-            float disk = diskShare(d2, e.positionArea.w, push.nearField, push.lodBand);
-            if (listNearLeaf(index, disk < 1.0)) share = disk;
-        }
-        if (share > 0.0) diskShadow(p, n, e, scale * share);
-    }
+    bool evaluates = evaluating && w > 0.0 && !below;
+    count += evaluates ? 1u : 0u;
+    float disk = diskShare(d2, e.positionArea.w, push.nearField, push.lodBand);
+    bool listed = listNearLeaf(index, evaluates && nodeIsLeaf(e.links) && disk < 1.0);
+    float share = listed ? disk : w;  // of the disk
+    diskShadow(p, n, e, evaluates ? scale * share : 0.0);
     return w;
 }
 
-// The receiver walk (see the top of the file). Returns false when the device ended it early.
+// One step of the receiver walk at node walkNode, which it moves on; a step past the walk's end
+// (or past the iteration limit) loads node 0 and changes nothing.
+uint walkNode;
+void receiverStep(vec3 p, vec3 n) {
+    bool stepping = walkNode != DAO_NO_NODE && iterations < push.iterationLimit;
+    iterations += stepping ? 1u : 0u;
+    uint node = stepping ? walkNode : 0u;
+    DiskNode e;
+    e.positionArea = nodeVec(node, 0u);
+    e.normalRadius = nodeVec(node, 1u);
+    e.links = nodeLinks(node);
+    e.accessibility = vec4(secondPass ? nodeVec(node, 3u).x : 1.0, 0.0, 0.0, 0.0);  // (pass 1 has none to pass on)
+    if (gather) emitterLight = radiance[node].rgb;
+    emitterNormals = unpackNormalMoments(nodeMoments(node), e.normalRadius.xyz);
+    float w = walkStep(p, n, e, stepping ? node : 0xFFFFFFFEu, stepping);
+    bool blend = stepping && w < 1.0 && w > 0.0;
+    if (blend) enterBlend(nodeNext(e.links), w);
+    walkNode = !stepping ? walkNode : w < 1.0 ? nodeFirstChild(e.links) : nodeNext(e.links);
+}
+
+// The receiver walk (see the top of the file), four steps per loop iteration. llvmpipe writes each
+// variable that a loop carries once per iteration, through the mask of the lanes still in the
+// loop (a blend and a store for each of the cells' 64 far floats), so steps that share an
+// iteration share those writes: 7 % fewer instructions per frame than one step an iteration
+// (docs/PERFORMANCE.md, session 27). A subgroup's last iteration wastes at most three steps.
+// Returns false when the device ended the walk early.
 bool receiverWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
-    uint node = hasReceiver ? push.root : DAO_NO_NODE;
-    while (node != DAO_NO_NODE && iterations < push.iterationLimit) {
-        iterations++;
-        DiskNode e;
-        e.positionArea = nodeVec(node, 0u);
-        e.normalRadius = nodeVec(node, 1u);
-        e.links = nodeLinks(node);
-        e.accessibility = vec4(secondPass ? nodeVec(node, 3u).x : 1.0, 0.0, 0.0, 0.0);  // (pass 1 has none to pass on)
-        if (gather) emitterLight = radiance[node].rgb;
-        emitterNormals = unpackNormalMoments(nodeMoments(node), e.normalRadius.xyz);
-        float w = walkStep(p, n, e, node, true);
-        if (w < 1.0) {
-            if (w > 0.0) enterBlend(nodeNext(e.links), w);
-            node = nodeFirstChild(e.links);
-        } else {
-            node = nodeNext(e.links);
-        }
+    walkNode = hasReceiver ? push.root : DAO_NO_NODE;
+    while (walkNode != DAO_NO_NODE && iterations < push.iterationLimit) {
+        receiverStep(p, n);
+        receiverStep(p, n);
+        receiverStep(p, n);
+        receiverStep(p, n);
     }
+    uint node = walkNode;
     closeNearBlock();
     bool facesDone = nearFaces(p, n, receiver);
     return node == DAO_NO_NODE && facesDone;
