@@ -53,6 +53,9 @@ layout(binding = DAO_OCCLUSION_DISK_TEXELS) uniform samplerBuffer diskTexels;
 layout(binding = DAO_OCCLUSION_OWNED_RANGES) uniform usamplerBuffer ownedRanges;      // AdjacencyRange, RG32UI
 layout(binding = DAO_OCCLUSION_OWNED_POLYGONS) uniform usamplerBuffer ownedPolygons;  // RGBA32UI
 
+// The index a step that changes nothing passes for its node (no node has it, nor DAO_NO_NODE).
+#define DAO_STALLED_STEP 0xFFFFFFFEu
+
 // Loads at per-lane indices go through the texel views (shared.h): vec4 k of node i, its links,
 // disk i's position and area, near polygon k, and vertex v's range of owned polygons.
 vec4 nodeVec(uint i, uint k) { return texelFetch(nodeTexels, int(4u * i + k)); }
@@ -347,8 +350,25 @@ bool bruteForce(vec3 p, vec3 n, uint receiver) {
     return i == push.emitterEnd;
 }
 
+// A block closed in this iteration of the receiver walk and not stored yet: list entry
+// nearCount - 1 (storeClosedBlock stores it).
+bool closedPending = false;
+uint closedBlock = 0u, closedMask = 0u;
+float closedScale = 1.0;
+
+// Stores the pending closed block, if any.
+void storeClosedBlock() {
+    if (closedPending) {
+        nearBlocks[nearCount - 1u] = closedBlock;
+        nearMasks[nearCount - 1u] = closedMask;
+        nearScales[nearCount - 1u] = closedScale;
+    }
+    closedPending = false;
+}
+
 // Stores the open block (if any) and leaves none open.
 void closeNearBlock() {
+    storeClosedBlock();
     if (openMask == 0u) return;
     nearBlocks[nearCount] = openBlock;
     nearMasks[nearCount] = openMask;
@@ -357,60 +377,72 @@ void closeNearBlock() {
     openMask = 0u;
 }
 
-// Lists leaf `index` for its faces at the current subtree weight when `wanted`; false when it is
-// not wanted or the list is full. Selects rather than branches and early returns: llvmpipe runs
-// this in every step of the walk, masked, whether any lane lists a leaf or not, and the masks of
-// the branches cost more than the few selects (docs/PERFORMANCE.md, session 20). Only a block
-// that closes is stored, at the lane's own index.
-bool listNearLeaf(uint index, bool wanted) {
-    uint block = index >> 5u;
-    uint bit = 1u << (index & 31u);
-    bool open = openMask != 0u;
-    bool sameBlock = open && block == openBlock && scale == openScale;
-    bool listed = wanted && (sameBlock || !open || nearCount + 1u < DAO_NEAR_BLOCKS);
-    bool closing = listed && open && !sameBlock;
-    if (closing) {
-        nearBlocks[nearCount] = openBlock;
-        nearMasks[nearCount] = openMask;
-        nearScales[nearCount] = openScale;
-    }
-    nearCount += closing ? 1u : 0u;
-    bool opening = listed && !sameBlock;
-    openBlock = opening ? block : openBlock;
-    openScale = opening ? scale : openScale;
-    openMask = !listed ? openMask : sameBlock ? openMask | bit : bit;
-    return listed;
-}
-
 // One step of either walk at node `index` (e): returns the node's weight against its children (1
-// for a node below the horizon, which is passed over whole, unevaluated). When `evaluating`, the receiver
-// evaluates it: through its disk, or for a near-field leaf listed for its faces, through the
-// disk's share of it only. A node it does not evaluate deposits a shadow of exactly 0 rather than
-// being branched around: without a branch, the deposits of the receiver walk's steps follow one
-// another in one block, and llvmpipe (which runs both sides of a branch anyway) writes the cells
-// once per loop iteration instead of once per step.
-float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating) {
-    leaveBlend(index);
+// for a node below the horizon, which is passed over whole, unevaluated). When `evaluating`, the
+// receiver evaluates it: through its disk, or for a near-field leaf listed for its faces (in the
+// near-field list, DAO_NEAR_BLOCKS in shared.h), through the disk's share of it only.
+//
+// Written for llvmpipe, which runs every step's whole code, masked, whether a lane evaluates or
+// not: selects rather than branches (the masks of branches cost more than the few selects:
+// docs/PERFORMANCE.md, session 20), and a node that is not evaluated deposits a shadow of exactly
+// 0. Without a branch, the deposits of the receiver walk's steps follow one another in one block,
+// and llvmpipe writes the cells once per loop iteration instead of once per step.
+//
+// A block of the near-field list that closes is stored at the lane's own index, one word at a time
+// per lane: the costliest part of a step. With `deferClosing` (the receiver walk) it is held
+// (closedPending) until the loop iteration ends (storeClosedBlock), so that the four steps of an
+// iteration share one store. A step that would close a second block in the same iteration does
+// nothing and sets `stalled`: it runs again in the next iteration, so every receiver still takes
+// the same steps in the same order, only not always four to an iteration.
+bool stalled = false;
+float walkStep(vec3 p, vec3 n, DiskNode e, uint index, bool evaluating, bool deferClosing) {
+    bool leaving = blendEnd0 == index;  // (leaveBlend)
+    float stepScale = leaving ? blendScale0 : scale;
     vec3 d = e.positionArea.xyz - p;
     float d2 = dot(d, d);
     bool below = nodeBelowHorizon(n, d, e, push.horizonCull);
     float limit = clusterLimit(e, n, d, d2, threshold, push.horizonScale, push.edgeScale, clusterNormals(), emitterNormals);
-    float w = below ? 1.0 : nodeWeight(e, d2, limit, push.lodBand, blendEnd3 != DAO_NO_NODE);
+    float w = below ? 1.0 : nodeWeight(e, d2, limit, push.lodBand, !leaving && blendEnd3 != DAO_NO_NODE);
     bool evaluates = evaluating && w > 0.0 && !below;
-    count += evaluates ? 1u : 0u;
     float disk = diskShare(d2, e.positionArea.w, push.nearField, push.lodBand);
-    bool listed = listNearLeaf(index, evaluates && nodeIsLeaf(e.links) && disk < 1.0);
+    // Listing the leaf for its faces at the step's subtree weight; false when not wanted or the
+    // list is full.
+    bool wanted = evaluates && nodeIsLeaf(e.links) && disk < 1.0;
+    uint block = index >> 5u;
+    uint bit = 1u << (index & 31u);
+    bool open = openMask != 0u;
+    bool sameBlock = open && block == openBlock && stepScale == openScale;
+    bool listed = wanted && (sameBlock || !open || nearCount + 1u < DAO_NEAR_BLOCKS);
+    bool closing = listed && open && !sameBlock;
+    stalled = deferClosing && closing && closedPending;
+    bool taken = !stalled;
+    leaveBlend(taken ? index : DAO_STALLED_STEP);
+    count += evaluates && taken ? 1u : 0u;
+    if (closing && !deferClosing) {
+        nearBlocks[nearCount] = openBlock;
+        nearMasks[nearCount] = openMask;
+        nearScales[nearCount] = openScale;
+    }
+    bool held = deferClosing && closing && taken;
+    closedPending = closedPending || held;
+    closedBlock = held ? openBlock : closedBlock;
+    closedMask = held ? openMask : closedMask;
+    closedScale = held ? openScale : closedScale;
+    nearCount += closing && taken ? 1u : 0u;
+    bool opening = listed && !sameBlock && taken;
+    openBlock = opening ? block : openBlock;
+    openScale = opening ? stepScale : openScale;
+    openMask = !(listed && taken) ? openMask : sameBlock ? openMask | bit : bit;
     float share = listed ? disk : w;  // of the disk
-    diskShadow(p, n, e, evaluates ? scale * share : 0.0);
+    diskShadow(p, n, e, evaluates && taken ? stepScale * share : 0.0);
     return w;
 }
 
 // One step of the receiver walk at node walkNode, which it moves on; a step past the walk's end
-// (or past the iteration limit) loads node 0 and changes nothing.
+// (or past the iteration limit) loads node 0 and changes nothing, as a stalled one does.
 uint walkNode;
 void receiverStep(vec3 p, vec3 n) {
     bool stepping = walkNode != DAO_NO_NODE && iterations < push.iterationLimit;
-    iterations += stepping ? 1u : 0u;
     uint node = stepping ? walkNode : 0u;
     DiskNode e;
     e.positionArea = nodeVec(node, 0u);
@@ -419,18 +451,21 @@ void receiverStep(vec3 p, vec3 n) {
     e.accessibility = vec4(secondPass ? nodeVec(node, 3u).x : 1.0, 0.0, 0.0, 0.0);  // (pass 1 has none to pass on)
     if (gather) emitterLight = radiance[node].rgb;
     emitterNormals = unpackNormalMoments(nodeMoments(node), e.normalRadius.xyz);
-    float w = walkStep(p, n, e, stepping ? node : 0xFFFFFFFEu, stepping);
-    bool blend = stepping && w < 1.0 && w > 0.0;
+    float w = walkStep(p, n, e, stepping ? node : DAO_STALLED_STEP, stepping, true);
+    bool moved = stepping && !stalled;
+    iterations += moved ? 1u : 0u;
+    bool blend = moved && w < 1.0 && w > 0.0;
     if (blend) enterBlend(nodeNext(e.links), w);
-    walkNode = !stepping ? walkNode : w < 1.0 ? nodeFirstChild(e.links) : nodeNext(e.links);
+    walkNode = !moved ? walkNode : w < 1.0 ? nodeFirstChild(e.links) : nodeNext(e.links);
 }
 
 // The receiver walk (see the top of the file), four steps per loop iteration. llvmpipe writes each
 // variable that a loop carries once per iteration, through the mask of the lanes still in the
 // loop (a blend and a store for each of the cells' 64 far floats), so steps that share an
 // iteration share those writes: 7 % fewer instructions per frame than one step an iteration
-// (docs/PERFORMANCE.md, session 27). A subgroup's last iteration wastes at most three steps.
-// Returns false when the device ended the walk early.
+// (docs/PERFORMANCE.md, session 27). The block of the near-field list that closes in an iteration
+// is stored once at its end (walkStep's deferClosing): 5 % fewer again. A subgroup's last
+// iteration wastes at most three steps. Returns false when the device ended the walk early.
 bool receiverWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
     walkNode = hasReceiver ? push.root : DAO_NO_NODE;
     while (walkNode != DAO_NO_NODE && iterations < push.iterationLimit) {
@@ -438,6 +473,7 @@ bool receiverWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
         receiverStep(p, n);
         receiverStep(p, n);
         receiverStep(p, n);
+        storeClosedBlock();
     }
     uint node = walkNode;
     closeNearBlock();
@@ -483,7 +519,7 @@ bool subgroupWalk(vec3 p, vec3 n, uint receiver, bool hasReceiver) {
             emitterNormals = unpackNormalMoments(clusterMoments ? subgroupShuffle(runMoments, c) : uvec4(0u), e.normalRadius.xyz);
             uint index = node + c;
             if (waiting && index == resume) waiting = false;
-            float w = walkStep(p, n, e, index, !waiting);
+            float w = walkStep(p, n, e, index, !waiting, false);
             bool open = !waiting && w < 1.0;
             if (subgroupAny(open)) {
                 // Some receiver needs the children: those that accepted this cluster whole skip its
