@@ -9,7 +9,10 @@
 # instruction of lavapipe's JIT-compiled shaders counted, threads serialised) twice, with 2 and
 # 2 + N frames, and prints the difference over N: the instructions of one frame, with the load,
 # the hierarchy build and the shader compilation (the shader cache is off) cancelled out.
-# The same settings give the same count to the last digit. Instructions are not time (divisions
+# With fine receivers the same settings give the same count to the last digit. With coarse
+# receivers (CesiumMan from subdiv 1) the refine list's order comes from atomics, which the threads'
+# schedule can change, and the count moves by about +-0.6 % between runs (docs/PERFORMANCE.md,
+# session 27): repeat a run to tell changes of 1-2 % apart. Instructions are not time (divisions
 # and cache misses cost more than one), so a change that the count favours is still timed before
 # it lands (docs/PERFORMANCE.md, session 20).
 #
