@@ -21,13 +21,15 @@ struct Measured {
 };
 
 Measured measure(gpu::Context& context, const Scene& scene, float time, int level, uint32_t rays = 512,
-                 const HierarchySettings& hierarchySettings = {}) {
+                 const HierarchySettings& hierarchySettings = {}, Coverage coverage = OcclusionSettings{}.coverage) {
     SceneOptions so;
     so.subdiv = level;
     so.hierarchy = hierarchySettings;
     const PreparedScene prepared(scene, so);
     Renderer renderer(context, prepared, 16, 16);
-    renderer.render(prepared.frameAt(time));
+    FrameInputs in = prepared.frameAt(time);
+    in.occlusion.coverage = coverage;
+    renderer.render(in);
     Measured m;
     std::vector<glm::vec3> normals;
     for (const glm::vec4& p : renderer.refinedPositions()) m.positions.emplace_back(p);
@@ -96,13 +98,18 @@ TEST_F(Accuracy, ABodyInsideAnotherCastsNoSecondShadow) {
     const size_t under = nearestTo(m, glm::vec3(0.0f));
     ASSERT_LT(glm::length(m.positions[under]), 1e-5f);
     EXPECT_NEAR(m.accessibility[under], 0.75f, 0.03f);
+    // With the bins, whose clamp counts the two spheres' shadows twice, the inner sphere darkens
+    // the plane when it casts, and dropping its buried disks takes that away. (The cells, the
+    // default, clamp layers behind one another in the same cells, so there it darkens by less
+    // than 0.01 even when it casts.)
     HierarchySettings keep;
     keep.dropBuriedEmitters = false;
-    // (Without the burial test the scene has no buried disks and --coverage auto takes the bins;
-    // the defaults above take the cells. The bins with the buried disks dropped read 0.7544.)
-    const Measured kept = measure(*context, scene, 0.0f, 2, 64, keep);
-    std::printf("under the spheres: %.4f dropping buried disks, %.4f keeping them\n", m.accessibility[under], kept.accessibility[under]);
-    EXPECT_LT(kept.accessibility[under], m.accessibility[under] - 0.03f) << "the inner sphere darkens when it casts";
+    const Measured dropped = measure(*context, scene, 0.0f, 2, 64, {}, Coverage::Bins);
+    const Measured kept = measure(*context, scene, 0.0f, 2, 64, keep, Coverage::Bins);
+    std::printf("under the spheres: %.4f (the defaults); with the bins %.4f dropping buried disks, %.4f keeping them\n",
+                m.accessibility[under], dropped.accessibility[under], kept.accessibility[under]);
+    EXPECT_NEAR(dropped.accessibility[under], 0.75f, 0.03f);
+    EXPECT_LT(kept.accessibility[under], dropped.accessibility[under] - 0.03f) << "the inner sphere darkens when it casts";
 }
 
 TEST_F(Accuracy, UnderAnOpenTubeTheShadowIsCountedOnce) {

@@ -130,6 +130,7 @@ TEST(RenderTool, BadInputExitsOneWithoutOutput) {
                                     std::string("--horizon-scale nan"), std::string("--edge-scale -0.5"),
                                     std::string("--coverage grid"), std::string("--cluster-normals covariance"),
                                     std::string("--cell-footprint -0.1"), std::string("--cell-footprint nan"),
+                                    std::string("--cell-footprint 2.5"), std::string("--cell-footprint autox"),
                                     std::string("--dark-threshold -1"), std::string("--dark-threshold nan"),
                                     std::string("--dark-threshold 32 --dark-from 0.5 --dark-to 0.2"),
                                     std::string("--dark-to 1.5")}) {
@@ -213,17 +214,20 @@ TEST(RenderTool, SequenceWritesFramesAndContactSheet) {
 }
 
 TEST(RenderTool, TheLayeredHandGetsCoverageCellsAndTheReportSaysSo) {
-    // --coverage auto: coverage cells where the scene has buried disks (the hand's finger bases in
-    // its palm), the 16 bins elsewhere (the tube); --coverage bins overrides it.
+    // The cells by default; --coverage auto: the cells where the scene has buried disks (the
+    // hand's finger bases in its palm), the 16 bins elsewhere (the tube); --coverage bins overrides
+    // both. --cell-footprint auto: 0.25 on one layer, 0 on the layered hand.
     DAO_REQUIRE_DEVICE();
     const std::string json = temp("coverage.json"), png = temp("coverage.png");
-    for (const auto& [args, expected] : std::vector<std::pair<std::string, std::string>>{
-             {"--scene hand", "cells"}, {"--scene tube", "bins"}, {"--scene hand --coverage bins", "bins"},
-             {"--scene tube --coverage cells", "cells"}, {"--scene hand --bins 0", "sum"}}) {
+    for (const auto& [args, expected, footprint] : std::vector<std::tuple<std::string, std::string, float>>{
+             {"--scene hand", "cells", 0.0f}, {"--scene tube", "cells", 0.25f}, {"--scene hand --coverage auto", "cells", 0.0f},
+             {"--scene tube --coverage auto", "bins", 0.25f}, {"--scene hand --coverage bins", "bins", 0.0f},
+             {"--scene hand --cell-footprint 0.125", "cells", 0.125f}, {"--scene hand --bins 0", "sum", 0.0f}}) {
         ASSERT_EQ(runRender(args + " --subdiv 0 --size 32x32 --out " + png + " --json " + json), 0) << args;
         std::ifstream in(json);
         const nlohmann::json r = nlohmann::json::parse(in);
         EXPECT_EQ(r["occlusion"]["coverage"], expected) << args;
+        EXPECT_EQ(r["occlusion"]["cell_footprint"].get<float>(), footprint) << args;
         EXPECT_EQ(r["hierarchy"]["buried_disks"].get<uint32_t>() > 0, args.find("hand") != std::string::npos) << args;
     }
 }
@@ -429,7 +433,7 @@ TEST(BenchTool, VersusRaysAndPoppingFollowTheirContract) {
     // A walk that opens every cluster evaluates what brute force does: no popping at all. (Without
     // the near field: on this coarse cage nearly every leaf is near every receiver, more than the
     // walk's near-field list holds.)
-    const nlohmann::json exact = bench("--popping 3 --dt 0.05 --time 0.5 --threshold 1e30 --near-field 0");
+    const nlohmann::json exact = bench("--popping 3 --dt 0.05 --time 0.5 --threshold 1e30 --dark-threshold 0 --near-field 0");
     EXPECT_LE(exact["popping"]["max"].get<double>(), 1e-4);
     EXPECT_LE(exact["popping"]["jumps_max"].get<double>(), 2e-4);
     EXPECT_LE(exact["popping"]["worst"][0]["change"].get<double>(), 1e-4);

@@ -71,12 +71,12 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         c.nearField = v == 3 ? 0.0f : v == 5 ? 1e4f : c.nearField;
         cases.push_back(c);
     }
-    // Coverage cells instead of the bins (this scene has no buried disks, so Auto takes the bins):
-    // both walks, brute force, pass 2, coarse receivers and a wide near field.
+    // The direction bins instead of the cells (the default): both walks, brute force, pass 2,
+    // coarse receivers, a wide near field, and Auto, which takes the bins here (this scene has no
+    // buried disks).
     for (int variant = 0; variant < 7; ++variant) {
         OcclusionSettings c;
-        c.coverage = Coverage::Cells;
-        c.cellFootprint = variant == 6 ? 0.25f : c.cellFootprint;  // (with the walk's leaf-normal moments below too)
+        c.coverage = variant == 6 ? Coverage::Auto : Coverage::Bins;
         c.walk = variant == 1 ? Walk::Subgroup : Walk::Receiver;
         c.brute = variant == 2;
         c.passes = variant == 3 ? 2 : 1;
@@ -94,8 +94,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         c.passes = variant == 3 ? 2 : 1;
         c.blend = 0.6f;
         c.coarseReceivers = variant == 4;
-        c.coverage = variant == 5 ? Coverage::Cells : c.coverage;
-        c.cellFootprint = variant == 5 ? 0.25f : c.cellFootprint;
+        c.cellFootprint = variant == 5 ? 0.0f : c.cellFootprint;  // (the cells without a least footprint)
         c.facing = variant == 6 ? Facing::Front : c.facing;
         c.kernel = variant == 6 ? Kernel::Bunnell : c.kernel;
         cases.push_back(c);
@@ -110,9 +109,12 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
                                         << " cluster normals " << int(settings.clusterNormals));
         renderer.render(inputs(s, 1.7f, settings));
         const std::vector<shader::Disk> disks = renderer.disks();
+        // The clip's darkness for the dark threshold (on by default), as the first frame took it;
+        // DarkThresholdTakesTheClipsDarknessAndMatchesCpu below tests how.
+        const std::vector<float> darkness = renderer.darkness();
         Hierarchy cpu = s.hierarchy;
         std::vector<shader::Occlusion> cpuPass1;
-        const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings, &cpuPass1);
+        const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings, &cpuPass1, &darkness);
         const std::vector<shader::Occlusion> gpuPass1 = renderer.pass1();
         const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
         float worstPass1 = 0.0f, worstFinal = 0.0f, worstBent = 0.0f;
@@ -127,13 +129,14 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         EXPECT_LE(worstPass1, 1e-4f);
         EXPECT_LE(worstFinal, 1e-4f);
         EXPECT_LE(worstBent, 1e-3f);
-        if (!settings.brute && (settings.clusterNormals != ClusterNormals::Mean || settings.cellFootprint > 0.0f)) {
+        const bool footprint = usesCoverageCells(settings, s.hierarchy.layered()) && cellFootprintFor(settings, s.hierarchy.layered()) > 0.0f;
+        if (!settings.brute && (settings.clusterNormals != ClusterNormals::Mean || footprint)) {
             // The setting changes what this scene computes, so that matching means something.
             OcclusionSettings plain = settings;
             plain.clusterNormals = ClusterNormals::Mean;
             plain.cellFootprint = 0.0f;
             Hierarchy other = s.hierarchy;
-            const std::vector<shader::Occlusion> cpuPlain = computeOcclusion(other, s.refinement, disks, plain);
+            const std::vector<shader::Occlusion> cpuPlain = computeOcclusion(other, s.refinement, disks, plain, nullptr, &darkness);
             float changed = 0.0f;
             for (size_t v = 0; v < disks.size(); ++v)
                 changed = std::max(changed, std::abs(cpuPlain[v].bentAccessibility.w - cpuFinal[v].bentAccessibility.w));
@@ -142,7 +145,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         if (!settings.brute && !settings.coarseReceivers && settings.passes == 1) {
             // Either walk evaluates exactly each receiver's own emitters (culled or not).
             std::vector<uint32_t> cpuEvaluations;
-            occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations);
+            occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations, &darkness);
             EXPECT_EQ(cpuEvaluations, renderer.evaluations());
         }
         if (settings.passes == 2 && !settings.brute) {
@@ -195,8 +198,9 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     const OcclusionSettings settings;
     renderer.render(inputs(s, 1.5f, settings));
     const std::vector<shader::Disk> disks = renderer.disks();
+    const std::vector<float> darkness = renderer.darkness();  // (the default's dark threshold)
     Hierarchy cpu = s.hierarchy;
-    const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings);
+    const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings, nullptr, &darkness);
     const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
     float worst = 0.0f;
     for (size_t v = 0; v < disks.size(); ++v)
@@ -204,14 +208,14 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     EXPECT_LE(worst, 1e-4f);
     // The walk evaluates exactly the emitters of each receiver's own walk.
     std::vector<uint32_t> cpuEvaluations;
-    occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations);
+    occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations, &darkness);
     EXPECT_EQ(cpuEvaluations, renderer.evaluations());
     // The same with coarse receivers (a listed subset of the leaves) and their carry.
     OcclusionSettings coarse = settings;
     coarse.coarseReceivers = true;
     renderer.render(inputs(s, 1.5f, coarse));
     std::vector<shader::Occlusion> cpuCoarsePass1;
-    const std::vector<shader::Occlusion> cpuCoarse = computeOcclusion(cpu, s.refinement, disks, coarse, &cpuCoarsePass1);
+    const std::vector<shader::Occlusion> cpuCoarse = computeOcclusion(cpu, s.refinement, disks, coarse, &cpuCoarsePass1, &darkness);
     const std::vector<shader::Occlusion> gpuCoarse = renderer.occlusion();
     // Some carried vertices are computed directly (their parents differ by about the tolerance or
     // more), not all; the weight of their own result varies smoothly with that spread, so CPU and
@@ -231,7 +235,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     for (size_t v = 0; v < disks.size(); ++v)
         worst = std::max(worst, std::abs(cpuCoarse[v].bentAccessibility.w - gpuCoarse[v].bentAccessibility.w));
     EXPECT_LE(worst, 1e-4f);
-    occlusionPass(cpu, s.refinement, disks, coarse, 1, &cpuEvaluations);
+    occlusionPass(cpu, s.refinement, disks, coarse, 1, &cpuEvaluations, &darkness);
     EXPECT_EQ(cpuEvaluations.size(), s.refinement.carry.receivers.size());
     EXPECT_EQ(cpuEvaluations, renderer.evaluations());
 }
@@ -267,6 +271,15 @@ TEST_F(GpuOcclusion, DarkThresholdTakesTheClipsDarknessAndMatchesCpu) {
         }
         EXPECT_EQ(largest, darkness);
         EXPECT_FALSE(single.darknessCalibrated()) << "frames without a dark threshold take no darkness";
+    }
+    // The CPU takes the same darkness from the same poses (computeDarkness: dao-accuracy's).
+    {
+        PreparedScene copy = s;
+        const std::vector<float> cpuDarkness = computeDarkness(copy);
+        ASSERT_EQ(cpuDarkness.size(), darkness.size());
+        float worst = 0.0f;
+        for (size_t v = 0; v < darkness.size(); ++v) worst = std::max(worst, std::abs(cpuDarkness[v] - darkness[v]));
+        EXPECT_LE(worst, 1e-4f);
     }
     // The ramp splits this scene: lit receivers, dark ones, and some between.
     size_t lit = 0, between = 0, dark = 0;

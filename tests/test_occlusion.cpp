@@ -60,6 +60,15 @@ std::vector<shader::Disk> builtinDisks(int level, Refinement* refinementOut = nu
     return disks;
 }
 
+/// The darkness that OcclusionSettings::darkThreshold (on by default) reads, for builtinDisks's
+/// tube: computeDarkness at its one pose at `time` (the clip's darkness, fixed over the frames a
+/// test compares). Refits `h` to that pose.
+std::vector<float> builtinDarkness(Hierarchy& h, const Refinement& r, float time = 1.5f) {
+    const Scene scene = builtinScene();
+    const Cage cage = buildCage(scene);
+    return computeDarkness(h, r, {skinCage(cage, scenePalette(scene, cage, poseNodes(scene, 0, time)))});
+}
+
 }  // namespace
 
 TEST(Kernels, FormFactorIsExactOnTheAxisOfACoaxialDisk) {
@@ -397,6 +406,7 @@ TEST(Hierarchy, WalkThatAlwaysDescendsVisitsEveryLeafOnce) {
     refitGeometry(h, disks);
     OcclusionSettings walk;
     walk.threshold = 1e30f;
+    walk.darkThreshold = 0.0f;  // (that tau everywhere)
     walk.horizonCull = false;
     walk.nearField = 0.0f;  // the walk's near-field list is capped (next test)
     OcclusionSettings brute = walk;
@@ -451,6 +461,7 @@ TEST(Hierarchy, HorizonCullingSkipsOnlyWhatCastsNothing) {
         Refinement r;
         const std::vector<shader::Disk> disks = builtinDisks(level, &r, 2.1f);
         Hierarchy h = buildHierarchy(disks);
+        const std::vector<float> darkness = builtinDarkness(h, r, 2.1f);  // (the default's dark threshold)
         refitGeometry(h, disks);
         OcclusionSettings culled;
         culled.horizonScale = horizonScale;
@@ -458,8 +469,8 @@ TEST(Hierarchy, HorizonCullingSkipsOnlyWhatCastsNothing) {
         OcclusionSettings plain = culled;
         plain.horizonCull = false;
         std::vector<uint32_t> culledCounts, plainCounts;
-        const auto a = occlusionPass(h, r, disks, culled, 1, &culledCounts);
-        const auto b = occlusionPass(h, r, disks, plain, 1, &plainCounts);
+        const auto a = occlusionPass(h, r, disks, culled, 1, &culledCounts, &darkness);
+        const auto b = occlusionPass(h, r, disks, plain, 1, &plainCounts, &darkness);
         float worst = 0.0f, worstBent = 0.0f;
         for (size_t v = 0; v < disks.size(); ++v) {
             worst = std::max(worst, std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w));
@@ -488,6 +499,7 @@ TEST(Hierarchy, NearFieldListHoldsEveryNearLeafUntilItIsFull) {
     refitGeometry(h, disks);
     OcclusionSettings walk;
     walk.threshold = 1e30f;
+    walk.darkThreshold = 0.0f;  // (that tau everywhere)
     walk.horizonCull = false;
     OcclusionSettings brute = walk;
     brute.brute = true;
@@ -548,6 +560,7 @@ TEST(Hierarchy, TheClusterLimitScalesSaveStepsAndStayCloseToThePlainLimit) {
     Refinement r;
     const std::vector<shader::Disk> disks = builtinDisks(1, &r);
     Hierarchy h = buildHierarchy(disks);
+    const std::vector<float> darkness = builtinDarkness(h, r);  // (the default's dark threshold)
     refitGeometry(h, disks);
     OcclusionSettings scaled, plain;
     plain.horizonScale = 1.0f;
@@ -555,8 +568,8 @@ TEST(Hierarchy, TheClusterLimitScalesSaveStepsAndStayCloseToThePlainLimit) {
     ASSERT_LT(scaled.horizonScale, 1.0f);
     ASSERT_LT(scaled.edgeScale, 1.0f);
     std::vector<uint32_t> scaledCounts, plainCounts;
-    const auto a = occlusionPass(h, r, disks, scaled, 1, &scaledCounts);
-    const auto b = occlusionPass(h, r, disks, plain, 1, &plainCounts);
+    const auto a = occlusionPass(h, r, disks, scaled, 1, &scaledCounts, &darkness);
+    const auto b = occlusionPass(h, r, disks, plain, 1, &plainCounts, &darkness);
     double diff = 0.0, worst = 0.0, scaledSum = 0.0, plainSum = 0.0;
     for (size_t v = 0; v < disks.size(); ++v) {
         diff += std::abs(a[v].bentAccessibility.w - b[v].bentAccessibility.w);
@@ -633,9 +646,10 @@ TEST(Hierarchy, StaysCloseToBruteForce) {
     s.coarseReceivers = true;
     OcclusionSettings brute = s;
     brute.brute = true;
+    const std::vector<float> darkness = builtinDarkness(h, r);  // (the default's dark threshold)
     refitGeometry(h, disks);
     std::vector<shader::Occlusion> fastPass1, slowPass1;
-    const auto fast = computeOcclusion(h, r, disks, s, &fastPass1);
+    const auto fast = computeOcclusion(h, r, disks, s, &fastPass1, &darkness);
     const auto slow = computeOcclusion(h, r, disks, brute, &slowPass1);
     for (int passes : {1, 2}) {
         const auto& a = passes == 1 ? fastPass1 : fast;
@@ -647,7 +661,7 @@ TEST(Hierarchy, StaysCloseToBruteForce) {
     std::vector<uint32_t> evaluations;
     s.passes = 1;
     refitGeometry(h, disks);
-    occlusionPass(h, r, disks, s, 1, &evaluations);
+    occlusionPass(h, r, disks, s, 1, &evaluations, &darkness);
     double mean = 0.0;
     for (uint32_t e : evaluations) mean += e;
     ASSERT_FALSE(evaluations.empty());
@@ -717,13 +731,14 @@ TEST(Hierarchy, SmoothLevelOfDetailRemovesTheJumps) {
     Refinement r;
     const std::vector<shader::Disk> a = builtinDisks(1, &r, 1.5f), b = builtinDisks(1, nullptr, 1.501f);
     Hierarchy h = buildHierarchy(a);
+    const std::vector<float> darkness = builtinDarkness(h, r);  // (the clip's: the same for both poses)
     auto worstChange = [&](float band) {
         OcclusionSettings s;
         s.lodBand = band;
         OcclusionSettings brute = s;
         brute.brute = true;
-        const auto ha = computeOcclusion(h, r, a, s), ba = computeOcclusion(h, r, a, brute);
-        const auto hb = computeOcclusion(h, r, b, s), bb = computeOcclusion(h, r, b, brute);
+        const auto ha = computeOcclusion(h, r, a, s, nullptr, &darkness), ba = computeOcclusion(h, r, a, brute);
+        const auto hb = computeOcclusion(h, r, b, s, nullptr, &darkness), bb = computeOcclusion(h, r, b, brute);
         float worst = 0.0f;
         for (size_t v = 0; v < a.size(); ++v)
             worst = std::max(worst, std::abs((hb[v].bentAccessibility.w - bb[v].bentAccessibility.w) -
@@ -755,6 +770,7 @@ TEST(Bins, TheFrameTurnsWithTheSurface) {
         OcclusionSettings s;
         s.brute = brute;
         s.coverage = coverage;
+        s.darkThreshold = 0.0f;  // (tau everywhere: the two poses see the same walk)
         s.passes = 1;
         s.coarseReceivers = false;
         const auto a = computeOcclusion(h, r, disks, s), b = computeOcclusion(h, r, turned, s);

@@ -107,7 +107,8 @@ TEST_F(ReceiverOrder, ConsecutiveFramesMatchTheCpuReferenceInTheirNewOrder) {
         renderer.render(in);
         const std::vector<shader::Disk> disks = renderer.disks();
         Hierarchy cpu = s.hierarchy;
-        const std::vector<shader::Occlusion> expected = computeOcclusion(cpu, s.refinement, disks, in.occlusion);
+        const std::vector<float> darkness = renderer.darkness();  // (the default's dark threshold)
+        const std::vector<shader::Occlusion> expected = computeOcclusion(cpu, s.refinement, disks, in.occlusion, nullptr, &darkness);
         const std::vector<shader::Occlusion> got = renderer.occlusion();
         float worst = 0.0f;
         for (size_t v = 0; v < got.size(); ++v) worst = std::max(worst, std::abs(got[v].bentAccessibility.w - expected[v].bentAccessibility.w));

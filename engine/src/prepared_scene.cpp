@@ -48,12 +48,24 @@ FrameInputs PreparedScene::frameAt(float t, float aspect) const {
     return in;
 }
 
-std::vector<FrameInputs> PreparedScene::darknessPoses() const {
+std::vector<float> PreparedScene::darknessTimes() const {
     const float first = start(), last = end();
-    if (animation < 0 || !(last > first)) return {frameAt(first)};
+    if (animation < 0 || !(last > first)) return {first};
+    std::vector<float> times;
+    for (int j = 0; j < kDarknessPoses; ++j) times.push_back(first + (last - first) * (float(j) + 0.5f) / float(kDarknessPoses));
+    return times;
+}
+
+std::vector<FrameInputs> PreparedScene::darknessPoses() const {
     std::vector<FrameInputs> poses;
-    for (int j = 0; j < kDarknessPoses; ++j) poses.push_back(frameAt(first + (last - first) * (float(j) + 0.5f) / float(kDarknessPoses)));
+    for (float t : darknessTimes()) poses.push_back(frameAt(t));
     return poses;
+}
+
+std::vector<float> computeDarkness(PreparedScene& scene) {
+    std::vector<std::vector<glm::vec3>> cages;
+    for (float t : scene.darknessTimes()) cages.push_back(scene.cageAt(t));
+    return computeDarkness(scene.hierarchy, scene.refinement, cages);
 }
 
 glm::vec4 PreparedScene::boundingSphereAt(float t) const {

@@ -246,17 +246,6 @@ Renderer::Renderer(gpu::Context& context, const PreparedScene& scene, uint32_t w
     darknessPoses_ = scene.darknessPoses();
 }
 
-OcclusionSettings darknessSettings(bool coarseReceivers) {
-    OcclusionSettings s;
-    s.passes = 1;
-    s.darkThreshold = 0.0f;
-    s.coarseReceivers = coarseReceivers;
-    s.coarseTolerance = 10.0f;
-    s.threshold = 4.0f;
-    s.nearField = 0.0f;
-    return s;
-}
-
 void Renderer::calibrateDarkness(const std::vector<FrameInputs>& poses, Timing timing) {
     if (poses.empty()) throw std::invalid_argument("calibrateDarkness: no poses");
     const auto started = std::chrono::steady_clock::now();
@@ -434,6 +423,8 @@ void Renderer::render(const FrameInputs& in, Timing timing) {
         throw InputError("the dark threshold must be 0 (off) or a number > 0 below 1e6");
     if (!(in.occlusion.darkFrom >= 0.0f && in.occlusion.darkTo <= 1.0f && in.occlusion.darkFrom <= in.occlusion.darkTo))
         throw InputError("the dark threshold's ramp must lie in [0, 1], from <= to");
+    if (!(in.occlusion.cellFootprint == kCellFootprintAuto || (in.occlusion.cellFootprint >= 0.0f && in.occlusion.cellFootprint <= 2.0f)))
+        throw InputError("the cells' least footprint must be auto or lie in [0, 2]");
     if (in.morphWeights.size() != morphTargetCount_)
         throw InputError("the morph weights do not match the scene (" + std::to_string(in.morphWeights.size()) + " for " +
                          std::to_string(morphTargetCount_) + " targets)");

@@ -46,9 +46,11 @@ int main(int argc, char** argv) {
     std::vector<float> nears = {0.0f, 16.0f};
     std::vector<int> directionals = {0, 1};
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
-    float edgeScale = OcclusionSettings{}.edgeScale, cellFootprint = OcclusionSettings{}.cellFootprint;
+    float edgeScale = OcclusionSettings{}.edgeScale;
+    std::string cellFootprint = "auto";
+    float darkThreshold = OcclusionSettings{}.darkThreshold, darkFrom = OcclusionSettings{}.darkFrom, darkTo = OcclusionSettings{}.darkTo;
     std::string coarseTolerance = "auto";
-    std::string receivers = "auto", coverage = "auto", clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
+    std::string receivers = "auto", coverage = tool::coverageModeName(OcclusionSettings{}.coverage), clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
     HierarchySettings hierarchy;
     CLI::App app{"dao-accuracy: MAE of disk-based accessibility against a ray-traced reference over a grid of settings"};
     app.add_option("--models-dir", modelsDir, "folder with the shared models (each in its own subfolder)")->capture_default_str();
@@ -66,6 +68,7 @@ int main(int argc, char** argv) {
     app.add_option("--horizon-scale", horizonScale, std::string(tool::kHorizonScaleHelp) + ", for every row")
         ->capture_default_str();
     app.add_option("--edge-scale", edgeScale, std::string(tool::kEdgeScaleHelp) + ", for every row")->capture_default_str();
+    tool::addDarkThresholdOptions(app, darkThreshold, darkFrom, darkTo, ", for every row but brute force");
     app.add_option("--lod-band", lodBand, "smooth level of detail band, for every row (0 = hard switches)")->capture_default_str();
     app.add_option("--coarse-tolerance", coarseTolerance, std::string(tool::kCoarseToleranceHelp) + ", for every row")
         ->capture_default_str();
@@ -84,7 +87,8 @@ int main(int argc, char** argv) {
         const ClusterNormals normalsMode = tool::parseClusterNormals(clusterNormals);
         const float tolerance = tool::parseCoarseTolerance(coarseTolerance);
         tool::checkClusterScales(horizonScale, edgeScale);
-        tool::checkCellFootprint(cellFootprint);
+        const float footprint = tool::parseCellFootprint(cellFootprint);
+        tool::checkDarkThreshold(darkThreshold, darkFrom, darkTo);
         tool::checkHierarchy(hierarchy);
         std::vector<Case> cases;
         for (const std::string& name : builtinSceneNames()) {
@@ -129,6 +133,8 @@ int main(int argc, char** argv) {
             const std::vector<float> truth = rayTracedAccessibility(posed, normals, r.triangles, ro);
             const double refSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
             std::fprintf(stderr, "%s: %zu disks, reference %.1f s\n", c.name.c_str(), disks.size(), refSeconds);
+            // The clip's darkness for the dark threshold, on the CPU as the renderer takes it on the GPU.
+            const std::vector<float> darkness = darkThreshold > 0.0f ? computeDarkness(prepared) : std::vector<float>{};
             out["scenes"][c.name] = {{"disks", disks.size()}, {"time", c.time}, {"reference_seconds", refSeconds}};
             for (const std::string& kernel : kernels)
                 for (const std::string& facing : facings)
@@ -149,11 +155,14 @@ int main(int argc, char** argv) {
                         s.lodBand = lodBand;
                         s.horizonScale = horizonScale;
                         s.edgeScale = edgeScale;
-                        s.cellFootprint = cellFootprint;
+                        s.cellFootprint = footprint;
+                        s.darkThreshold = darkThreshold;
+                        s.darkFrom = darkFrom;
+                        s.darkTo = darkTo;
                         s.coarseReceivers = coarseReceiversFor(receiverMode, r);
                         s.coarseTolerance = tolerance;
                         std::vector<shader::Occlusion> p1;
-                        const std::vector<shader::Occlusion> p2 = computeOcclusion(h, r, disks, s, &p1);
+                        const std::vector<shader::Occlusion> p2 = computeOcclusion(h, r, disks, s, &p1, &darkness);
                         for (float b : blends) {
                             std::vector<float> approx(disks.size());
                             for (size_t v = 0; v < disks.size(); ++v)
@@ -176,7 +185,8 @@ int main(int argc, char** argv) {
                                                       {"directional", directional},
                                                       {"coverage", coverageName(s, h.layered())},
                                                       {"cluster_normals", tool::clusterNormalsName(s.clusterNormals)},
-                                                      {"cell_footprint", s.cellFootprint},
+                                                      {"cell_footprint", cellFootprintFor(s, h.layered())},
+                                                      {"dark_threshold", s.brute ? 0.0f : s.darkThreshold},
                                                       {"blend", b}, {"mae", e.mae},
                                                       {"p95", e.p95}, {"bias", e.bias}});
                         }

@@ -37,9 +37,10 @@ struct Options {
     uint32_t indirect = 0;
     float threshold = OcclusionSettings{}.threshold, nearField = OcclusionSettings{}.nearField, time = 1.0f, dt = 1.0f / 60.0f;
     float lodBand = OcclusionSettings{}.lodBand, horizonScale = OcclusionSettings{}.horizonScale;
-    float edgeScale = OcclusionSettings{}.edgeScale, cellFootprint = OcclusionSettings{}.cellFootprint;
+    float edgeScale = OcclusionSettings{}.edgeScale;
+    std::string cellFootprint = "auto";
     float darkThreshold = OcclusionSettings{}.darkThreshold, darkFrom = OcclusionSettings{}.darkFrom, darkTo = OcclusionSettings{}.darkTo;
-    std::string coarseTolerance = "auto", walk = "auto", coverage = "auto", clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
+    std::string coarseTolerance = "auto", walk = "auto", coverage = tool::coverageModeName(OcclusionSettings{}.coverage), clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
     bool bins = OcclusionSettings{}.directional;
     bool horizonCull = OcclusionSettings{}.horizonCull;
     bool brute = false, sweep = false, validate = false, versusRays = false, roofline = false, allowExternalFiles = false;
@@ -83,7 +84,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     in.occlusion.darkThreshold = o.darkThreshold;
     in.occlusion.darkFrom = o.darkFrom;
     in.occlusion.darkTo = o.darkTo;
-    in.occlusion.cellFootprint = o.cellFootprint;
+    in.occlusion.cellFootprint = tool::parseCellFootprint(o.cellFootprint);
     in.occlusion.nearField = o.nearField;
     in.occlusion.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), refinement);
     in.occlusion.lodBand = o.lodBand;
@@ -146,7 +147,7 @@ nlohmann::json measure(gpu::Context& context, const PreparedScene& prepared, con
     r["walk"] = walkName(context, in.occlusion.walk);  // (the setting; brute force walks nothing)
     r["coverage"] = coverageName(in.occlusion, hierarchy.layered());
     r["cluster_normals"] = tool::clusterNormalsName(in.occlusion.clusterNormals);
-    r["cell_footprint"] = in.occlusion.cellFootprint;
+    r["cell_footprint"] = cellFootprintFor(in.occlusion, hierarchy.layered());
     r["dark_threshold"] = in.occlusion.darkThreshold;
     if (renderer.darknessCalibrated()) {
         r["dark_ramp"] = {in.occlusion.darkFrom, in.occlusion.darkTo};
@@ -237,7 +238,7 @@ int run(const Options& o) {
     if (!(o.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     tool::checkClusterScales(o.horizonScale, o.edgeScale);
     tool::checkDarkThreshold(o.darkThreshold, o.darkFrom, o.darkTo);
-    tool::checkCellFootprint(o.cellFootprint);
+    tool::parseCellFootprint(o.cellFootprint);
     tool::checkHierarchy(o.hierarchy);
     if (!(o.nearField >= 0.0f && o.nearField < 1e6f)) throw InputError("--near-field must be >= 0");
     if (!(o.lodBand >= 0.0f && o.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
@@ -317,7 +318,7 @@ int run(const Options& o) {
         settings.darkThreshold = o.darkThreshold;
         settings.darkFrom = o.darkFrom;
         settings.darkTo = o.darkTo;
-        settings.cellFootprint = o.cellFootprint;
+        settings.cellFootprint = tool::parseCellFootprint(o.cellFootprint);
         settings.nearField = o.nearField;
         settings.coarseReceivers = coarseReceiversFor(tool::parseReceivers(o.receivers), prepared.refinement);
         settings.lodBand = o.lodBand;

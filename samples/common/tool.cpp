@@ -107,6 +107,10 @@ ClusterNormals parseClusterNormals(const std::string& name) {
     throw InputError("--cluster-normals " + name + ": expected mean, limit or shadow");
 }
 
+const char* coverageModeName(Coverage c) {
+    return c == Coverage::Auto ? "auto" : c == Coverage::Bins ? "bins" : "cells";
+}
+
 const char* clusterNormalsName(ClusterNormals c) {
     return c == ClusterNormals::Mean ? "mean" : c == ClusterNormals::Limit ? "limit" : "shadow";
 }
@@ -117,17 +121,15 @@ const char* const kClusterNormalsHelp =
     "faces the receiver, in its shadow)";
 
 const char* const kCoverageHelp =
-    "how the shadow is clamped over the hemisphere (with --bins 1): bins (16 direction bins) | cells (60 coverage "
-    "cells: parts pushed into other parts stop counting twice, at more cost) | auto (cells on layered models, with "
-    "at least 1 % of their disks buried inside another closed body, bins elsewhere)";
-
-void checkCellFootprint(float least) {
-    if (!(least >= 0.0f && least <= 2.0f)) throw InputError("--cell-footprint must be in [0, 2]");
-}
+    "how the shadow is clamped over the hemisphere (with --bins 1): cells (60 coverage cells: parts pushed into "
+    "other parts stop counting twice, and small shadows move smoothly with --cell-footprint) | bins (16 direction "
+    "bins: cheaper, and they pop more in motion) | auto (cells on layered models, with at least 1 % of their disks "
+    "buried inside another closed body, bins elsewhere)";
 
 const char* const kCellFootprintHelp =
     "with the coverage cells: the least side of a shadow's footprint, in the units of the unit disk that the cells "
-    "tile (a cell is 0.25 across); 0.25 lets a small shadow move from cell to cell smoothly, 0 puts it in one cell";
+    "tile (a cell is 0.25 across); 0.25 lets a small shadow move from cell to cell smoothly, 0 puts it in one cell; "
+    "auto: 0.25 on models of one layer, 0 on layered ones, where a spread shadow is clamped less by the layers";
 
 const char* const kWalkHelp =
     "the GPU walk's form, with the same results: receiver (each invocation walks on its own) | subgroup (the "
@@ -170,8 +172,13 @@ void checkDepthMaps(uint32_t directions, uint32_t resolution) {
         throw InputError("--depth-resolution must be in [16, " + std::to_string(DepthMapPass::kMaxResolution) + "]");
 }
 
-float parseCoarseTolerance(const std::string& text) {
-    if (text == "auto") return kCoarseToleranceAuto;
+namespace {
+
+/// "auto" gives `automatic`; otherwise a plain decimal number in [low, high], or InputError
+/// naming `option` and `expected`.
+float parseAutoOrNumber(const std::string& text, float automatic, const char* option, float low, float high,
+                        const char* expected) {
+    if (text == "auto") return automatic;
     size_t used = 0;
     float value = -1.0f;
     if (!text.empty() && (std::isdigit(static_cast<unsigned char>(text[0])) || text[0] == '.')) {
@@ -181,9 +188,19 @@ float parseCoarseTolerance(const std::string& text) {
             used = 0;
         }
     }
-    if (used == 0 || used != text.size() || !std::isfinite(value) || value < 0.0f)
-        throw InputError("--coarse-tolerance " + text + ": expected auto or a number >= 0");
+    if (used == 0 || used != text.size() || !std::isfinite(value) || value < low || value > high)
+        throw InputError(std::string(option) + " " + text + ": expected " + expected);
     return value;
+}
+
+}  // namespace
+
+float parseCoarseTolerance(const std::string& text) {
+    return parseAutoOrNumber(text, kCoarseToleranceAuto, "--coarse-tolerance", 0.0f, INFINITY, "auto or a number >= 0");
+}
+
+float parseCellFootprint(const std::string& text) {
+    return parseAutoOrNumber(text, kCellFootprintAuto, "--cell-footprint", 0.0f, 2.0f, "auto or a number in [0, 2]");
 }
 
 const char* const kCoarseToleranceHelp =

@@ -39,13 +39,16 @@ Receivers parseReceivers(const std::string& name);  ///< --receivers: "auto" | "
 Method parseMethod(const std::string& name);        ///< --method: "disks" | "depthmaps"
 Walk parseWalk(const std::string& name);            ///< --walk: "auto" | "receiver" | "subgroup"
 Coverage parseCoverage(const std::string& name);    ///< --coverage: "auto" | "bins" | "cells"
+const char* coverageModeName(Coverage c);            ///< the name parseCoverage reads
 /// The help text of --walk, the same in every tool.
 extern const char* const kWalkHelp;
 extern const char* const kCoverageHelp;
 ClusterNormals parseClusterNormals(const std::string& name);  ///< --cluster-normals: "mean" | "limit" | "shadow"
 const char* clusterNormalsName(ClusterNormals c);
 extern const char* const kClusterNormalsHelp;
-void checkCellFootprint(float least);  ///< --cell-footprint (OcclusionSettings::cellFootprint): in [0, 2]
+/// --cell-footprint (OcclusionSettings::cellFootprint): "auto" (kCellFootprintAuto: cellFootprintFor
+/// picks it by the scene) or a number in [0, 2]; InputError otherwise.
+float parseCellFootprint(const std::string& text);
 extern const char* const kCellFootprintHelp;
 /// The help texts of --horizon-scale and --edge-scale, the same in every tool.
 extern const char* const kHorizonScaleHelp;

@@ -30,7 +30,8 @@ namespace {
 struct Options {
     std::string model, scene, anim, out, ply, json, device, size = "640x480", mode = "shaded";
     std::string kernel = "formfactor", facing = "auto", receivers = "auto", method = "disks", coarseTolerance = "auto";
-    std::string walk = "auto", coverage = "auto", clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
+    std::string cellFootprint = "auto";
+    std::string walk = "auto", coverage = tool::coverageModeName(OcclusionSettings{}.coverage), clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
     float time = -1.0f, fps = 24.0f;
     int frames = 0, subdiv = 1;
     OcclusionSettings occlusion;
@@ -94,7 +95,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
     if (!(o.occlusion.threshold > 0.0f)) throw InputError("--threshold must be > 0");
     tool::checkClusterScales(o.occlusion.horizonScale, o.occlusion.edgeScale);
     tool::checkDarkThreshold(o.occlusion.darkThreshold, o.occlusion.darkFrom, o.occlusion.darkTo);
-    tool::checkCellFootprint(o.occlusion.cellFootprint);
+    o.occlusion.cellFootprint = tool::parseCellFootprint(o.cellFootprint);
     if (!(o.occlusion.lodBand >= 0.0f && o.occlusion.lodBand < 1.0f)) throw InputError("--lod-band must be in [0, 1)");
     if (!(o.occlusion.blend >= 0.0f && o.occlusion.blend <= 1.0f)) throw InputError("--blend must be in [0, 1]");
     if (!o.model.empty() && !o.scene.empty()) throw InputError("give a MODEL or --scene, not both");
@@ -270,7 +271,7 @@ int render(Options o, std::vector<std::string>& written, std::vector<std::string
                            {"near_field", o.occlusion.nearField}, {"bins", o.occlusion.directional},
                            {"coverage", coverageName(o.occlusion, hierarchy.layered())},
                            {"cluster_normals", tool::clusterNormalsName(o.occlusion.clusterNormals)},
-                           {"cell_footprint", o.occlusion.cellFootprint},
+                           {"cell_footprint", cellFootprintFor(o.occlusion, hierarchy.layered())},
                            {"receivers", o.occlusion.coarseReceivers ? "coarse" : "fine"},
                            {"coarse_tolerance", carryTolerance(o.occlusion, refinement.level, refinement.carry.receivers.size())}, {"lod_band", o.occlusion.lodBand},
                            {"horizon_cull", o.occlusion.horizonCull}, {"walk", walkName(context, o.occlusion.walk)}};
@@ -355,7 +356,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     app.add_option("--coverage", o.coverage, tool::kCoverageHelp)->capture_default_str();
     app.add_option("--cluster-normals", o.clusterNormals, tool::kClusterNormalsHelp)->capture_default_str();
-    app.add_option("--cell-footprint", o.occlusion.cellFootprint, tool::kCellFootprintHelp)->capture_default_str();
+    app.add_option("--cell-footprint", o.cellFootprint, tool::kCellFootprintHelp)->capture_default_str();
     app.add_option("--horizon-cull", o.occlusion.horizonCull,
                    "1: the walk skips subtrees wholly below each receiver's horizon (same result, fewer evaluations); 0: walks them")
         ->capture_default_str();

@@ -31,7 +31,7 @@ namespace {
 
 struct Options {
     std::string model, scene, screenshot, device, size = "1280x720", anim, method = "disks", walk = "auto";
-    std::string coverage = "auto", clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
+    std::string coverage = tool::coverageModeName(OcclusionSettings{}.coverage), clusterNormals = tool::clusterNormalsName(OcclusionSettings{}.clusterNormals);
     int subdiv = 1, frames = 0;
     uint32_t directions = OcclusionSettings{}.directions, indirect = 0;
     bool validate = false, noVsync = false, exerciseWindow = false, exerciseFailures = false, allowExternalFiles = false;
@@ -436,7 +436,8 @@ int run(const Options& o) {
             const char* coverageNames[] = {"auto", "bins", "cells"};  // the order of enum class Coverage
             int coverage = int(occlusion.coverage);
             if (ImGui::Combo("coverage", &coverage, coverageNames, 3)) occlusion.coverage = Coverage(coverage);
-            ImGui::SliderFloat("cell footprint", &occlusion.cellFootprint, 0.0f, 0.5f);
+            float footprint = cellFootprintFor(occlusion, l.p().hierarchy.layered());  // (auto until moved)
+            if (ImGui::SliderFloat("cell footprint", &footprint, 0.0f, 0.5f)) occlusion.cellFootprint = footprint;
             const char* clusterNormalsNames[] = {"mean", "limit", "shadow"};  // the order of enum class ClusterNormals
             int clusterNormals = int(occlusion.clusterNormals);
             if (ImGui::Combo("cluster normals", &clusterNormals, clusterNormalsNames, 3))

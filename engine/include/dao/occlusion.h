@@ -68,12 +68,14 @@ enum class Facing : uint32_t { Front = DAO_FACING_FRONT, Back = DAO_FACING_BACK,
 /// Subgroup on GPUs (not yet measured there). The CPU reference has one walk.
 enum class Walk : uint32_t { Auto, Receiver, Subgroup };
 /// How the shadow is clamped over the receiver's hemisphere when OcclusionSettings::directional:
-/// Bins: 16 direction bins (DAO_BINS in shared.h). Cells: 60 coverage cells of the projected
-/// hemisphere (DAO_CELL_ROWS): layers behind one another fall in the same cells, so parts
-/// pushed into other parts stop counting twice; they cost more (two arrays of 64 per receiver)
-/// and make the walk's clusters read lighter on single layers, so Auto takes Cells only on
+/// Bins: 16 direction bins (DAO_BINS in shared.h). Cells (the default since session 28): 60
+/// coverage cells of the projected hemisphere (DAO_CELL_ROWS): layers behind one another fall in
+/// the same cells, so parts pushed into other parts stop counting twice, and with a least footprint
+/// (OcclusionSettings::cellFootprint) a small shadow moves from cell to cell smoothly. They cost
+/// more (two arrays of 64 per receiver) and read single layers a little lighter. Auto: Cells on
 /// layered scenes (Hierarchy::layered: at least 1 % of the disks buried, as in BrainStem and the
-/// built-in hand), and Bins elsewhere (docs/ACCURACY.md, "Coverage cells for layered models").
+/// built-in hand), Bins elsewhere (the default before session 28; docs/ACCURACY.md, "Coverage
+/// cells for layered models", and docs/PERFORMANCE.md, "Session 28").
 enum class Coverage : uint32_t { Auto, Bins, Cells };
 
 /// What a cluster's leaf normals say in the walk (DAO_CLUSTER_NORMALS_* in shared.h; the refit
@@ -91,6 +93,8 @@ enum class Method { Disks, DepthMaps };
 
 /// OcclusionSettings::coarseTolerance: chosen by the number of receivers (carryTolerance).
 constexpr float kCoarseToleranceAuto = -1.0f;
+/// OcclusionSettings::cellFootprint: chosen by the scene (cellFootprintFor).
+constexpr float kCellFootprintAuto = -1.0f;
 
 struct OcclusionSettings {
     Method method = Method::Disks;
@@ -121,8 +125,10 @@ struct OcclusionSettings {
     /// refuses a threshold below 0 and a ramp outside [0, 1] or with darkFrom > darkTo (InputError).
     /// Not for the indirect light's gather, which walks with tau everywhere, nor for brute force
     /// or the depth maps, which ignore it (and take no darkness). A Renderer made from parts needs
-    /// calibrateDarkness before its first frame with a dark threshold.
-    float darkThreshold = 0.0f;
+    /// calibrateDarkness before its first frame with a dark threshold. The default since session 28
+    /// (32, with the cells): the popping of CesiumMan at subdiv 1 within 0.003, where tau 16
+    /// everywhere pops twice that.
+    float darkThreshold = 32.0f;
     float darkFrom = 0.1f;
     float darkTo = 0.3f;
     ClusterNormals clusterNormals = ClusterNormals::Shadow;
@@ -140,11 +146,12 @@ struct OcclusionSettings {
     /// Clamp the shadow per region of the receiver's hemisphere: direction bins or coverage
     /// cells, as `coverage` says. false: the plain sum, clamped to 1.
     bool directional = true;
-    Coverage coverage = Coverage::Auto;
+    Coverage coverage = Coverage::Cells;
     /// With the coverage cells: the least side of a shadow's square footprint, in the units of the
     /// unit disk the cells tile (a cell is 0.25 across; cellFootprint in shared.h). 0: sqrt(pi S)
     /// alone, so a small shadow falls in one cell and jumps to the next as it moves.
-    float cellFootprint = 0.0f;
+    /// kCellFootprintAuto (the default): by the scene, cellFootprintFor.
+    float cellFootprint = kCellFootprintAuto;
     /// Horizon culling: the walk skips a node whose bounding sphere (DiskNode::bounds, refitted)
     /// lies wholly below the receiver's tangent plane, where everything it holds casts exactly
     /// nothing (nodeBelowHorizon in shared.h). The same result with about half the evaluations
@@ -184,6 +191,13 @@ bool operator==(const OcclusionSettings& a, const OcclusionSettings& b);
 /// Whether the passes clamp per coverage cell: directional, and coverage Cells, or Auto on a
 /// layered hierarchy (Hierarchy::layered).
 bool usesCoverageCells(const OcclusionSettings& s, bool layered);
+/// The least footprint the cells take (OcclusionSettings::cellFootprint; the shaders' push
+/// constant): the setting, or for kCellFootprintAuto 0.25 on scenes of one layer and 0 on layered
+/// ones (Hierarchy::layered). On one layer 0.25 halves the popping of small shadows (CesiumMan);
+/// where layers lie behind one another a shadow spread over more cells is clamped less by the
+/// layers, and reads darker (BrainStem at subdiv 0: MAE 0.050 against 0.045; docs/PERFORMANCE.md,
+/// session 28).
+float cellFootprintFor(const OcclusionSettings& s, bool layered);
 /// What clamps the shadow, by name, for the tools' reports: "sum" (not directional), "bins" or "cells".
 const char* coverageName(const OcclusionSettings& s, bool layered);
 inline bool operator!=(const OcclusionSettings& a, const OcclusionSettings& b) { return !(a == b); }
@@ -268,6 +282,26 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& hierarchy, const Refi
                                                 const std::vector<shader::Disk>& disks, const OcclusionSettings& settings,
                                                 std::vector<shader::Occlusion>* pass1 = nullptr,
                                                 const std::vector<float>* darkness = nullptr);
+
+/// The settings the clip's darkness is taken with (Renderer::calibrateDarkness on the GPU,
+/// computeDarkness on the CPU): the defaults but for a walk at tau 4
+/// with no near field, one pass, and with `coarseReceivers` (the refinement has a carry) coarse
+/// receivers that carry everything (coarseTolerance 10: no refine list). The darkness only ranks
+/// the receivers, so it is taken cheaply: on CesiumMan at subdiv 1 (the cells, a ramp over
+/// 0.2-0.4) the popping and MAE of the frames that use it read as with the darkness of the default
+/// settings (0.0030 against 0.0029, MAE 0.00356 against 0.00351), and on BrainStem it takes a third
+/// of the time (3.4 s against 10.8 s for 8 poses; docs/PERFORMANCE.md, session 25). It is the same whatever a frame's own
+/// settings. Its coverage is Auto and it has no least footprint (the defaults before session 28,
+/// with which the dark threshold was calibrated): bins where the scene has one layer.
+OcclusionSettings darknessSettings(bool coarseReceivers);
+
+/// The clip's darkness on the CPU, the reference of Renderer::calibrateDarkness: for each posed
+/// cage in `posedCages` (PreparedScene::darknessTimes), pass 1 of computeOcclusion at
+/// darknessSettings (coarse receivers where the refinement has a carry), and per refined vertex
+/// the largest 1 - accessibility: the `darkness` that OcclusionSettings::darkThreshold reads.
+/// Refits `hierarchy` to each pose in turn. Throws std::invalid_argument without poses.
+std::vector<float> computeDarkness(Hierarchy& hierarchy, const Refinement& refinement,
+                                   const std::vector<std::vector<glm::vec3>>& posedCages);
 
 /// The indirect light on the CPU, the same math as the GPU's (refit mode 2, the gather of
 /// shaders/occlusion.comp, and with coarse receivers the carry and the refine list): settings.indirect

@@ -59,11 +59,18 @@ struct PreparedScene {
     FrameInputs frameAt(float t, float aspect = 1.0f) const;
     /// A sphere (xyz centre, w radius) around the surface at time t (FrameInputs::boundingSphere).
     glm::vec4 boundingSphereAt(float t) const;
-    /// The poses Renderer::calibrateDarkness takes over the clip: frameAt at kDarknessPoses times
-    /// spread evenly over it, start + (end - start) (j + 1/2) / kDarknessPoses; one pose, at the
-    /// start, without a clip (or with one of no length).
+    /// The times of the poses the clip's darkness is taken at: kDarknessPoses times spread evenly
+    /// over the clip, start + (end - start) (j + 1/2) / kDarknessPoses; the start alone without a
+    /// clip (or with one of no length).
+    std::vector<float> darknessTimes() const;
+    /// The poses Renderer::calibrateDarkness takes: frameAt at each of darknessTimes().
     std::vector<FrameInputs> darknessPoses() const;
 };
+
+/// The clip's darkness on the CPU (computeDarkness at the cage posed at each of
+/// scene.darknessTimes()): what Renderer::calibrateDarkness takes on the GPU, for the CPU
+/// reference of a frame with OcclusionSettings::darkThreshold. Refits scene.hierarchy.
+std::vector<float> computeDarkness(PreparedScene& scene);
 
 /// The cage at time t of the animation (-1: rest pose): morphed, then skinned, on the CPU.
 std::vector<glm::vec3> posedCage(const Scene& scene, const Cage& cage, int animation, float t);

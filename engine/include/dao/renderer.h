@@ -50,16 +50,6 @@ struct FrameInputs {
 
 struct PreparedScene;
 
-/// The settings calibrateDarkness renders its poses with: the defaults but for a walk at tau 4
-/// with no near field, one pass, and with `coarseReceivers` (the refinement has a carry) coarse
-/// receivers that carry everything (coarseTolerance 10: no refine list). The darkness only ranks
-/// the receivers, so it is taken cheaply: on CesiumMan at subdiv 1 (the cells, a ramp over
-/// 0.2-0.4) the popping and MAE of the frames that use it read as with the darkness of the default
-/// settings (0.0030 against 0.0029, MAE 0.00356 against 0.00351), and on BrainStem it takes a third
-/// of the time (3.4 s against 10.8 s for 8 poses; docs/PERFORMANCE.md, session 25). It is the same whatever a frame's own
-/// settings.
-OcclusionSettings darknessSettings(bool coarseReceivers);
-
 class Renderer {
 public:
     /// Uploads the static data (cage, stencils, faces, adjacency, hierarchy) and builds every pass.

@@ -98,6 +98,10 @@ bool usesCoverageCells(const OcclusionSettings& s, bool layered) {
     return s.directional && (s.coverage == Coverage::Cells || (s.coverage == Coverage::Auto && layered));
 }
 
+float cellFootprintFor(const OcclusionSettings& s, bool layered) {
+    return s.cellFootprint != kCellFootprintAuto ? s.cellFootprint : layered ? 0.0f : 0.25f;
+}
+
 const char* coverageName(const OcclusionSettings& s, bool layered) {
     return !s.directional ? "sum" : usesCoverageCells(s, layered) ? "cells" : "bins";
 }
@@ -226,6 +230,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
     if (evaluations) evaluations->assign(receivers.size(), 0);
     const uint32_t kernel = static_cast<uint32_t>(s.kernel), facing = static_cast<uint32_t>(s.facing);
     const bool cells = usesCoverageCells(s, h.layered());
+    const float footprint = cellFootprintFor(s, h.layered());
     for (size_t ri = 0; ri < receivers.size(); ++ri) {
         const uint32_t v = receivers[ri];
         const glm::vec3 p(disks[v].positionArea), n(disks[v].normal);
@@ -254,7 +259,7 @@ std::vector<shader::Occlusion> occlusionPassAt(const Hierarchy& h, const Refinem
             }
             glm::vec4* bins = near ? nearBins : farBins;
             if (cells) {  // the footprint's row shares times its column shares
-                const float w = shader::cellFootprint(amount, s.cellFootprint);
+                const float w = shader::cellFootprint(amount, footprint);
                 glm::vec4 x[2], y[2];
                 shader::cellShares(glm::dot(dir, frameT), w, x[0], x[1]);
                 shader::cellShares(glm::dot(dir, frameB), w, y[0], y[1]);
@@ -418,6 +423,31 @@ std::vector<shader::Occlusion> computeOcclusion(Hierarchy& h, const Refinement& 
     }
     if (pass1Out) *pass1Out = std::move(pass1);
     return result;
+}
+
+OcclusionSettings darknessSettings(bool coarseReceivers) {
+    OcclusionSettings s;
+    s.passes = 1;
+    s.darkThreshold = 0.0f;
+    s.coverage = Coverage::Auto;
+    s.cellFootprint = 0.0f;
+    s.coarseReceivers = coarseReceivers;
+    s.coarseTolerance = 10.0f;
+    s.threshold = 4.0f;
+    s.nearField = 0.0f;
+    return s;
+}
+
+std::vector<float> computeDarkness(Hierarchy& h, const Refinement& r, const std::vector<std::vector<glm::vec3>>& posedCages) {
+    if (posedCages.empty()) throw std::invalid_argument("computeDarkness: no poses");
+    const OcclusionSettings s = darknessSettings(!r.carry.receivers.empty());
+    std::vector<float> largest(r.vertexCount(), 0.0f);
+    for (const std::vector<glm::vec3>& cage : posedCages) {
+        const std::vector<shader::Disk> disks = computeDisks(r, applyStencils(r, cage));
+        const std::vector<shader::Occlusion> pass1 = computeOcclusion(h, r, disks, s);
+        for (size_t v = 0; v < largest.size(); ++v) largest[v] = std::max(largest[v], 1.0f - pass1[v].bentAccessibility.w);
+    }
+    return largest;
 }
 
 std::vector<glm::vec4> computeIndirect(const Hierarchy& h, const Refinement& r, const std::vector<shader::Disk>& disks,

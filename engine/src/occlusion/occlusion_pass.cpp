@@ -109,7 +109,7 @@ void OcclusionPass::record(VkCommandBuffer cmd, const OcclusionSettings& setting
     push.horizonScale = s.horizonScale;
     push.edgeScale = s.edgeScale;
     push.clusterNormals = static_cast<uint32_t>(s.clusterNormals);
-    push.cellFootprint = s.cellFootprint;
+    push.cellFootprint = cellFootprintFor(s, layered_);
     push.blend = s.blend;
     push.nearField = s.nearField;
     push.lodBand = s.lodBand;
