@@ -96,7 +96,7 @@ public:
         // --time 0.5 poses the elbow halfway through the swing; the rest is the cheapest render.
         const std::string cmd = "timeout 60 " + std::string(DAO_RENDER_EXE) + " '" + model.string() +
                                 "' --validate --time 0.5 --size 32x32 --subdiv " + std::to_string(v.subdiv) +
-                                " --threshold 1 --near-field 0 --bins 0 --out '" + png.string() + "' --export-ply '" +
+                                " --threshold 1 --dark-threshold 0 --near-field 0 --bins 0 --out '" + png.string() + "' --export-ply '" +
                                 ply.string() + "' >/dev/null 2>'" + err.string() + "'";
         // fork + wait4 rather than std::system: wait4 reports the peak memory of this run alone
         // (sh's, timeout's and dao-render's, the largest of them).

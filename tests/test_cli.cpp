@@ -288,7 +288,7 @@ TEST(RenderTool, ExportedPlyIsTheSkinnedAndRefinedFrame) {
         // vertices) at levels 0 and 1 only. (Each level is a process start with validation: under
         // the sanitizers this test was the slowest of the suite.)
         const bool big = cage.vertices.size() > 20000;
-        const std::string cheap = " --threshold 1 --near-field 0 --bins 0";
+        const std::string cheap = " --threshold 1 --dark-threshold 0 --near-field 0 --bins 0";
         for (float f : {big ? 0.3f : 0.5f}) {
             const float t = start + f * (end - start);
             SCOPED_TRACE((path.empty() ? "builtin" : path) + " t=" + std::to_string(t));

@@ -35,6 +35,7 @@ FrameCheck renderAndCompare(gpu::Context& context, const Scene& scene, int level
     in.mode = DAO_MODE_NORMALS;  // vivid against the background, so coverage is easy to measure
     // The occlusion passes are tested elsewhere: keep them cheap here (big models on lavapipe).
     in.occlusion.threshold = 1.0f;
+    in.occlusion.darkThreshold = 0.0f;  // (no darkness to take over the clip first)
     in.occlusion.nearField = 0.0f;
     in.occlusion.directional = false;
     renderer.render(in);

@@ -165,6 +165,7 @@ protected:
         Renderer renderer(*context, prepared, 32, 32);
         FrameInputs in = prepared.frameAt(t);
         in.occlusion.threshold = 1.0f;
+        in.occlusion.darkThreshold = 0.0f;  // (no darkness to take over the clip first)
         in.occlusion.nearField = 0.0f;
         renderer.render(in);
         const std::vector<glm::vec3> cpu = posedCage(prepared.scene, prepared.cage, prepared.animation, t);
