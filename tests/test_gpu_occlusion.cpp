@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <set>
 #include <tuple>
 
 #include "dao/error.h"
@@ -99,6 +100,7 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         c.kernel = variant == 6 ? Kernel::Bunnell : c.kernel;
         cases.push_back(c);
     }
+    std::set<std::tuple<int, bool, bool>> changesChecked;  // cluster normals, footprint, cells
     for (const OcclusionSettings& settings : cases) {
         SCOPED_TRACE(testing::Message() << "kernel " << int(settings.kernel) << " facing " << int(settings.facing)
                                         << " passes " << settings.passes << " brute " << settings.brute << " bins "
@@ -129,9 +131,12 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         EXPECT_LE(worstPass1, 1e-4f);
         EXPECT_LE(worstFinal, 1e-4f);
         EXPECT_LE(worstBent, 1e-3f);
-        const bool footprint = usesCoverageCells(settings, s.hierarchy.layered()) && cellFootprintFor(settings, s.hierarchy.layered()) > 0.0f;
-        if (!settings.brute && (settings.clusterNormals != ClusterNormals::Mean || footprint)) {
-            // The setting changes what this scene computes, so that matching means something.
+        const bool cells = usesCoverageCells(settings, s.hierarchy.layered());
+        const bool footprint = cells && cellFootprintFor(settings, s.hierarchy.layered()) > 0.0f;
+        if (!settings.brute && (settings.clusterNormals != ClusterNormals::Mean || footprint) &&
+            changesChecked.insert({int(settings.clusterNormals), footprint, cells}).second) {
+            // The setting changes what this scene computes, so that matching means something
+            // (once for each such setting: the CPU reference is the slow part under the sanitizers).
             OcclusionSettings plain = settings;
             plain.clusterNormals = ClusterNormals::Mean;
             plain.cellFootprint = 0.0f;
