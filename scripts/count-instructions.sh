@@ -17,8 +17,8 @@
 # it lands (docs/PERFORMANCE.md, session 20).
 #
 # The frames step through the clip as dao-bench's timed frames do. A whole frame counts: skin,
-# refine, disks, refit, occlusion, carry and the shade pass; `--threshold 0.0001 --near-field 0`
-# leaves almost nothing to the walk and measures the rest.
+# refine, disks, refit, occlusion, carry and the shade pass; `--threshold 0.0001 --dark-threshold 0
+# --near-field 0` leaves almost nothing to the walk and measures the rest.
 #
 # --bin DIR: the folder of the dao-bench to run (default build/release/bin); --frames N: frames
 # counted (default 4); --model FILE: the model (default CesiumMan from ../shared/models when

@@ -47,12 +47,14 @@ Measured measure(gpu::Context& context, const Scene& scene, float time, int leve
 class Accuracy : public test::GpuTest {};
 
 TEST_F(Accuracy, BuiltinScenesStayWithinTheirBounds) {
-    // name, time, MAE bound (measured 2026-12-24, 512 rays, with the clusters' unsoftened kernel:
-    // tube 0.0073, sphere-plane and merged 0.0039, open-tube 0.0135, ball-bowl 0.0148; the hand,
-    // whose finger bases are buried in the palm, with coverage cells: 0.0105, 0.0140 with the bins)
+    // name, time, MAE bound (measured 2026-12-25, 512 rays, with session 28's defaults, the cells
+    // with a footprint by the scene and the dark threshold: tube 0.0065, sphere-plane 0.0043 and
+    // merged 0.0044, open-tube 0.0145, ball-bowl 0.0113; the hand, whose finger bases are buried in
+    // the palm, so without a footprint: 0.0093. Session 27's defaults, the bins and tau 16
+    // everywhere: 0.0073, 0.0039, 0.0135, 0.0148 and 0.0105)
     const std::vector<std::tuple<std::string, float, double>> cases = {
-        {"tube", 2.0f, 0.0092}, {"sphere-plane", 0.0f, 0.0049}, {"merged-sphere-plane", 0.0f, 0.0049},
-        {"open-tube", 0.0f, 0.017}, {"hand", 1.5f, 0.0131}, {"ball-bowl", 0.0f, 0.0185}};
+        {"tube", 2.0f, 0.0081}, {"sphere-plane", 0.0f, 0.0054}, {"merged-sphere-plane", 0.0f, 0.0055},
+        {"open-tube", 0.0f, 0.0181}, {"hand", 1.5f, 0.0116}, {"ball-bowl", 0.0f, 0.0141}};
     for (const auto& [name, time, bound] : cases) {
         const Measured m = measure(*context, builtinScene(name), time, 1);
         std::printf("%-13s MAE %.4f p95 %.4f bias %+.4f\n", name.c_str(), m.error.mae, m.error.p95, m.error.bias);
@@ -127,9 +129,10 @@ TEST_F(Accuracy, UnderAnOpenTubeTheShadowIsCountedOnce) {
 }
 
 TEST_F(Accuracy, SharedModelsStayWithinTheirBounds) {
-    // Measured 2026-12-24, 512 rays: CesiumMan 0.0036, Fox 0.0046, RiggedFigure 0.0104, RiggedSimple 0.0009.
+    // Measured 2026-12-25, 512 rays, session 28's defaults: CesiumMan 0.0029, Fox 0.0045,
+    // RiggedFigure 0.0079, RiggedSimple 0.0009 (session 27's: 0.0036, 0.0046, 0.0104, 0.0009).
     const std::vector<std::tuple<std::string, float, double>> cases = {
-        {"CesiumMan", 1.0f, 0.0046}, {"Fox", 1.0f, 0.0058}, {"RiggedFigure", 0.5f, 0.0128}, {"RiggedSimple", 1.0f, 0.001}};
+        {"CesiumMan", 1.0f, 0.0036}, {"Fox", 1.0f, 0.0056}, {"RiggedFigure", 0.5f, 0.0099}, {"RiggedSimple", 1.0f, 0.001}};
     size_t ran = 0;
     for (const auto& [name, time, bound] : cases) {
         const std::string path = test::sharedModel(name);
@@ -151,7 +154,9 @@ TEST_F(Accuracy, BrainStemsLayeredPartsStayWithinTheirBounds) {
     if (path.empty()) GTEST_SKIP() << "no BrainStem at " << test::modelsDir();
     const Measured m = measure(*context, loadGltf(path), 5.0f, 0, 256);
     std::printf("BrainStem     MAE %.4f p95 %.4f bias %+.4f\n", m.error.mae, m.error.p95, m.error.bias);
-    EXPECT_LE(m.error.mae, 0.05);  // measured 0.0461
-    EXPECT_GT(m.error.bias, -0.03) << "too dark";  // measured -0.0093
+    // Measured 0.0479 with session 28's defaults (0.0455 with session 27's): the dark threshold
+    // costs it 0.0025, a least footprint 0.005 more, so layered scenes take none (cellFootprintFor).
+    EXPECT_LE(m.error.mae, 0.05);
+    EXPECT_GT(m.error.bias, -0.03) << "too dark";  // measured -0.0101
     EXPECT_LT(m.error.bias, 0.03) << "too light";
 }

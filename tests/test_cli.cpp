@@ -216,12 +216,12 @@ TEST(RenderTool, SequenceWritesFramesAndContactSheet) {
 TEST(RenderTool, TheLayeredHandGetsCoverageCellsAndTheReportSaysSo) {
     // The cells by default; --coverage auto: the cells where the scene has buried disks (the
     // hand's finger bases in its palm), the 16 bins elsewhere (the tube); --coverage bins overrides
-    // both. --cell-footprint auto: 0.25 on one layer, 0 on the layered hand.
+    // both. --cell-footprint auto: 0.25 on one layer, 0 on the layered hand (and 0 without cells).
     DAO_REQUIRE_DEVICE();
     const std::string json = temp("coverage.json"), png = temp("coverage.png");
     for (const auto& [args, expected, footprint] : std::vector<std::tuple<std::string, std::string, float>>{
              {"--scene hand", "cells", 0.0f}, {"--scene tube", "cells", 0.25f}, {"--scene hand --coverage auto", "cells", 0.0f},
-             {"--scene tube --coverage auto", "bins", 0.25f}, {"--scene hand --coverage bins", "bins", 0.0f},
+             {"--scene tube --coverage auto", "bins", 0.0f}, {"--scene hand --coverage bins", "bins", 0.0f},
              {"--scene hand --cell-footprint 0.125", "cells", 0.125f}, {"--scene hand --bins 0", "sum", 0.0f}}) {
         ASSERT_EQ(runRender(args + " --subdiv 0 --size 32x32 --out " + png + " --json " + json), 0) << args;
         std::ifstream in(json);

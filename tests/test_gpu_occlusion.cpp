@@ -132,14 +132,17 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         EXPECT_LE(worstFinal, 1e-4f);
         EXPECT_LE(worstBent, 1e-3f);
         const bool cells = usesCoverageCells(settings, s.hierarchy.layered());
-        const bool footprint = cells && cellFootprintFor(settings, s.hierarchy.layered()) > 0.0f;
+        const bool footprint = cellFootprintFor(settings, s.hierarchy.layered()) > 0.0f;
         if (!settings.brute && (settings.clusterNormals != ClusterNormals::Mean || footprint) &&
             changesChecked.insert({int(settings.clusterNormals), footprint, cells}).second) {
             // The setting changes what this scene computes, so that matching means something
             // (once for each such setting: the CPU reference is the slow part under the sanitizers).
+            // One setting at a time: the cluster normals where they are not Mean, else the footprint.
             OcclusionSettings plain = settings;
-            plain.clusterNormals = ClusterNormals::Mean;
-            plain.cellFootprint = 0.0f;
+            if (settings.clusterNormals != ClusterNormals::Mean)
+                plain.clusterNormals = ClusterNormals::Mean;
+            else
+                plain.cellFootprint = 0.0f;
             Hierarchy other = s.hierarchy;
             const std::vector<shader::Occlusion> cpuPlain = computeOcclusion(other, s.refinement, disks, plain, nullptr, &darkness);
             float changed = 0.0f;
@@ -294,16 +297,15 @@ TEST_F(GpuOcclusion, DarkThresholdTakesTheClipsDarknessAndMatchesCpu) {
     EXPECT_GT(dark, darkness.size() / 100);
 
     // GPU against CPU with that darkness: both walks, coarse receivers with the refine list, and
-    // pass 2, and the coverage cells with a footprint (the setting that meets issue 9's popping
-    // target). The darkness stays as taken: later frames do not take it again.
+    // pass 2 (all with the cells and their footprint, the defaults), and the bins. The darkness
+    // stays as taken: later frames do not take it again.
     for (int variant = 0; variant < 4; ++variant) {
-        SCOPED_TRACE(variant == 0 ? "receiver walk" : variant == 1 ? "subgroup walk" : variant == 2 ? "coarse receivers, pass 2" : "cells");
+        SCOPED_TRACE(variant == 0 ? "receiver walk" : variant == 1 ? "subgroup walk" : variant == 2 ? "coarse receivers, pass 2" : "bins");
         OcclusionSettings c = settings;
         c.walk = variant == 1 ? Walk::Subgroup : Walk::Receiver;
         c.coarseReceivers = variant >= 2;
         c.passes = variant == 2 ? 2 : 1;
-        c.coverage = variant == 3 ? Coverage::Cells : c.coverage;
-        c.cellFootprint = variant == 3 ? 0.25f : c.cellFootprint;
+        c.coverage = variant == 3 ? Coverage::Bins : c.coverage;
         renderer.render(inputs(s, 1.7f, c));
         EXPECT_EQ(renderer.darkness(), darkness);
         EXPECT_EQ(renderer.darknessMs(), darknessMs) << "the darkness is taken once";

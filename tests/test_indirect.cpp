@@ -47,12 +47,13 @@ TEST_F(IndirectLight, GpuMatchesTheCpuReference) {
         const PreparedScene s(builtinScene(scene), SceneOptions{1, "", {}, false});
         const std::vector<glm::vec4> albedo = vertexAlbedo(s.cage, s.refinement);
         for (uint32_t bounces : {1u, 2u})
-            // defaults, without bins, coarse receivers, two occlusion passes, depth maps with the
-            // coarse receivers (which then gather at every vertex); 5 and 6: the defaults and the
-            // coarse receivers with the subgroup walk (the others run Walk::Auto, on lavapipe the
-            // receiver walk); 7: coverage cells (neither scene is layered, so auto takes the bins);
-            // 8: a dark threshold, with coarse receivers (the occlusion walks with a tau per
-            // receiver, the gather with tau everywhere on both sides)
+            // the defaults (the cells, their footprint, the dark threshold), without bins, coarse
+            // receivers, two occlusion passes, depth maps with the coarse receivers (which then
+            // gather at every vertex); 5 and 6: the defaults and the coarse receivers with the
+            // subgroup walk (the others run Walk::Auto, on lavapipe the receiver walk); 7: the
+            // direction bins; 8: a dark threshold of 48, with coarse receivers (the occlusion walks
+            // with a tau per receiver, the gather with tau everywhere on both sides). Variants 1-7
+            // turn the dark threshold off (no darkness to take first for each).
             for (int variant = 0; variant < 9; ++variant) {
                 if (std::string(scene) == "tube" && variant > 0) continue;  // the animated scene: defaults only
                 SCOPED_TRACE(testing::Message() << scene << ", " << bounces << " bounces, variant " << variant);
@@ -60,12 +61,12 @@ TEST_F(IndirectLight, GpuMatchesTheCpuReference) {
                 settings.indirect = bounces;
                 settings.directional = variant != 1;
                 settings.coarseReceivers = variant == 2 || variant == 4 || variant == 6 || variant == 8;
-                settings.darkThreshold = variant == 8 ? 48.0f : 0.0f;
+                settings.darkThreshold = variant == 0 ? settings.darkThreshold : variant == 8 ? 48.0f : 0.0f;
                 settings.walk = variant >= 5 ? Walk::Subgroup : Walk::Auto;
                 settings.passes = variant == 3 ? 2 : 1;
                 settings.method = variant == 4 ? Method::DepthMaps : Method::Disks;
                 settings.directions = 32;
-                settings.coverage = variant == 7 ? Coverage::Cells : Coverage::Auto;
+                settings.coverage = variant == 7 ? Coverage::Bins : settings.coverage;
                 render(s, settings);
                 // The CPU gathers over the GPU's disks and final results: only the indirect light's
                 // own math is compared.

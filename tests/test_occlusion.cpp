@@ -726,8 +726,8 @@ TEST(Passes, PassTwoUsesEachEmittersOwnPassOneValue) {
 
 TEST(Hierarchy, SmoothLevelOfDetailRemovesTheJumps) {
     // The bending tube, two poses 1 ms apart: per vertex, how much (hierarchy - brute force)
-    // changes. Hard switches (lodBand 0) and hard bins jump where a cluster, a disk or a shadow
-    // crosses a limit; with the blends and soft bins everything moves a little.
+    // changes. Hard switches (lodBand 0) jump where a cluster or a disk crosses a limit; with the
+    // blends (and the cells' footprint, the defaults) everything moves a little.
     Refinement r;
     const std::vector<shader::Disk> a = builtinDisks(1, &r, 1.5f), b = builtinDisks(1, nullptr, 1.501f);
     Hierarchy h = buildHierarchy(a);

@@ -174,7 +174,12 @@ int main(int argc, char** argv) {
                             Row& row = rows[key];
                             if (row.mae.empty()) {
                                 order.push_back(key);
-                                row = {kernel, facing, s.brute ? "brute" : std::to_string(int(tau)),
+                                // The dark receivers' tau beside tau itself (brute force takes neither).
+                                const std::string tauName = s.brute ? "brute"
+                                                            : s.darkThreshold > 0.0f
+                                                                ? std::to_string(int(tau)) + " (dark " + std::to_string(int(s.darkThreshold)) + ")"
+                                                                : std::to_string(int(tau));
+                                row = {kernel, facing, tauName,
                                        nearField == 0.0f ? "off" : std::to_string(int(nearField)),
                                        directional ? "on" : "off",
                                        b == 0.0f ? "pass 1" : b == 1.0f ? "pass 2" : std::to_string(b).substr(0, 4), {}};

@@ -422,8 +422,8 @@ int run(const Options& o) {
             ImGui::SliderFloat("tau", &occlusion.threshold, 1.0f, 64.0f, "%.1f", ImGuiSliderFlags_Logarithmic);
             ImGui::SliderFloat("horizon scale", &occlusion.horizonScale, 0.0f, 1.0f);
             ImGui::SliderFloat("edge scale", &occlusion.edgeScale, 0.0f, 1.0f);
-            // A tau per receiver from its darkness over the clip (taken once, when first turned on:
-            // a pause of up to a few seconds on a large model).
+            // A tau per receiver from its darkness over the clip (on by default; taken once per
+            // model, before its first frame that needs it: a pause of up to a few seconds on a large model).
             bool perReceiver = occlusion.darkThreshold > 0.0f;
             if (ImGui::Checkbox("tau per receiver (dark tau)", &perReceiver))
                 occlusion.darkThreshold = perReceiver ? 2.0f * occlusion.threshold : 0.0f;
@@ -436,8 +436,11 @@ int run(const Options& o) {
             const char* coverageNames[] = {"auto", "bins", "cells"};  // the order of enum class Coverage
             int coverage = int(occlusion.coverage);
             if (ImGui::Combo("coverage", &coverage, coverageNames, 3)) occlusion.coverage = Coverage(coverage);
-            float footprint = cellFootprintFor(occlusion, l.p().hierarchy.layered());  // (auto until moved)
-            if (ImGui::SliderFloat("cell footprint", &footprint, 0.0f, 0.5f)) occlusion.cellFootprint = footprint;
+            // The least footprint: auto (by the scene: cellFootprintFor) or the slider's.
+            bool autoFootprint = occlusion.cellFootprint == kCellFootprintAuto;
+            if (ImGui::Checkbox("auto footprint", &autoFootprint))
+                occlusion.cellFootprint = autoFootprint ? kCellFootprintAuto : cellFootprintFor(occlusion, l.p().hierarchy.layered());
+            if (!autoFootprint) ImGui::SliderFloat("cell footprint", &occlusion.cellFootprint, 0.0f, 0.5f);
             const char* clusterNormalsNames[] = {"mean", "limit", "shadow"};  // the order of enum class ClusterNormals
             int clusterNormals = int(occlusion.clusterNormals);
             if (ImGui::Combo("cluster normals", &clusterNormals, clusterNormalsNames, 3))

@@ -192,8 +192,9 @@ bool operator==(const OcclusionSettings& a, const OcclusionSettings& b);
 /// layered hierarchy (Hierarchy::layered).
 bool usesCoverageCells(const OcclusionSettings& s, bool layered);
 /// The least footprint the cells take (OcclusionSettings::cellFootprint; the shaders' push
-/// constant): the setting, or for kCellFootprintAuto 0.25 on scenes of one layer and 0 on layered
-/// ones (Hierarchy::layered). On one layer 0.25 halves the popping of small shadows (CesiumMan);
+/// constant and the tools' reports): 0 where the passes use no cells (usesCoverageCells), else the
+/// setting, or for kCellFootprintAuto 0.25 on scenes of one layer and 0 on layered ones
+/// (Hierarchy::layered). On one layer 0.25 halves the popping of small shadows (CesiumMan);
 /// where layers lie behind one another a shadow spread over more cells is clamped less by the
 /// layers, and reads darker (BrainStem at subdiv 0: MAE 0.050 against 0.045; docs/PERFORMANCE.md,
 /// session 28).

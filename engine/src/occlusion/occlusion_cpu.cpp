@@ -99,6 +99,7 @@ bool usesCoverageCells(const OcclusionSettings& s, bool layered) {
 }
 
 float cellFootprintFor(const OcclusionSettings& s, bool layered) {
+    if (!usesCoverageCells(s, layered)) return 0.0f;
     return s.cellFootprint != kCellFootprintAuto ? s.cellFootprint : layered ? 0.0f : 0.25f;
 }
 
