@@ -101,6 +101,16 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         cases.push_back(c);
     }
     std::set<std::tuple<int, bool, bool>> changesChecked;  // cluster normals, footprint, cells
+    // The CPU reference does not depend on the GPU walk's form: one result per setting and disks,
+    // which both walks' frames are held to (the slow part of this test under the sanitizers).
+    struct CpuResult {
+        OcclusionSettings settings;  // walk Auto
+        std::vector<shader::Disk> disks;
+        Hierarchy hierarchy;         // refitted
+        std::vector<shader::Occlusion> pass1, final;
+        std::vector<uint32_t> evaluations;  // one pass, fine receivers, the walk: per receiver
+    };
+    std::vector<CpuResult> cpuResults;
     for (const OcclusionSettings& settings : cases) {
         SCOPED_TRACE(testing::Message() << "kernel " << int(settings.kernel) << " facing " << int(settings.facing)
                                         << " passes " << settings.passes << " brute " << settings.brute << " bins "
@@ -114,9 +124,28 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
         // The clip's darkness for the dark threshold (on by default), as the first frame took it;
         // DarkThresholdTakesTheClipsDarknessAndMatchesCpu below tests how.
         const std::vector<float> darkness = renderer.darkness();
-        Hierarchy cpu = s.hierarchy;
-        std::vector<shader::Occlusion> cpuPass1;
-        const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings, &cpuPass1, &darkness);
+        const bool counted = !settings.brute && !settings.coarseReceivers && settings.passes == 1;
+        OcclusionSettings key = settings;
+        key.walk = Walk::Auto;
+        auto found = std::find_if(cpuResults.begin(), cpuResults.end(), [&](const CpuResult& r) {
+            return r.settings == key && r.disks.size() == disks.size() &&
+                   std::memcmp(r.disks.data(), disks.data(), disks.size() * sizeof(shader::Disk)) == 0;
+        });
+        if (found == cpuResults.end()) {
+            CpuResult r{key, disks, s.hierarchy, {}, {}, {}};
+            if (counted) {  // computeOcclusion's refit and pass 1, with the evaluations
+                refitGeometry(r.hierarchy, disks);
+                r.pass1 = occlusionPass(r.hierarchy, s.refinement, disks, settings, 1, &r.evaluations, &darkness);
+                r.final = r.pass1;
+            } else {
+                r.final = computeOcclusion(r.hierarchy, s.refinement, disks, settings, &r.pass1, &darkness);
+            }
+            cpuResults.push_back(std::move(r));
+            found = cpuResults.end() - 1;
+        }
+        const Hierarchy& cpu = found->hierarchy;
+        const std::vector<shader::Occlusion>& cpuPass1 = found->pass1;
+        const std::vector<shader::Occlusion>& cpuFinal = found->final;
         const std::vector<shader::Occlusion> gpuPass1 = renderer.pass1();
         const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
         float worstPass1 = 0.0f, worstFinal = 0.0f, worstBent = 0.0f;
@@ -150,11 +179,9 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceForEverySetting) {
                 changed = std::max(changed, std::abs(cpuPlain[v].bentAccessibility.w - cpuFinal[v].bentAccessibility.w));
             EXPECT_GT(changed, 1e-3f);
         }
-        if (!settings.brute && !settings.coarseReceivers && settings.passes == 1) {
+        if (counted) {
             // Either walk evaluates exactly each receiver's own emitters (culled or not).
-            std::vector<uint32_t> cpuEvaluations;
-            occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations, &darkness);
-            EXPECT_EQ(cpuEvaluations, renderer.evaluations());
+            EXPECT_EQ(found->evaluations, renderer.evaluations());
         }
         if (settings.passes == 2 && !settings.brute) {
             // The GPU refit (geometry and pass-1 accessibility) matches the CPU's.
@@ -207,16 +234,19 @@ TEST_F(GpuOcclusion, MatchesCpuReferenceOnTheHandAtLevelTwo) {
     renderer.render(inputs(s, 1.5f, settings));
     const std::vector<shader::Disk> disks = renderer.disks();
     const std::vector<float> darkness = renderer.darkness();  // (the default's dark threshold)
+    // One pass with fine receivers (the defaults): computeOcclusion is the refit and pass 1, here
+    // with the evaluations, which are exactly the emitters of each receiver's own walk.
+    ASSERT_EQ(settings.passes, 1);
+    ASSERT_FALSE(settings.coarseReceivers);
     Hierarchy cpu = s.hierarchy;
-    const std::vector<shader::Occlusion> cpuFinal = computeOcclusion(cpu, s.refinement, disks, settings, nullptr, &darkness);
+    refitGeometry(cpu, disks);
+    std::vector<uint32_t> cpuEvaluations;
+    const std::vector<shader::Occlusion> cpuFinal = occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations, &darkness);
     const std::vector<shader::Occlusion> gpuFinal = renderer.occlusion();
     float worst = 0.0f;
     for (size_t v = 0; v < disks.size(); ++v)
         worst = std::max(worst, std::abs(cpuFinal[v].bentAccessibility.w - gpuFinal[v].bentAccessibility.w));
     EXPECT_LE(worst, 1e-4f);
-    // The walk evaluates exactly the emitters of each receiver's own walk.
-    std::vector<uint32_t> cpuEvaluations;
-    occlusionPass(cpu, s.refinement, disks, settings, 1, &cpuEvaluations, &darkness);
     EXPECT_EQ(cpuEvaluations, renderer.evaluations());
     // The same with coarse receivers (a listed subset of the leaves) and their carry.
     OcclusionSettings coarse = settings;
